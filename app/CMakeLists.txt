@@ -1,0 +1,20 @@
+# app: the CLI (CLI11), configuration (toml++), the event loop and run outputs.
+configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/app/version.h @ONLY)
+
+# Library part of app: everything except main.cpp and the self-registering cmd_*.cpp files.
+file(GLOB GRASPCUE_APP_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/*.cpp)
+add_library(graspcue_app STATIC command.cpp ${GRASPCUE_APP_LIB_SOURCES})
+target_include_directories(graspcue_app PUBLIC ${PROJECT_SOURCE_DIR}
+                           ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(graspcue_app
+  PUBLIC graspcue_core CLI11::CLI11 nlohmann_json::nlohmann_json
+  PRIVATE graspcue_warnings tomlplusplus::tomlplusplus)
+foreach(lib graspcue_mesh graspcue_physics graspcue_render graspcue_vision graspcue_learning)
+  if(TARGET ${lib})
+    target_link_libraries(graspcue_app PUBLIC ${lib})
+  endif()
+endforeach()
+
+file(GLOB GRASPCUE_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
+add_executable(graspcue main.cpp ${GRASPCUE_COMMAND_SOURCES})
+target_link_libraries(graspcue PRIVATE graspcue_app graspcue_warnings Threads::Threads)

@@ -1,0 +1,66 @@
+// graspcue: one binary, subcommands registered by app/cmd_*.cpp. main() owns the exit-code
+// conventions: BadInput -> 2, RunFailure -> 1, anything unexpected -> 1, never a crash.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+#include <new>
+
+#include "app/command.h"
+#include "app/version.h"
+#include "core/errors.h"
+#include "core/log.h"
+
+namespace {
+int fail(graspcue::ExitCode code, const std::string& message) {
+  // One line: newlines inside a message would break "one line on stderr".
+  std::string line = message;
+  for (char& c : line) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  std::fprintf(stderr, "graspcue: error: %s\n", line.c_str());
+  return static_cast<int>(code);
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  using graspcue::ExitCode;
+  CLI::App root{"graspcue: learning visual features that recommend grasp configurations "
+                "(after Piater 2000)"};
+  root.set_version_flag("--version", std::string("graspcue ") + graspcue::app::kVersion);
+  root.require_subcommand(1);
+  root.fallthrough();
+  int verbosity = 0;
+  bool quiet = false;
+  root.add_flag("-v,--verbose", verbosity, "more log output on stderr (-v info, -vv debug)");
+  root.add_flag("-q,--quiet", quiet, "only errors on stderr");
+  root.parse_complete_callback([&] {
+    if (quiet) {
+      graspcue::set_log_level(graspcue::LogLevel::kError);
+    } else if (verbosity >= 2) {
+      graspcue::set_log_level(graspcue::LogLevel::kDebug);
+    } else if (verbosity == 1) {
+      graspcue::set_log_level(graspcue::LogLevel::kInfo);
+    }
+  });
+  graspcue::app::add_registered_commands(root);
+  try {
+    root.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return root.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return root.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return root.exit(e);
+  } catch (const CLI::ParseError& e) {
+    return fail(ExitCode::kBadInput, e.what());
+  } catch (const graspcue::BadInput& e) {
+    return fail(ExitCode::kBadInput, e.what());
+  } catch (const graspcue::RunFailure& e) {
+    return fail(ExitCode::kFailed, e.what());
+  } catch (const std::bad_alloc&) {
+    return fail(ExitCode::kFailed, "out of memory");
+  } catch (const std::exception& e) {
+    return fail(ExitCode::kFailed, std::string("internal error: ") + e.what());
+  }
+  return 0;
+}

@@ -1,0 +1,1 @@
+# mesh: filled in by its issue

@@ -1,0 +1,1 @@
+# physics: filled in by its issue
