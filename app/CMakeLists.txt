@@ -18,3 +18,10 @@ endforeach()
 file(GLOB GRASPCUE_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
 add_executable(graspcue main.cpp ${GRASPCUE_COMMAND_SOURCES})
 target_link_libraries(graspcue PRIVATE graspcue_app graspcue_warnings Threads::Threads)
+
+# The default experiment's TOML, embedded so the binary needs no files beside it.
+file(READ ${PROJECT_SOURCE_DIR}/assets/default_experiment.toml GRASPCUE_DEFAULT_EXPERIMENT_TOML)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             ${PROJECT_SOURCE_DIR}/assets/default_experiment.toml)
+configure_file(default_experiment.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/app/default_experiment.h
+               @ONLY)

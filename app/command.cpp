@@ -11,9 +11,7 @@ std::vector<CommandFactory>& registry() {
 }
 }  // namespace
 
-CommandRegistration::CommandRegistration(CommandFactory factory) {
-  registry().push_back(factory);
-}
+CommandRegistration::CommandRegistration(CommandFactory factory) { registry().push_back(factory); }
 
 void add_registered_commands(CLI::App& root) {
   for (CommandFactory f : registry()) f(root);

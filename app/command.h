@@ -25,6 +25,6 @@ void emit_result(const nlohmann::json& result, bool json);
 
 #define GRASPCUE_CONCAT_INNER(a, b) a##b
 #define GRASPCUE_CONCAT(a, b) GRASPCUE_CONCAT_INNER(a, b)
-#define GRASPCUE_REGISTER_COMMAND(factory)                                              \
+#define GRASPCUE_REGISTER_COMMAND(factory)                                             \
   static const ::graspcue::app::CommandRegistration GRASPCUE_CONCAT(graspcue_cmd_reg_, \
                                                                     __LINE__)(factory)

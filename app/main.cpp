@@ -24,8 +24,9 @@ int fail(graspcue::ExitCode code, const std::string& message) {
 
 int main(int argc, char** argv) {
   using graspcue::ExitCode;
-  CLI::App root{"graspcue: learning visual features that recommend grasp configurations "
-                "(after Piater 2000)"};
+  CLI::App root{
+      "graspcue: learning visual features that recommend grasp configurations "
+      "(after Piater 2000)"};
   root.set_version_flag("--version", std::string("graspcue ") + graspcue::app::kVersion);
   root.require_subcommand(1);
   root.fallthrough();
@@ -43,6 +44,24 @@ int main(int argc, char** argv) {
     }
   });
   graspcue::app::add_registered_commands(root);
+  // CLI11 reports an unknown first word as "A subcommand is required"; name the word instead.
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "-h" || arg == "--help" || arg == "--version" || arg == "-q" || arg == "--quiet" ||
+        arg == "--verbose" ||
+        (arg.size() >= 2 && arg[0] == '-' && arg.find_first_not_of('v', 1) == std::string::npos)) {
+      continue;
+    }
+    if (arg[0] == '-')
+      return fail(ExitCode::kBadInput, "unknown option '" + arg + "' (see graspcue --help)");
+    if (root.get_subcommands([&](CLI::App* s) { return s->get_name() == arg; }).empty()) {
+      std::string names;
+      for (CLI::App* s : root.get_subcommands({}))
+        names += (names.empty() ? "" : ", ") + s->get_name();
+      return fail(ExitCode::kBadInput, "unknown command '" + arg + "' (commands: " + names + ")");
+    }
+    break;
+  }
   try {
     root.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

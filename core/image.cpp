@@ -1,9 +1,9 @@
 #include "core/image.h"
 
+#include <cstring>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <cstring>
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
@@ -62,7 +62,8 @@ cv::Mat decode(const std::string& path, const std::string& flag, int mode) {
   } catch (const cv::Exception&) {
     m.release();
   }
-  if (m.empty()) throw BadInput(flag + ": " + path + ": not a readable image (corrupt or unknown format)");
+  if (m.empty())
+    throw BadInput(flag + ": " + path + ": not a readable image (corrupt or unknown format)");
   return m;
 }
 }  // namespace
@@ -81,10 +82,12 @@ Image8 read_image8(const std::string& path, const std::string& flag, int channel
 
 Image16 read_image16(const std::string& path, const std::string& flag) {
   cv::Mat m = decode(path, flag, cv::IMREAD_UNCHANGED);
-  if (m.type() != CV_16UC1) throw BadInput(flag + ": " + path + ": not a 16-bit single-channel image");
+  if (m.type() != CV_16UC1)
+    throw BadInput(flag + ": " + path + ": not a 16-bit single-channel image");
   Image16 out(m.cols, m.rows, 1);
   for (int y = 0; y < m.rows; ++y) {
-    std::memcpy(&out.data[static_cast<size_t>(y) * m.cols], m.ptr(y), static_cast<size_t>(m.cols) * 2);
+    std::memcpy(&out.data[static_cast<size_t>(y) * m.cols], m.ptr(y),
+                static_cast<size_t>(m.cols) * 2);
   }
   return out;
 }

@@ -17,7 +17,9 @@ struct ImageT {
   ImageT() = default;
   ImageT(int w, int h, int c = 1, T fill = T{})
       : width(w), height(h), channels(c), data(static_cast<size_t>(w) * h * c, fill) {}
-  T& at(int x, int y, int c = 0) { return data[(static_cast<size_t>(y) * width + x) * channels + c]; }
+  T& at(int x, int y, int c = 0) {
+    return data[(static_cast<size_t>(y) * width + x) * channels + c];
+  }
   const T& at(int x, int y, int c = 0) const {
     return data[(static_cast<size_t>(y) * width + x) * channels + c];
   }

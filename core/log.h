@@ -21,12 +21,20 @@ std::string concat(const Args&... args) {
 }  // namespace detail
 
 template <class... Args>
-void log_error(const Args&... a) { log_line(LogLevel::kError, detail::concat(a...)); }
+void log_error(const Args&... a) {
+  log_line(LogLevel::kError, detail::concat(a...));
+}
 template <class... Args>
-void log_warn(const Args&... a) { if (log_level() >= LogLevel::kWarn) log_line(LogLevel::kWarn, detail::concat(a...)); }
+void log_warn(const Args&... a) {
+  if (log_level() >= LogLevel::kWarn) log_line(LogLevel::kWarn, detail::concat(a...));
+}
 template <class... Args>
-void log_info(const Args&... a) { if (log_level() >= LogLevel::kInfo) log_line(LogLevel::kInfo, detail::concat(a...)); }
+void log_info(const Args&... a) {
+  if (log_level() >= LogLevel::kInfo) log_line(LogLevel::kInfo, detail::concat(a...));
+}
 template <class... Args>
-void log_debug(const Args&... a) { if (log_level() >= LogLevel::kDebug) log_line(LogLevel::kDebug, detail::concat(a...)); }
+void log_debug(const Args&... a) {
+  if (log_level() >= LogLevel::kDebug) log_line(LogLevel::kDebug, detail::concat(a...));
+}
 
 }  // namespace graspcue

@@ -1,8 +1,8 @@
 #pragma once
 // The object description shared by physics and render (they never include each other): a built-in
-// shape or a validated mesh, in the object's own frame. Object frame: origin at the footprint centre
-// (the centre of rotational symmetry for built-ins), z = 0 on the bottom, z up.
-#include <Eigen/Core>
+// shape or a validated mesh, in the object's own frame. Object frame: origin at the footprint
+// centre (the centre of rotational symmetry for built-ins), z = 0 on the bottom, z up.
+#include <Eigen/Dense>
 #include <array>
 #include <memory>
 #include <optional>
@@ -19,12 +19,12 @@ struct TriangleMesh {
 };
 
 struct ObjectModel {
-  std::string name;           // "box", "cube", "triangle", "cylinder", or the mesh file's path
+  std::string name;  // "box", "cube", "triangle", "cylinder", or the mesh file's path
   ShapeKind kind = ShapeKind::kBox;
   // Built-ins: box/cube (x, y, z extents); triangle (side, side, height); cylinder (diameter,
   // diameter, height). Meshes: the axis-aligned extents after scaling.
   Eigen::Vector3d size = Eigen::Vector3d::Zero();
-  TriangleMesh mesh;          // always filled (exact for polyhedra, 64 facets for the cylinder)
+  TriangleMesh mesh;  // always filled (exact for polyhedra, 64 facets for the cylinder)
   double mass_kg = 0.1;
   double friction = 0.5;
   // Rotational symmetry about the vertical axis, degrees: box 180, cube 90, triangle 120,

@@ -2,7 +2,8 @@
 // Seeded random streams. Every random draw in graspcue comes from a stream derived from
 // (seed, trial, purpose, [index]) by hashing, never from a shared generator, so a result does not
 // depend on the order in which threads ask for numbers. Distributions are implemented here (not
-// std::*_distribution, whose output is implementation-defined) so bytes are stable across toolchains.
+// std::*_distribution, whose output is implementation-defined) so bytes are stable across
+// toolchains.
 #include <cstdint>
 #include <string_view>
 
@@ -43,7 +44,8 @@ class Rng {
   // Standard normal (Box-Muller, no cached second value so every draw is a pure function of state).
   double normal();
   double normal(double mean, double stddev) { return mean + stddev * normal(); }
-  // Poisson with the given mean (Knuth for small means, normal approximation with continuity above 64).
+  // Poisson with the given mean (Knuth for small means, normal approximation with continuity above
+  // 64).
   uint64_t poisson(double mean);
 
  private:

@@ -1,0 +1,92 @@
+#pragma once
+// The experiment configuration: one plain options struct per module, composed here (Drake style).
+// Defaults live in the member initialisers; then the TOML file; then --set overrides (config.h).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "app/lib/config_fields.h"
+
+namespace graspcue::app {
+
+struct SceneOptions {
+  std::vector<std::string> objects = {"box", "triangle", "cylinder"};
+  int trials_per_object = 40;
+  double pose_jitter_m = 0.02;
+  double mesh_scale = 1.0;
+  std::string mesh_up = "z";
+
+  template <class V>
+  void visit(V& v) {
+    v.field("objects", objects,
+            "built-in object names (box, cube, triangle, cylinder) or mesh paths", {}, 1);
+    v.field("trials_per_object", trials_per_object, "grasps per object and fold", 1, 100000);
+    v.field("pose_jitter_m", pose_jitter_m,
+            "object centre drawn uniformly within this radius of the origin; yaw uniform", 0.0,
+            0.08);
+    v.field("mesh_scale", mesh_scale, "scale applied to mesh objects (like --scale)", 1e-4, 1e4);
+    v.field("mesh_up", mesh_up, "up axis of mesh objects (like --up)", {"z", "y"});
+  }
+};
+
+// Experiment-level parts of [learning]: how the training signal is degraded (Fig. 8).
+struct TrainingSignalOptions {
+  double training_signal_noise_deg = 0.0;
+  double outlier_fraction = 0.0;
+  template <class V>
+  void visit(V& v) {
+    v.field("training_signal_noise_deg", training_signal_noise_deg,
+            "std of extra Gaussian noise on the recorded theta_H (Fig. 8)", 0.0, 90.0);
+    v.field("outlier_fraction", outlier_fraction,
+            "share of training grasps whose recorded theta_H is replaced by a random one", 0.0,
+            1.0);
+  }
+};
+
+struct CrossvalOptions {
+  int folds = 2;
+  template <class V>
+  void visit(V& v) {
+    v.field("folds", folds, "number of cross-validation folds", 2, 10);
+  }
+};
+
+struct CompareOptions {
+  std::vector<std::string> controllers = {"native2", "native3", "vision"};
+  template <class V>
+  void visit(V& v) {
+    v.field("controllers", controllers, "controllers run on the same scenes (Fig. 9)",
+            {"native2", "native3", "vision"}, 1);
+  }
+};
+
+struct ExperimentConfig {
+  std::string name = "default";
+  int64_t seed = 1;
+  std::string kind = "crossval";
+  SceneOptions scene;
+  FingerSetting fingers;  // [grasp] fingers
+  TrainingSignalOptions training;
+  CrossvalOptions crossval;
+  CompareOptions compare;
+
+  template <class V>
+  void visit(V& v) {
+    v.section("");
+    v.field("name", name, "experiment name (used in the default output folder)");
+    v.field("seed", seed, "master seed of every random stream", 0, INT64_MAX);
+    v.field("kind", kind, "experiment kind", {"online", "crossval", "native"});
+    v.section("scene");
+    scene.visit(v);
+    v.section("grasp");
+    v.field("fingers", fingers, "2, 3, or \"choose\" (the learner picks per trial, Eq. 5)");
+    v.section("learning");
+    training.visit(v);
+    v.section("crossval");
+    crossval.visit(v);
+    v.section("compare");
+    compare.visit(v);
+  }
+};
+
+}  // namespace graspcue::app

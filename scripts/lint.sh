@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Lint: clang-format (Google-based .clang-format) on every C++ file of ours, and clang-tidy
+# (.clang-tidy's small check set) on the translation units of core/ and app/ using the release
+# build's compile_commands.json. Fails on any finding.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+mapfile -t files < <(git ls-files -co --exclude-standard -- '*.cpp' '*.h' | grep -v '^build')
+echo "lint: clang-format on ${#files[@]} files"
+clang-format --dry-run --Werror "${files[@]}"
+db=build/release/compile_commands.json
+if [[ ! -f $db ]]; then
+  echo "lint: $db missing (run cmake --preset release first)" >&2
+  exit 1
+fi
+mapfile -t tidy < <(printf '%s\n' "${files[@]}" | grep -E '^(core|app)/.*\.cpp$')
+echo "lint: clang-tidy on ${#tidy[@]} files"
+status=0
+out=$(clang-tidy -p build/release --quiet "${tidy[@]}" 2>&1) || status=$?
+printf '%s\n' "$out" | grep -v "warnings generated" || true
+if [[ $status -ne 0 ]]; then
+  echo "lint: clang-tidy found problems" >&2
+  exit 1
+fi
+echo "lint: clean"

@@ -1,0 +1,48 @@
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "core/atomic_file.h"
+#include "core/errors.h"
+#include "core/image.h"
+
+namespace graspcue {
+namespace {
+namespace fs = std::filesystem;
+
+TEST(Image, PngRoundTrip8And16Bit) {
+  fs::path d = fs::temp_directory_path() / ("graspcue_img_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  Image8 rgb(5, 4, 3);
+  for (size_t i = 0; i < rgb.data.size(); ++i) rgb.data[i] = static_cast<uint8_t>(i * 7);
+  write_file_atomic(d / "rgb.png", encode_png(rgb));
+  Image8 back = read_image8((d / "rgb.png").string(), "--image", 3);
+  EXPECT_EQ(back.data, rgb.data) << "RGB order survives (OpenCV stores BGR internally)";
+  Image16 depth(3, 2, 1);
+  depth.data = {0, 1, 1000, 65535, 42, 7};
+  write_file_atomic(d / "d.png", encode_png(depth));
+  EXPECT_EQ(read_image16((d / "d.png").string(), "--depth").data, depth.data);
+  // Grey of an RGB image is its luma.
+  ImageF g = to_grey(rgb);
+  EXPECT_NEAR(g.at(0, 0),
+              0.299 * rgb.at(0, 0, 0) + 0.587 * rgb.at(0, 0, 1) + 0.114 * rgb.at(0, 0, 2), 1e-3);
+  fs::remove_all(d);
+}
+
+TEST(Image, CorruptOrMissingImagesAreBadInput) {
+  fs::path d = fs::temp_directory_path() / ("graspcue_img2_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  write_file_atomic(d / "junk.png", "junk");
+  write_file_atomic(d / "empty.png", "");
+  Image8 rgb(8, 8, 1, 100);
+  std::string png = encode_png(rgb);
+  write_file_atomic(d / "trunc.png", png.substr(0, png.size() / 2));
+  for (const char* f : {"junk.png", "empty.png", "trunc.png", "missing.png"}) {
+    EXPECT_THROW(read_image8((d / f).string(), "--image"), BadInput) << f;
+  }
+  fs::remove_all(d);
+}
+
+}  // namespace
+}  // namespace graspcue
