@@ -6,6 +6,11 @@
 #include <vector>
 
 #include "app/lib/config_fields.h"
+#include "app/lib/observation.h"
+#include "learning/options.h"
+#include "physics/grasp_options.h"
+#include "render/renderer.h"
+#include "vision/options.h"
 
 namespace graspcue::app {
 
@@ -65,7 +70,12 @@ struct ExperimentConfig {
   int64_t seed = 1;
   std::string kind = "crossval";
   SceneOptions scene;
+  render::RenderOptions render;
+  physics::GraspOptions grasp;
   FingerSetting fingers;  // [grasp] fingers
+  ServoOptions servo;
+  vision::VisionOptions vision;
+  learning::LearnerOptions learning;
   TrainingSignalOptions training;
   CrossvalOptions crossval;
   CompareOptions compare;
@@ -78,9 +88,17 @@ struct ExperimentConfig {
     v.field("kind", kind, "experiment kind", {"online", "crossval", "native"});
     v.section("scene");
     scene.visit(v);
+    v.section("render");
+    render.visit(v);
     v.section("grasp");
     v.field("fingers", fingers, "2, 3, or \"choose\" (the learner picks per trial, Eq. 5)");
+    grasp.visit(v);
+    v.section("servo");
+    servo.visit(v);
+    v.section("vision");
+    vision.visit(v);
     v.section("learning");
+    learning.visit(v);
     training.visit(v);
     v.section("crossval");
     crossval.visit(v);

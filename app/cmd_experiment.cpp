@@ -1,0 +1,100 @@
+// `graspcue experiment [CONFIG.toml] [--set KEY=VALUE]... [--out DIR] [--resume] [--jobs N]
+//  [--shard I/N] [--json]` and `graspcue merge --out DIR PART...`.
+#include <unistd.h>
+
+#include <ctime>
+#include <memory>
+
+#include "app/command.h"
+#include "app/default_experiment.h"
+#include "app/lib/config.h"
+#include "app/lib/experiment.h"
+#include "core/errors.h"
+#include "core/log.h"
+
+namespace graspcue::app {
+namespace {
+
+struct ExperimentArgs {
+  std::string config;
+  std::vector<std::string> sets;
+  std::string out;
+  bool resume = false;
+  int jobs = 1;
+  std::string shard;
+  bool json = false;
+};
+
+nlohmann::json summary_json(const RunSummary& s, const std::string& out) {
+  nlohmann::json j = {{"out", out},
+                      {"complete", s.complete},
+                      {"grasps", s.grasps},
+                      {"grasps_run", s.grasps_run},
+                      {"seconds", s.seconds}};
+  if (!s.results.is_null()) {
+    j["summary"] = s.results["summary"];
+    j["controllers"] = s.results["controllers"];
+  }
+  return j;
+}
+
+void add_experiment(CLI::App& root) {
+  auto* sub = root.add_subcommand(
+      "experiment",
+      "Run an experiment (online, crossval or native); without CONFIG the built-in default");
+  auto a = std::make_shared<ExperimentArgs>();
+  sub->add_option("CONFIG", a->config, "experiment configuration (TOML)");
+  sub->add_option("--set", a->sets, "override KEY=VALUE (VALUE is a TOML value); repeatable");
+  sub->add_option("--out", a->out, "run folder (default runs/<name>-<timestamp>)");
+  sub->add_flag("--resume", a->resume, "continue an interrupted run in --out");
+  sub->add_option("--jobs", a->jobs, "independent units (folds, scenes) run in parallel")
+      ->check(CLI::Range(1, 256));
+  sub->add_option("--shard", a->shard, "run only part I of N (1-based), for merge");
+  sub->add_flag("--json", a->json, "print one JSON object on stdout");
+  sub->callback([a] {
+    const ConfigSource src =
+        make_config_source(a->config, a->sets, kDefaultExperimentToml, kDefaultExperimentName);
+    const ExperimentConfig config = resolve_config(src);
+    RunOptions opt;
+    parse_shard(a->shard.empty() ? "1/1" : a->shard, &opt.shard_index, &opt.shard_count);
+    if (a->out.empty()) {
+      if (a->resume) throw BadInput("--resume: needs --out DIR of the run to continue");
+      char stamp[32];
+      const std::time_t now = std::time(nullptr);
+      std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
+      a->out = "runs/" + config.name + "-" + stamp;
+    }
+    opt.out_dir = a->out;
+    opt.resume = a->resume;
+    opt.jobs = a->jobs;
+    opt.progress_line = ::isatty(2) && log_level() >= LogLevel::kWarn;
+    const RunSummary s = run_experiment(config, config_to_toml(config), opt);
+    log_info("experiment finished in ", s.seconds, " s: ", a->out);
+    emit_result(summary_json(s, a->out), a->json);
+  });
+}
+
+struct MergeArgs {
+  std::string out;
+  std::vector<std::string> parts;
+  bool json = false;
+};
+
+void add_merge(CLI::App& root) {
+  auto* sub = root.add_subcommand(
+      "merge", "Combine the folders of `experiment --shard I/N` runs into the unsharded results");
+  auto a = std::make_shared<MergeArgs>();
+  sub->add_option("--out", a->out, "merged run folder")->required();
+  sub->add_option("PART", a->parts, "shard run folders")->required();
+  sub->add_flag("--json", a->json, "print one JSON object on stdout");
+  sub->callback([a] {
+    std::vector<std::filesystem::path> parts(a->parts.begin(), a->parts.end());
+    const RunSummary s = merge_parts(parts, a->out);
+    emit_result(summary_json(s, a->out), a->json);
+  });
+}
+
+}  // namespace
+GRASPCUE_REGISTER_COMMAND(add_experiment);
+GRASPCUE_REGISTER_COMMAND(add_merge);
+}  // namespace graspcue::app

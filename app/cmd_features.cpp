@@ -1,0 +1,111 @@
+// `graspcue features`: a primitive's steered response at one pixel (--at), or the strength,
+// location and orientation of a feature on an image (--match). CONTRACT.md fixes the outputs.
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include "app/command.h"
+#include "core/atomic_file.h"
+#include "core/errors.h"
+#include "core/image.h"
+#include "vision/vision.h"
+
+namespace graspcue::app {
+namespace {
+
+struct FeaturesArgs {
+  std::string image;
+  std::string at;
+  std::string kind;
+  std::string match;
+  bool json = false;
+};
+
+// "X,Y" with two integers.
+void parse_pixel(const std::string& text, int* x, int* y) {
+  const auto comma = text.find(',');
+  auto parse_int = [&](const std::string& s) {
+    size_t used = 0;
+    long v = 0;
+    try {
+      v = std::stol(s, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (s.empty() || used != s.size() || v < -1000000 || v > 1000000) {
+      throw BadInput("--at: '" + text + "' is not a pixel X,Y (two integers: column, row)");
+    }
+    return static_cast<int>(v);
+  };
+  if (comma == std::string::npos) throw BadInput("--at: '" + text + "' is not a pixel X,Y (two integers: column, row)");
+  *x = parse_int(text.substr(0, comma));
+  *y = parse_int(text.substr(comma + 1));
+}
+
+void add_features(CLI::App& root) {
+  auto* sub = root.add_subcommand(
+      "features", "Primitive response at a pixel (--at) or a feature's match on an image (--match)");
+  auto opts = std::make_shared<FeaturesArgs>();
+  sub->add_option("--image", opts->image, "grey or colour image (PNG, JPEG, ...)")->required();
+  sub->add_option("--at", opts->at, "pixel X,Y (column, row; row 0 at the top)");
+  sub->add_option("--kind", opts->kind, "edgel or texel (with --at)");
+  sub->add_option("--match", opts->match, "feature JSON (from features --at --json, or a model's feature)");
+  sub->add_flag("--json", opts->json, "print one JSON object on stdout");
+  sub->callback([opts] {
+    const bool at = !opts->at.empty(), match = !opts->match.empty();
+    if (at == match) throw BadInput("features: give exactly one of --at X,Y and --match FEATURE.json");
+    vision::PrimitiveKind kind = vision::PrimitiveKind::kTexel;
+    int x = 0, y = 0;
+    vision::Feature feature;
+    if (at) {
+      if (opts->kind.empty()) throw BadInput("--kind: required with --at (edgel or texel)");
+      kind = vision::parse_kind(opts->kind, "--kind");
+      parse_pixel(opts->at, &x, &y);
+    } else {
+      if (!opts->kind.empty()) throw BadInput("--kind: only applies to --at (a feature file names its kinds)");
+      const std::string text = read_file(opts->match, "--match");
+      nlohmann::json j;
+      try {
+        j = nlohmann::json::parse(text);
+      } catch (const nlohmann::json::exception& e) {
+        throw BadInput("--match: " + opts->match + ": not valid JSON (" + e.what() + ")");
+      }
+      try {
+        feature = vision::Feature::from_json(j);
+      } catch (const BadInput& e) {
+        throw BadInput("--match: " + opts->match + ": " + e.what());
+      }
+    }
+    const Image8 image = read_image8(opts->image, "--image", 1);
+    const vision::VisionOptions options;
+    if (at && (x < 0 || y < 0 || x >= image.width || y >= image.height)) {
+      throw BadInput("--at: pixel (" + std::to_string(x) + ", " + std::to_string(y) +
+                     ") is outside the " + std::to_string(image.width) + " x " +
+                     std::to_string(image.height) + " image " + opts->image);
+    }
+    const vision::ImagePlanes planes = vision::compute_planes(to_grey(image), options);
+    nlohmann::json out;
+    if (at) {
+      double theta = 0;
+      const std::vector<float> v = vision::response_at(planes, x, y, kind, &theta);
+      nlohmann::json vec = nlohmann::json::array();
+      for (float f : v) vec.push_back(static_cast<double>(f));
+      out = {{"kind", vision::kind_name(kind)}, {"vector", vec}, {"orientation_deg", theta}};
+    } else {
+      const vision::Match m = vision::evaluate(feature, planes, options);
+      out["strength"] = m.strength;
+      if (m.found) {
+        out["location"] = {static_cast<int>(m.x), static_cast<int>(m.y)};
+        out["orientation_deg"] = m.orientation_deg;
+      } else {  // nothing to evaluate (no salient pixel): no location, no orientation
+        out["location"] = nullptr;
+        out["orientation_deg"] = nullptr;
+      }
+    }
+    emit_result(out, opts->json);
+  });
+}
+
+}  // namespace
+GRASPCUE_REGISTER_COMMAND(add_features);
+}  // namespace graspcue::app

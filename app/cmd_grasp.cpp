@@ -1,0 +1,102 @@
+// `graspcue grasp --object OBJ --fingers 2|3 --orientation DEG [--pose X,Y,YAW] [--seed N]
+// [--json]`: one haptically guided, probe-based grasp in the Bullet simulation (CONTRACT.md,
+// docs/physics.md), with the hand centred on the given pose and the default [grasp] options.
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include "app/command.h"
+#include "core/angles.h"
+#include "core/errors.h"
+#include "core/object.h"
+#include "mesh/mesh_loader.h"
+#include "physics/grasp.h"
+
+namespace graspcue::app {
+namespace {
+
+struct GraspArgs {
+  std::string object;
+  int fingers = 0;
+  double orientation_deg = 0;
+  std::string pose = "0,0,0";
+  double scale = 1.0;
+  std::string up = "z";
+  uint64_t seed = 1;
+  bool json = false;
+};
+
+nlohmann::json vec3(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
+
+void run_grasp_command(const GraspArgs& a) {
+  // Cheap checks first, the object (a mesh import) last.
+  if (a.fingers != 2 && a.fingers != 3) {
+    throw BadInput("--fingers: must be 2 or 3, got " + std::to_string(a.fingers));
+  }
+  if (!std::isfinite(a.orientation_deg)) {
+    throw BadInput("--orientation: must be a finite angle in degrees");
+  }
+  const Pose2D pose = parse_pose(a.pose, "--pose");
+  if (!std::isfinite(pose.yaw_deg)) throw BadInput("--pose: yaw must be finite");
+  if (a.up != "z" && a.up != "y") throw BadInput("--up: must be z or y, got '" + a.up + "'");
+  const ObjectPtr object = mesh::resolve_object(a.object, a.scale, a.up[0], "--object");
+
+  physics::GraspRequest req;
+  req.object = object;
+  req.object_pose = pose;
+  req.fingers = a.fingers;
+  req.initial_orientation_deg = a.orientation_deg;
+  req.hand_center_xy = {pose.x, pose.y};  // the command centres the hand on the pose
+  req.seed = a.seed;
+  req.trial = 0;
+  const physics::GraspResult g = physics::run_grasp(req, physics::GraspOptions{});
+
+  nlohmann::json out;
+  out["object"] = object->name;
+  out["fingers"] = a.fingers;
+  out["initial_orientation_deg"] = g.initial_orientation_deg;
+  out["final_orientation_deg"] = g.final_orientation_deg;
+  out["mu0"] = g.mu0 ? nlohmann::json(*g.mu0) : nlohmann::json(nullptr);
+  out["probes"] = g.probes;
+  out["stable"] = g.stable;
+  out["object_displacement_m"] = g.object_displacement_m;
+  out["sim_steps"] = g.sim_steps;
+  nlohmann::json contacts = nlohmann::json::array();
+  for (const auto& c : g.contacts) {
+    contacts.push_back({{"finger", c.finger}, {"position", vec3(c.position)},
+                        {"normal", vec3(c.normal)}});
+  }
+  out["contacts"] = contacts;
+  // Beyond the contract (fields may be added, never removed).
+  out["object_rotation_deg"] = g.object_rotation_deg;
+  out["probe_disturbance_m"] = g.probe_disturbance_m;
+  out["converged"] = g.converged;
+  out["hit_probe_limit"] = g.hit_probe_limit;
+  out["pose"] = {pose.x, pose.y, pose.yaw_deg};
+  out["seed"] = a.seed;
+  emit_result(out, a.json);
+}
+
+void add_grasp(CLI::App& root) {
+  auto* sub = root.add_subcommand(
+      "grasp", "One haptically guided, probe-based grasp in the Bullet simulation");
+  auto a = std::make_shared<GraspArgs>();
+  sub->add_option("--object", a->object,
+                  "built-in name (box, cube, triangle, cylinder) or mesh file")
+      ->required();
+  sub->add_option("--fingers", a->fingers, "2 (thumb and one finger) or 3")->required();
+  sub->add_option("--orientation", a->orientation_deg,
+                  "start orientation of the hand (deg, ccw; the thumb's direction)")
+      ->required();
+  sub->add_option("--pose", a->pose, "X,Y,YAW: object centre on the table (m) and yaw (deg)")
+      ->capture_default_str();
+  sub->add_option("--scale", a->scale, "scale applied to a mesh file")->capture_default_str();
+  sub->add_option("--up", a->up, "up axis of a mesh file: z or y")->capture_default_str();
+  sub->add_option("--seed", a->seed, "random seed (tactile noise)")->capture_default_str();
+  sub->add_flag("--json", a->json, "print one JSON object on stdout");
+  sub->callback([a] { run_grasp_command(*a); });
+}
+
+}  // namespace
+GRASPCUE_REGISTER_COMMAND(add_grasp);
+}  // namespace graspcue::app

@@ -1,0 +1,110 @@
+// `graspcue render`: one overhead image (and optionally its depth and mask) through the Embree path
+// tracer and the sensor model. Everything is validated before rendering, so bad input writes no file.
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include "app/command.h"
+#include "core/atomic_file.h"
+#include "core/errors.h"
+#include "core/image.h"
+#include "core/object.h"
+#include "core/sha256.h"
+#include "mesh/mesh_loader.h"
+#include "render/renderer.h"
+
+namespace graspcue::app {
+namespace {
+
+struct RenderArgs {
+  std::string object;
+  std::string pose = "0,0,0";
+  double scale = 1.0;
+  std::string up = "z";
+  int width = 320;
+  int height = 240;
+  int spp = 16;
+  double noise = 4.0;
+  uint64_t seed = 1;
+  int threads = 0;
+  std::string out, depth, mask;
+  bool json = false;
+};
+
+void run_render(const RenderArgs& a) {
+  // Sizes and counts first (cheap), then the pose, the output paths and last the object (a mesh
+  // import is the most expensive check).
+  render::RenderOptions opts;
+  opts.width = a.width;
+  opts.height = a.height;
+  opts.spp = a.spp;
+  opts.noise = a.noise;
+  opts.threads = a.threads;
+  if (a.width < 8 || a.width > 4096) throw BadInput("--width: must be in [8, 4096] pixels");
+  if (a.height < 8 || a.height > 4096) throw BadInput("--height: must be in [8, 4096] pixels");
+  if (a.spp < 1 || a.spp > 4096) throw BadInput("--spp: must be in [1, 4096] samples per pixel");
+  if (!(a.noise >= 0.0 && a.noise <= 64.0)) {
+    throw BadInput("--noise: must be in [0, 64] grey levels (0 = noise-free)");
+  }
+  if (a.threads < 0 || a.threads > 256) throw BadInput("--threads: must be in [0, 256] (0 = all)");
+  render::validate(opts, "--");  // e.g. "--spp: width x height x spp is above ..."
+  const Pose2D pose = parse_pose(a.pose, "--pose");
+  if (a.up != "z" && a.up != "y") throw BadInput("--up: must be z or y, got '" + a.up + "'");
+  check_output_path(a.out, "--out");
+  if (!a.depth.empty()) check_output_path(a.depth, "--depth");
+  if (!a.mask.empty()) check_output_path(a.mask, "--mask");
+  if ((!a.depth.empty() && a.depth == a.out) || (!a.mask.empty() && a.mask == a.out) ||
+      (!a.depth.empty() && a.depth == a.mask)) {
+    throw BadInput("--out/--depth/--mask: the output paths must differ");
+  }
+  const ObjectPtr object = mesh::resolve_object(a.object, a.scale, a.up[0], "--object");
+
+  const render::Renderer renderer(opts);
+  const render::RenderOutput img = renderer.render({object, pose}, a.seed, 0);
+  const std::string png = encode_png(img.rgb);
+  write_file_atomic(a.out, png);
+  if (!a.depth.empty()) write_file_atomic(a.depth, encode_png(img.depth_mm));
+  if (!a.mask.empty()) write_file_atomic(a.mask, encode_png(img.mask));
+
+  nlohmann::json out;
+  out["width"] = a.width;
+  out["height"] = a.height;
+  out["spp"] = a.spp;
+  out["noise"] = a.noise;
+  out["seed"] = a.seed;
+  out["sha256"] = sha256_hex(png);
+  out["seconds"] = img.seconds;
+  out["object"] = object->name;
+  out["pose"] = {pose.x, pose.y, pose.yaw_deg};
+  out["rays"] = img.rays;
+  emit_result(out, a.json);
+}
+
+void add_render(CLI::App& root) {
+  auto* sub = root.add_subcommand(
+      "render", "Overhead image of an object on the table (Embree path tracer + sensor noise)");
+  auto a = std::make_shared<RenderArgs>();
+  sub->add_option("--object", a->object, "built-in name (box, cube, triangle, cylinder) or mesh file")
+      ->required();
+  sub->add_option("--pose", a->pose, "X,Y,YAW: centre on the table (m) and yaw (deg, ccw)")
+      ->capture_default_str();
+  sub->add_option("--scale", a->scale, "scale applied to a mesh file")->capture_default_str();
+  sub->add_option("--up", a->up, "up axis of a mesh file: z or y")->capture_default_str();
+  sub->add_option("--width", a->width, "image width, pixels")->capture_default_str();
+  sub->add_option("--height", a->height, "image height, pixels")->capture_default_str();
+  sub->add_option("--spp", a->spp, "path-traced samples per pixel")->capture_default_str();
+  sub->add_option("--noise", a->noise, "read noise std in 8-bit grey levels (0 = noise-free)")
+      ->capture_default_str();
+  sub->add_option("--seed", a->seed, "random seed")->capture_default_str();
+  sub->add_option("--threads", a->threads, "render threads (0 = all; output does not depend on it)")
+      ->capture_default_str();
+  sub->add_option("--out", a->out, "output image (PNG, RGB)")->required();
+  sub->add_option("--depth", a->depth, "output depth map (16-bit PNG, mm along the optical axis)");
+  sub->add_option("--mask", a->mask, "output object mask (8-bit PNG, 255 on the object)");
+  sub->add_flag("--json", a->json, "print one JSON object on stdout");
+  sub->callback([a] { run_render(*a); });
+}
+
+}  // namespace
+GRASPCUE_REGISTER_COMMAND(add_render);
+}  // namespace graspcue::app

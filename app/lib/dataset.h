@@ -1,0 +1,73 @@
+#pragma once
+// `graspcue dataset`: a labelled image dataset for other tools (docs/datasets.md).
+//
+// For every scene of plan_scenes(config): the overhead image (RGB), its depth map (16-bit PNG,
+// millimetres along the optical axis) and the renderer's object mask; the native grasp of every
+// configured finger count (grasp.fingers 2 or 3; "choose" runs both), started at a random
+// orientation from Rng(seed, scene, kNativeStart, fingers) with the hand centred by visual
+// servoing (the image centroid, as inside an experiment); one labels.csv row per image; COCO
+// instances; a manifest with the SHA-256 of every file.
+//
+// Durability: each image triple is written atomically, then a per-image record
+// (DIR/.graspcue/done/NNNNNN.json, also atomic) marks it done; --resume keeps every image whose
+// record parses and whose files still hash to the recorded values, and redoes the rest.
+// labels.csv, coco.json and manifest.json are assembled from the records at the end, in scene
+// order, so the result does not depend on --jobs, on interruptions or on the order of work.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "app/lib/experiment_config.h"
+#include "core/image.h"
+
+namespace graspcue::app {
+
+// Version of the dataset layout (manifest.json "schema"); bump on any incompatible change.
+inline constexpr int kDatasetSchema = 1;
+
+struct DatasetRequest {
+  ExperimentConfig config;
+  std::string config_toml;    // config_to_toml(config): saved in the manifest and the state
+  std::string config_origin;  // what the config came from (file path or built-in), manifest only
+  std::filesystem::path out;
+  bool resume = false;
+  int jobs = 0;  // scenes in parallel; 0 = hardware threads. Results never depend on it.
+};
+
+struct DatasetSummary {
+  int images = 0;   // images in the dataset
+  int written = 0;  // images computed by this run
+  int resumed = 0;  // images kept from an earlier run (--resume)
+  int annotations = 0;
+  int grasps = 0;  // grasps simulated by this run
+  double seconds = 0;
+  double render_seconds = 0;  // summed over workers (scene + empty table renders)
+  double grasp_seconds = 0;   // summed over workers
+  int jobs = 1;
+};
+
+// Writes (or resumes) the dataset. Throws BadInput for an unusable --out (not a folder, not
+// writable, another configuration's dataset, locked by a live process), RunFailure for I/O errors
+// while writing.
+DatasetSummary write_dataset(const DatasetRequest& request);
+
+// --- Pieces with known answers (unit-tested) ----------------------------------------------------
+
+// COCO uncompressed RLE of a mask (pixel != 0 is foreground): run lengths in column-major order
+// (down the first column, then the next), starting with the background run (possibly 0), as
+// pycocotools' frPyObjects / decode expect for {"size": [height, width], "counts": [...]}.
+std::vector<uint32_t> mask_to_rle_counts(const Image8& mask);
+
+// Tight bounding box of the foreground as COCO [x, y, w, h] in pixels (x = column of the first
+// foreground column, w = number of columns spanned), and the foreground pixel count (COCO
+// "area"). Returns false (and leaves the outputs alone) when the mask is empty.
+bool mask_bbox(const Image8& mask, int bbox[4], int64_t* area);
+
+// Column names of labels.csv, in order.
+const std::vector<std::string>& dataset_label_columns();
+
+// File stem of image i: six digits, zero-padded ("000042"); wider past 999999.
+std::string dataset_image_stem(int index);
+
+}  // namespace graspcue::app

@@ -1,0 +1,50 @@
+#pragma once
+// The experiment: the one event loop that owns the trial sequence (DESIGN.md section 1):
+//   scene -> overhead image -> features -> recommendation (orientation, fingers) -> probe-based
+//   grasp -> instance recorded -> learning step -> next trial.
+// Every kind (online, crossval, native) runs through the same loop. Work is split into units
+// (a fold's training stream with its checkpoint; single test or native grasps), each committed
+// durably before the next, so a run can be resumed, sharded and merged with identical results.
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "app/lib/experiment_config.h"
+#include "app/lib/records.h"
+
+namespace graspcue::app {
+
+struct RunOptions {
+  std::filesystem::path out_dir;
+  bool resume = false;
+  int jobs = 1;
+  int shard_index = 0;  // 0-based
+  int shard_count = 1;
+  bool progress_line = false;  // one updating line on stderr (a terminal)
+  int checkpoint_every = 5;    // training trials between learner checkpoints
+};
+
+struct RunSummary {
+  bool complete = false;  // all units of this run (or shard) are done and outputs written
+  int grasps = 0;         // grasps recorded (including resumed ones)
+  int grasps_run = 0;     // grasps run by this process
+  double seconds = 0;
+  nlohmann::json results;  // results.json (complete unsharded runs)
+};
+
+// Parses "I/N" (1-based I); throws BadInput naming --shard.
+void parse_shard(const std::string& text, int* index0, int* count);
+
+// Runs (or resumes) an experiment into options.out_dir. `config_toml` is config_to_toml(config),
+// saved as config.toml and compared on --resume. Throws BadInput for bad input (a folder holding
+// another configuration, a live lock, unknown objects), RunFailure for I/O errors.
+RunSummary run_experiment(const ExperimentConfig& config, const std::string& config_toml,
+                          const RunOptions& options);
+
+// Combines shard folders into out_dir: byte-identical to the unsharded run. Throws BadInput when
+// the parts differ in configuration or program version, overlap, or leave units missing.
+RunSummary merge_parts(const std::vector<std::filesystem::path>& parts,
+                       const std::filesystem::path& out_dir);
+
+}  // namespace graspcue::app

@@ -1,0 +1,149 @@
+#include "app/lib/outputs.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <ctime>
+#include <set>
+
+#include "app/lib/report.h"
+#include "app/version.h"
+#include "core/atomic_file.h"
+#include "core/sha256.h"
+
+namespace graspcue::app {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<const TrialRecord*> select(const std::vector<TrialRecord>& records,
+                                       const std::function<bool(const TrialRecord&)>& keep) {
+  std::vector<const TrialRecord*> out;
+  for (const auto& r : records) {
+    if (keep(r)) out.push_back(&r);
+  }
+  return out;
+}
+
+// Rows that measure the vision controller's predictions: crossval test rows; for online runs the
+// stream itself (each trial is predicted before it is learned from).
+bool is_vision_eval(const ExperimentConfig& c, const TrialRecord& r) {
+  if (r.controller != "vision") return false;
+  return c.kind == "online" ? r.phase == "train" : r.phase == "test";
+}
+
+}  // namespace
+
+std::string trials_csv(const std::vector<TrialRecord>& records) {
+  std::string out = trials_csv_header();
+  for (const auto& r : records) out += trials_csv_row(r);
+  return out;
+}
+
+nlohmann::json make_results(const ExperimentConfig& c, const std::vector<TrialRecord>& records) {
+  nlohmann::json j;
+  j["schema"] = 1;
+  j["name"] = c.name;
+  j["kind"] = c.kind;
+  j["folds"] = nlohmann::json::array();
+  std::set<int> fold_ids;
+  for (const auto& r : records) {
+    if (r.controller == "vision") fold_ids.insert(r.fold);
+  }
+  for (int k : fold_ids) {
+    nlohmann::json f;
+    f["fold"] = k;
+    f["train"] = error_stats(select(records, [&](const TrialRecord& r) {
+      return r.controller == "vision" && r.phase == "train" && r.fold == k;
+    }));
+    f["test"] = error_stats(select(records, [&](const TrialRecord& r) {
+      return is_vision_eval(c, r) && r.fold == k;
+    }));
+    j["folds"].push_back(f);
+  }
+  const auto eval = select(records, [&](const TrialRecord& r) { return is_vision_eval(c, r); });
+  const nlohmann::json all = error_stats(eval);
+  nlohmann::json summary;
+  summary["test_median_error_deg"] = all["median_error_deg"];
+  summary["test_correct_rate"] = all["correct_rate"];
+  summary["test_trials"] = all["trials"];
+  int recommended = 0;
+  for (const TrialRecord* r : eval) recommended += r->recommended_orientation_deg.has_value();
+  summary["test_recommended_rate"] =
+      eval.empty() ? nlohmann::json(nullptr)
+                   : nlohmann::json(std::round(1e9 * recommended / double(eval.size())) / 1e9);
+  summary["per_object"] = nlohmann::json::object();
+  summary["finger_choice"] = nlohmann::json::object();
+  for (const std::string& obj : c.scene.objects) {
+    const auto rows = select(records, [&](const TrialRecord& r) {
+      return is_vision_eval(c, r) && r.object == obj;
+    });
+    nlohmann::json st = error_stats(rows);
+    int rec = 0, two = 0, three = 0;
+    for (const TrialRecord* r : rows) {
+      rec += r->recommended_orientation_deg.has_value();
+      (r->fingers == 2 ? two : three)++;
+    }
+    st["recommended_rate"] =
+        rows.empty() ? nlohmann::json(nullptr)
+                     : nlohmann::json(std::round(1e9 * rec / double(rows.size())) / 1e9);
+    summary["per_object"][obj] = st;
+    summary["finger_choice"][obj] = {{"2", two}, {"3", three}};
+  }
+  j["summary"] = summary;
+  nlohmann::json ctrls = nlohmann::json::object();
+  for (const std::string& ctrl : c.compare.controllers) {
+    auto keep = [&](const TrialRecord& r) {
+      if (r.controller != ctrl) return false;
+      return ctrl == "vision" ? is_vision_eval(c, r) : true;
+    };
+    const auto rows = select(records, keep);
+    if (rows.empty()) continue;
+    nlohmann::json st = controller_stats(rows);
+    st["per_object"] = nlohmann::json::object();
+    for (const std::string& obj : c.scene.objects) {
+      st["per_object"][obj] = controller_stats(
+          select(records, [&](const TrialRecord& r) { return keep(r) && r.object == obj; }));
+    }
+    ctrls[ctrl] = st;
+  }
+  j["controllers"] = ctrls;
+  return j;
+}
+
+void write_final_outputs(const fs::path& dir, const ExperimentConfig& config,
+                         const std::string& config_toml, const std::vector<TrialRecord>& records,
+                         const std::map<int, nlohmann::json>& models) {
+  std::vector<std::string> files = {"config.toml"};
+  write_file_atomic(dir / "trials.csv", trials_csv(records));
+  files.push_back("trials.csv");
+  const nlohmann::json results = make_results(config, records);
+  write_file_atomic(dir / "results.json", results.dump(2) + "\n");
+  files.push_back("results.json");
+  for (const std::string& f : write_report(dir, config, records, models, results)) {
+    files.push_back(f);
+  }
+  nlohmann::json manifest;
+  manifest["schema"] = 1;
+  manifest["program"] = "graspcue";
+  manifest["program_version"] = kVersion;
+  manifest["name"] = config.name;
+  manifest["seed"] = config.seed;
+  manifest["kind"] = config.kind;
+  manifest["config_sha256"] = sha256_hex(config_toml);
+  char host[256] = {0};
+  ::gethostname(host, sizeof host - 1);
+  manifest["host"] = host;
+  std::error_code ec;
+  manifest["out_dir"] = fs::absolute(dir, ec).string();
+  const std::time_t now = std::time(nullptr);
+  char stamp[64];
+  std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  manifest["written_at"] = stamp;
+  nlohmann::json hashes = nlohmann::json::object();
+  for (const std::string& f : files) hashes[f] = sha256_hex(read_file(dir / f, "manifest"));
+  manifest["files"] = hashes;
+  write_file_atomic(dir / "manifest.json", manifest.dump(2) + "\n");
+}
+
+}  // namespace graspcue::app

@@ -1,0 +1,219 @@
+#include "app/lib/records.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <tuple>
+
+#include "core/errors.h"
+
+namespace graspcue::app {
+namespace {
+
+const char* kColumns[] = {"fold", "phase", "trial", "controller", "object", "object_x_m",
+                          "object_y_m", "object_yaw_deg", "fingers", "initial_orientation_deg",
+                          "recommended_orientation_deg", "final_orientation_deg", "error_deg",
+                          "correct", "mu0", "probes", "stable", "outlier",
+                          "recorded_orientation_deg", "feature_id", "model_features",
+                          "hand_center_error_m", "sim_steps", "new_features"};
+constexpr int kNumColumns = sizeof(kColumns) / sizeof(kColumns[0]);
+
+std::string num(double x, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, x);
+  std::string s = buf;
+  if (s == "-0" || s.find_first_not_of("-0.") == std::string::npos) {
+    // Normalise negative zero so equal values print equally.
+    std::snprintf(buf, sizeof buf, "%.*f", decimals, 0.0);
+    s = buf;
+  }
+  return s;
+}
+std::string opt(const std::optional<double>& x, int decimals) {
+  return x ? num(*x, decimals) : std::string();
+}
+
+// A CSV field that may need quoting (object names are mesh paths and may contain commas).
+std::string field(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) out += (c == '"') ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  bool quoted = false;
+  for (size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        cur += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        cur += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+}  // namespace
+
+std::string trials_csv_header() {
+  std::string s;
+  for (int i = 0; i < kNumColumns; ++i) s += (i ? "," : "") + std::string(kColumns[i]);
+  return s + "\n";
+}
+
+std::string trials_csv_row(const TrialRecord& r) {
+  std::ostringstream o;
+  o << r.fold << ',' << r.phase << ',' << r.trial << ',' << r.controller << ',' << field(r.object)
+    << ',' << num(r.object_x_m, 6) << ',' << num(r.object_y_m, 6) << ','
+    << num(r.object_yaw_deg, 4) << ',' << r.fingers << ',' << num(r.initial_orientation_deg, 4)
+    << ',' << opt(r.recommended_orientation_deg, 4) << ',' << num(r.final_orientation_deg, 4)
+    << ',' << opt(r.error_deg, 4) << ',' << (r.correct ? (*r.correct ? "1" : "0") : "") << ','
+    << opt(r.mu0, 6) << ',' << r.probes << ',' << (r.stable ? 1 : 0) << ','
+    << (r.outlier ? 1 : 0) << ',' << opt(r.recorded_orientation_deg, 4) << ',' << r.feature_id
+    << ',' << r.model_features << ',' << num(r.hand_center_error_m, 6) << ',' << r.sim_steps
+    << ',' << (r.new_features ? 1 : 0) << '\n';
+  return o.str();
+}
+
+TrialRecord parse_trials_csv_row(const std::string& line_in, const std::string& origin) {
+  std::string line = line_in;
+  if (!line.empty() && line.back() == '\n') line.pop_back();
+  const std::vector<std::string> f = split_csv(line);
+  if (static_cast<int>(f.size()) != kNumColumns) {
+    throw BadInput(origin + ": expected " + std::to_string(kNumColumns) + " columns, got " +
+                   std::to_string(f.size()));
+  }
+  auto number = [&](int i) {
+    char* end = nullptr;
+    const double v = std::strtod(f[i].c_str(), &end);
+    if (f[i].empty() || *end != '\0' || !std::isfinite(v)) {
+      throw BadInput(origin + ": column " + kColumns[i] + ": '" + f[i] + "' is not a number");
+    }
+    return v;
+  };
+  auto optional = [&](int i) -> std::optional<double> {
+    if (f[i].empty()) return std::nullopt;
+    return number(i);
+  };
+  TrialRecord r;
+  r.fold = static_cast<int>(number(0));
+  r.phase = f[1];
+  r.trial = static_cast<int>(number(2));
+  r.controller = f[3];
+  r.object = f[4];
+  r.object_x_m = number(5);
+  r.object_y_m = number(6);
+  r.object_yaw_deg = number(7);
+  r.fingers = static_cast<int>(number(8));
+  r.initial_orientation_deg = number(9);
+  r.recommended_orientation_deg = optional(10);
+  r.final_orientation_deg = number(11);
+  r.error_deg = optional(12);
+  if (!f[13].empty()) r.correct = number(13) != 0;
+  r.mu0 = optional(14);
+  r.probes = static_cast<int>(number(15));
+  r.stable = number(16) != 0;
+  r.outlier = number(17) != 0;
+  r.recorded_orientation_deg = optional(18);
+  r.feature_id = static_cast<int>(number(19));
+  r.model_features = static_cast<int>(number(20));
+  r.hand_center_error_m = number(21);
+  r.sim_steps = static_cast<long long>(number(22));
+  r.new_features = number(23) != 0;
+  return r;
+}
+
+void sort_records(std::vector<TrialRecord>& records) {
+  auto key = [](const TrialRecord& r) {
+    return std::make_tuple(r.fold, r.phase == "train" ? 0 : 1, r.controller, r.trial, r.fingers);
+  };
+  std::stable_sort(records.begin(), records.end(),
+                   [&](const TrialRecord& a, const TrialRecord& b) { return key(a) < key(b); });
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(pos));
+  const size_t hi = std::min(v.size() - 1, lo + 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+double median(std::vector<double> v) { return quantile(std::move(v), 0.5); }
+
+namespace {
+nlohmann::json number_or_null(double x) {
+  if (!std::isfinite(x)) return nullptr;
+  // Round to 1e-9 so the JSON text does not carry summation noise.
+  return std::round(x * 1e9) / 1e9;
+}
+}  // namespace
+
+nlohmann::json error_stats(const std::vector<const TrialRecord*>& rows) {
+  std::vector<double> errors;
+  int correct = 0;
+  for (const TrialRecord* r : rows) {
+    if (!r->error_deg) continue;
+    errors.push_back(*r->error_deg);
+    correct += (r->correct && *r->correct) ? 1 : 0;
+  }
+  double sum = 0;
+  for (double e : errors) sum += std::fabs(e);
+  nlohmann::json j;
+  j["trials"] = errors.size();
+  j["median_error_deg"] = number_or_null(median(errors));
+  j["correct_rate"] =
+      errors.empty() ? nlohmann::json(nullptr) : number_or_null(double(correct) / errors.size());
+  j["mean_abs_error_deg"] =
+      errors.empty() ? nlohmann::json(nullptr) : number_or_null(sum / errors.size());
+  return j;
+}
+
+nlohmann::json controller_stats(const std::vector<const TrialRecord*>& rows) {
+  std::vector<double> mu0s, probes;
+  int single = 0, over20 = 0, stable = 0, infeasible = 0;
+  for (const TrialRecord* r : rows) {
+    if (r->mu0) {
+      mu0s.push_back(*r->mu0);
+    } else {
+      ++infeasible;
+    }
+    probes.push_back(r->probes);
+    single += r->probes == 1;
+    over20 += r->probes > 20;
+    stable += r->stable;
+  }
+  const double n = static_cast<double>(rows.size());
+  nlohmann::json j;
+  j["trials"] = rows.size();
+  j["mu0_median"] = number_or_null(median(mu0s));
+  j["mu0_p90"] = number_or_null(quantile(mu0s, 0.9));
+  j["probes_median"] = number_or_null(median(probes));
+  j["single_probe_fraction"] = rows.empty() ? nlohmann::json(nullptr) : number_or_null(single / n);
+  j["over20_fraction"] = rows.empty() ? nlohmann::json(nullptr) : number_or_null(over20 / n);
+  j["stable_fraction"] = rows.empty() ? nlohmann::json(nullptr) : number_or_null(stable / n);
+  j["infeasible_fraction"] =
+      rows.empty() ? nlohmann::json(nullptr) : number_or_null(infeasible / n);
+  return j;
+}
+
+}  // namespace graspcue::app

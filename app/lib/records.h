@@ -1,0 +1,58 @@
+#pragma once
+// One row of trials.csv per grasp, the statistics of results.json, and their text forms.
+// Text forms are pure functions of the records (fixed formatting, fixed order), so the same
+// configuration gives byte-identical files.
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace graspcue::app {
+
+struct TrialRecord {
+  int fold = 0;
+  std::string phase;       // "train" | "test"
+  int trial = 0;           // scene index (the key of all its random streams)
+  std::string controller;  // "native2" | "native3" | "vision"
+  std::string object;
+  double object_x_m = 0, object_y_m = 0, object_yaw_deg = 0;
+  int fingers = 2;
+  double initial_orientation_deg = 0;
+  std::optional<double> recommended_orientation_deg;  // vision trials with a recommendation
+  double final_orientation_deg = 0;
+  // Error of the orientation the grasp started from (the recommendation, or the random start when
+  // there was none) against the final one, modulo the object's symmetry. Empty for native trials.
+  std::optional<double> error_deg;
+  std::optional<bool> correct;  // error_deg < t_e
+  std::optional<double> mu0;    // empty when infeasible
+  int probes = 0;
+  bool stable = false;
+  bool outlier = false;  // the recorded training signal was replaced by a random orientation
+  // Extras (the contract allows more columns).
+  std::optional<double> recorded_orientation_deg;  // training signal given to the learner
+  int feature_id = -1;                             // feature behind the recommendation
+  int model_features = 0;                          // features in the model when recommending
+  double hand_center_error_m = 0;                  // servoing error (diagnostic only)
+  long long sim_steps = 0;
+  bool new_features = false;  // the learner asked for new features after this trial
+};
+
+std::string trials_csv_header();
+std::string trials_csv_row(const TrialRecord& r);
+// Parses a row written by trials_csv_row (journal replay, merge). Throws BadInput on malformed.
+TrialRecord parse_trials_csv_row(const std::string& line, const std::string& origin);
+
+// Canonical order of rows in trials.csv: fold, phase (train before test), controller, trial,
+// fingers.
+void sort_records(std::vector<TrialRecord>& records);
+
+// {"trials", "median_error_deg", "correct_rate", "mean_abs_error_deg"} over rows with an error.
+nlohmann::json error_stats(const std::vector<const TrialRecord*>& rows);
+// {"mu0_median", "mu0_p90", "probes_median", "single_probe_fraction", "over20_fraction",
+//  "trials", "stable_fraction", "infeasible_fraction"}.
+nlohmann::json controller_stats(const std::vector<const TrialRecord*>& rows);
+
+double median(std::vector<double> v);
+double quantile(std::vector<double> v, double q);  // linear interpolation (type 7)
+
+}  // namespace graspcue::app

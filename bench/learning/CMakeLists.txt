@@ -1,0 +1,1 @@
+graspcue_add_bench(bench_learning SOURCES bench_learning.cpp LIBS graspcue_learning)

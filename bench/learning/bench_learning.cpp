@@ -1,0 +1,111 @@
+// Benchmarks of the learning module (numbers in docs/performance.md, learning section):
+//   BM_FitMixtureIcl        K = 1..5 with ICL on 200 angles (target < 5 ms)
+//   BM_Reestimate500x200    re-estimating 500 features x 200 instances on 2 threads (< 1 s)
+//   BM_Ksd10k               KSD threshold of 10,000 instances (< 1 ms)
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <vector>
+
+#include "core/angles.h"
+#include "core/rng.h"
+#include "learning/ks.h"
+#include "learning/learner.h"
+#include "learning/mixture.h"
+
+namespace gl = graspcue::learning;
+using graspcue::Purpose;
+using graspcue::Rng;
+
+namespace {
+
+// Wrapped normal noise is close enough to von Mises for timing purposes.
+std::vector<double> three_mode_angles(int n, uint64_t seed) {
+  Rng rng(seed, 0, Purpose::kTest, 0);
+  const double mu[] = {350, 100, 220}, sd[] = {7, 12, 15};
+  std::vector<double> out;
+  for (int i = 0; i < n; ++i) {
+    const int k = static_cast<int>(rng.below(3));
+    out.push_back(graspcue::wrap_deg(mu[k] + sd[k] * rng.normal()));
+  }
+  return out;
+}
+
+void BM_FitMixtureIcl(benchmark::State& state) {
+  const std::vector<double> data = three_mode_angles(200, 1);
+  gl::MixtureOptions opts;  // kmax 5, every K tried (the CLI's setting)
+  for (auto _ : state) {
+    gl::MixtureFit fit = gl::fit_mixture(data, opts);
+    benchmark::DoNotOptimize(fit.loglik);
+  }
+}
+BENCHMARK(BM_FitMixtureIcl)->Unit(benchmark::kMillisecond);
+
+void BM_FitMixtureIclUniform(benchmark::State& state) {
+  Rng rng(2, 0, Purpose::kTest, 0);
+  std::vector<double> data;
+  for (int i = 0; i < 200; ++i) data.push_back(360 * rng.uniform());
+  gl::MixtureOptions opts;
+  for (auto _ : state) {
+    gl::MixtureFit fit = gl::fit_mixture(data, opts);
+    benchmark::DoNotOptimize(fit.loglik);
+  }
+}
+BENCHMARK(BM_FitMixtureIclUniform)->Unit(benchmark::kMillisecond);
+
+// 500 features, 200 instances: one object type in half the trials; a quarter of the features
+// respond to it consistently (strong, theta_f = yaw + c), the rest are noise.
+gl::FingerModel make_model(int features, int instances) {
+  gl::FingerModel model(2, gl::LearnerOptions{});
+  for (int f = 0; f < features; ++f) model.add_feature({{"f", f}});
+  Rng rng(7, 0, Purpose::kTest, 1);
+  gl::Recommendation exact;  // marks each grasp as correctly predicted: no re-estimation inside
+  exact.has_value = true;
+  for (int t = 0; t < instances; ++t) {
+    const bool target = rng.uniform() < 0.5;
+    const double yaw = 360 * rng.uniform();
+    const double theta_hand = graspcue::wrap_deg(yaw + 30);
+    std::vector<gl::FeatureResponse> resp(features);
+    for (int f = 0; f < features; ++f) {
+      if (f % 4 == 0 && target) {
+        resp[f] = {0.8 + 0.2 * rng.uniform(), yaw + 10.0 * f + 3 * rng.normal()};
+      } else {
+        resp[f] = {0.7 * rng.uniform(), 360 * rng.uniform()};
+      }
+    }
+    exact.theta_hand_deg = theta_hand;
+    Rng r2(7, t, Purpose::kTest, 2);
+    model.learn(resp, theta_hand, 0.1, exact, r2);
+  }
+  return model;
+}
+
+void BM_Reestimate500x200(benchmark::State& state) {
+  const gl::FingerModel base = make_model(500, 200);
+  for (auto _ : state) {
+    state.PauseTiming();
+    gl::FingerModel m = base;
+    m.set_max_threads(static_cast<int>(state.range(0)));
+    state.ResumeTiming();
+    m.reestimate_all();
+    benchmark::DoNotOptimize(m.num_features());
+  }
+}
+BENCHMARK(BM_Reestimate500x200)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_Ksd10k(benchmark::State& state) {
+  Rng rng(3, 0, Purpose::kTest, 0);
+  std::vector<double> s(10000);
+  std::vector<bool> c(10000);
+  for (int i = 0; i < 10000; ++i) {
+    c[i] = rng.uniform() < 0.4;
+    s[i] = std::round((c[i] ? 0.3 + 0.7 * rng.uniform() : rng.uniform()) * 1000) / 1000;
+  }
+  for (auto _ : state) {
+    gl::KsThreshold k = gl::ks_threshold(s, c);
+    benchmark::DoNotOptimize(k.distance);
+  }
+}
+BENCHMARK(BM_Ksd10k)->Unit(benchmark::kMicrosecond);
+
+}  // namespace

@@ -1,0 +1,1 @@
+graspcue_add_bench(bench_physics_mu0 SOURCES bench_mu0.cpp LIBS graspcue_physics)

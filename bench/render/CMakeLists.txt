@@ -1,0 +1,1 @@
+graspcue_add_bench(bench_render SOURCES bench_render.cpp LIBS graspcue_render)

@@ -1,0 +1,107 @@
+// Render throughput against the raw-Embree limit (docs/performance.md, render section).
+//   bench_render --benchmark_filter=. --benchmark_min_time=1
+// Counters: Mrays/s over the wall clock of one image (the full renderer counts every logical ray:
+// primary, shadow, bounce, including those it answers without Embree: analytic table plane and
+// rays that miss the object's bounding box).
+#include <benchmark/benchmark.h>
+
+#include "core/image.h"
+#include "core/object.h"
+#include "render/renderer.h"
+
+namespace {
+using graspcue::make_builtin_object;
+using graspcue::render::RenderOptions;
+using graspcue::render::Renderer;
+using graspcue::render::SceneDesc;
+
+SceneDesc box_scene() { return {make_builtin_object("box"), {0.01, -0.005, 25.0}}; }
+
+RenderOptions options(int threads, int spp = 16) {
+  RenderOptions o;
+  o.threads = threads;
+  o.spp = spp;
+  return o;
+}
+
+// The full renderer: path tracing + sensor model, 320 x 240, 16 spp.
+void BM_Render(benchmark::State& state) {
+  const Renderer r(options(static_cast<int>(state.range(0))));
+  const SceneDesc scene = box_scene();
+  uint64_t rays = 0, trial = 0;
+  for (auto _ : state) {
+    const auto out = r.render(scene, 1, trial++);
+    rays += out.rays;
+    benchmark::DoNotOptimize(out.rgb.data.data());
+  }
+  state.counters["rays/s"] = benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_Render)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The empty table (rendered once per scene for segmentation by differencing).
+void BM_RenderEmptyTable(benchmark::State& state) {
+  const Renderer r(options(static_cast<int>(state.range(0))));
+  uint64_t rays = 0, trial = 0;
+  for (auto _ : state) {
+    const auto out = r.render({nullptr, {}}, 1, trial++);
+    rays += out.rays;
+    benchmark::DoNotOptimize(out.rgb.data.data());
+  }
+  state.counters["rays/s"] = benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_RenderEmptyTable)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Path tracing only (no sensor model), one thread.
+void BM_RenderLinear(benchmark::State& state) {
+  const Renderer r(options(1));
+  const SceneDesc scene = box_scene();
+  uint64_t rays = 0, trial = 0;
+  for (auto _ : state) {
+    const auto out = r.render_linear(scene, 1, trial++);
+    rays += out.rays;
+    benchmark::DoNotOptimize(out.rgb.data.data());
+  }
+  state.counters["rays/s"] = benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_RenderLinear)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Sensor model alone on a 320 x 240 linear image, one thread.
+void BM_Sensor(benchmark::State& state) {
+  graspcue::ImageF lin(320, 240, 3, 0.2f);
+  RenderOptions o = options(1);
+  uint64_t trial = 0;
+  for (auto _ : state) {
+    auto img = graspcue::render::apply_sensor(lin, o, 1, trial++);
+    benchmark::DoNotOptimize(img.data.data());
+  }
+}
+BENCHMARK(BM_Sensor)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Renderer construction (table texture cache); done once per experiment.
+void BM_RendererConstruction(benchmark::State& state) {
+  for (auto _ : state) {
+    Renderer r(options(1));
+    benchmark::DoNotOptimize(&r);
+  }
+}
+BENCHMARK(BM_RendererConstruction)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The limit: the same scene entirely in Embree, primary + shadow + one bounce per sample, no
+// shading, one thread; arg 0 = rtcIntersect1/rtcOccluded1, 1 = 4 x 4 packets (rtcIntersect16).
+void BM_RawEmbree(benchmark::State& state) {
+  const RenderOptions o = options(1);
+  const SceneDesc scene = box_scene();
+  uint64_t rays = 0, seed = 1;
+  double seconds = 0;
+  for (auto _ : state) {
+    const auto res = graspcue::render::trace_raw_embree(scene, o, seed++, state.range(0) != 0);
+    rays += res.rays;
+    seconds += res.seconds;
+    benchmark::DoNotOptimize(res.checksum);
+  }
+  state.counters["rays/s"] = benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
+  state.counters["trace_only_rays/s"] = static_cast<double>(rays) / seconds;
+}
+BENCHMARK(BM_RawEmbree)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace

@@ -1,0 +1,212 @@
+#pragma once
+// The learner of paper section 4: an instance list per finger count, one von Mises mixture of
+// offsets Delta theta = theta_H - theta_f and one KSD threshold per feature, the recommender, the
+// EM-style alternation of section 4.2, pruning, the finger choice of Eq. 5, and a versioned file.
+//
+// It works on plain data. Features are opaque: the experiment loop owns the feature objects,
+// measures every feature of a model on the trial's image and hands over one FeatureResponse per
+// feature, in the order of FingerModel::feature_ids(). A feature's definition is stored only as a
+// JSON blob, for saving and loading. The learner never sees the object's identity or symmetry.
+//
+// Conventions (DESIGN.md section 7): image angles counterclockwise, equal to world yaw;
+// Delta theta = theta_H - theta_f; the recommendation is theta_h = theta_f + Delta theta_k; the
+// error of a prediction is the correction the haptic controller made, |theta_H - theta_h| wrapped
+// to [0, 180]; a prediction is correct when that error is below t_e.
+//
+// Use from the experiment loop (one FingerModel per finger count, inside a Learner):
+//   auto resp = measure(model.feature_ids());             // one response per feature
+//   Recommendation rec = model.recommend(resp);            // or learner.choose(resp2, resp3)
+//   grasp starting at rec.theta_hand_deg if rec.has_value, else at a random orientation
+//   LearnOutcome out = model.learn(resp, theta_H, mu0, rec, rng);   // training trials only
+//   if (out.want_new_features) {                           // sample one primitive, expand one
+//     model.add_feature(primitive_json, response_of_primitive_on_this_image);
+//     if (out.expand_feature_id >= 0) model.add_feature(compound_json, its_response_here);
+//   }
+#include <cstdint>
+#include <filesystem>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <vector>
+
+#include "core/rng.h"
+#include "learning/mixture.h"
+#include "learning/options.h"
+
+namespace graspcue::learning {
+
+// One feature's response on one image: s_f in [0, 1] and its orientation theta_f in degrees.
+struct FeatureResponse {
+  double strength = 0;
+  double orientation_deg = 0;
+};
+
+struct Recommendation {
+  bool has_value = false;
+  double theta_hand_deg = 0;   // theta_f + Delta theta_k, in [0, 360)
+  int feature_id = -1;         // the feature consulted
+  int mode = -1;               // index into that feature's mixture components
+  double kappa = 0;            // the mode's concentration
+  double delta_theta_deg = 0;  // the mode's Delta theta
+  double ksd = 0;              // the feature's KSD
+  int mode_points = 0;         // points supporting the mode
+  // Eq. 5 for this feature and mode over its super-threshold instances (NaN when none has a mu0).
+  double expected_mu0 = std::numeric_limits<double>::quiet_NaN();
+};
+
+// A feature's learned state, for reports and tests.
+struct FeatureSummary {
+  int id = -1;
+  int observations = 0;
+  bool has_threshold = false;
+  double threshold = 0;
+  double ksd = 0;
+  MixtureFit mixture;  // fitted to the offsets of the super-threshold observations
+  int best_mode = -1;  // usable mode the recommender would take, -1 when none
+  int64_t created_at = 0;  // instance index at creation
+  int64_t last_used = 0;   // instance index of the last grasp it recommended (or created_at)
+  int uses = 0;
+};
+
+struct LearnOutcome {
+  bool want_new_features = false;  // the re-prediction was still wrong: add a primitive and a compound
+  int expand_feature_id = -1;      // the existing feature to expand into a compound (-1: none)
+  bool was_correct = false;        // the executed recommendation's error < t_e (false if none)
+  double error_deg = std::numeric_limits<double>::quiet_NaN();  // of the executed recommendation
+  bool reestimated = false;        // thresholds and mixtures were re-estimated
+  Recommendation reprediction;     // the new prediction after re-estimation (if reestimated)
+  std::vector<int> pruned;         // feature ids discarded by this call
+};
+
+class FingerModel {
+ public:
+  FingerModel(int fingers, LearnerOptions options);
+
+  int fingers() const { return fingers_; }
+  const LearnerOptions& options() const { return options_; }
+  int num_features() const { return static_cast<int>(features_.size()); }
+  int64_t num_instances() const { return static_cast<int64_t>(instances_.size()); }
+  // Ids of the current features, in the order responses must be given.
+  std::vector<int> feature_ids() const;
+  const nlohmann::json& feature_definition(int id) const;  // throws std::out_of_range
+  FeatureSummary feature_summary(int id) const;           // throws std::out_of_range
+
+  // Adds a feature and returns its id. `response_on_latest_trial` is its response on the image of
+  // the most recently learned grasp (the one that asked for it), recorded as an observation of that
+  // instance; pass nullopt when there is none (e.g. features created before any grasp). Beyond
+  // max_features the longest-unused feature is evicted first.
+  int add_feature(nlohmann::json definition,
+                  std::optional<FeatureResponse> response_on_latest_trial = std::nullopt);
+
+  // Section 4.2: among features with a threshold, s_f > t_f and a usable mode, the one with the
+  // largest KSD (ties: the older feature); its usable mode (>= min_points_per_mode points,
+  // kappa >= kappa_min) with the largest kappa; theta_h = theta_f + Delta theta.
+  Recommendation recommend(const std::vector<FeatureResponse>& responses) const;
+
+  // Records one grasp (one instance: every feature's response, theta_H, mu0 (NaN when unknown or
+  // infeasible: excluded from Eq. 5), and each feature's prediction error under its current model)
+  // and runs the section 4.2 step: if `used` is missing or wrong by t_e or more, re-estimates every
+  // threshold and mixture and predicts again; if that is still wrong, asks for new features.
+  // `rng` only picks the feature to expand (weighted by its strength on this image).
+  LearnOutcome learn(const std::vector<FeatureResponse>& responses, double theta_hand_deg,
+                     double mu0, const Recommendation& used, Rng& rng);
+
+  // Re-estimates every feature's threshold and mixture (parallel across features with TBB; the
+  // result does not depend on the thread count).
+  void reestimate_all();
+  // Discards features not used for prune_unused_after grasps; returns their ids.
+  std::vector<int> prune();
+  // Caps the threads of reestimate_all (0: TBB's default).
+  void set_max_threads(int threads) { max_threads_ = threads; }
+
+  nlohmann::json to_json() const;
+  // Throws BadInput (naming `what`) when the JSON is not a model of this schema.
+  static FingerModel from_json(const nlohmann::json& j, const LearnerOptions& options,
+                               const std::string& what = "model");
+
+  // Internal state (public for the implementation's free functions; not part of the API).
+  struct Observation {
+    int64_t instance = 0;
+    double strength = 0;
+    double orientation_deg = 0;
+    double stored_error_deg = std::numeric_limits<double>::quiet_NaN();  // NaN: no model then
+  };
+  struct Instance {
+    double theta_hand_deg = 0;
+    double mu0 = std::numeric_limits<double>::quiet_NaN();
+    bool recommended = false;
+    double recommended_deg = 0;
+    int used_feature = -1;
+  };
+  struct Feature {
+    int id = -1;
+    nlohmann::json definition;
+    int64_t created_at = 0;
+    int64_t last_used = 0;
+    int uses = 0;
+    std::vector<Observation> observations;
+    bool has_threshold = false;
+    double threshold = 0;
+    double ksd = 0;
+    MixtureFit mixture;
+    int best_mode = -1;
+  };
+
+ private:
+  void reestimate_feature(Feature* f) const;
+  int find_index(int id) const;
+
+  int fingers_;
+  LearnerOptions options_;
+  int next_id_ = 0;
+  int64_t learn_calls_ = 0;
+  int max_threads_ = 0;
+  std::vector<Feature> features_;
+  std::vector<Instance> instances_;
+};
+
+// Eq. 5: sum_i mu0_i f_vM(theta_i) / sum_i f_vM(theta_i) with f_vM the mode's density at the
+// instance's offset theta_i; non-finite mu0 are skipped; NaN when nothing is left.
+double expected_mu0(const std::vector<double>& offsets_deg, const std::vector<double>& mu0,
+                    double mode_mu_deg, double kappa);
+
+// The finger choice: the count whose recommendation has the lower E^[M0]; a recommendation without
+// an estimate counts as worse than one with; ties and two unknowns go to 2 fingers. 0 when neither
+// model recommends anything.
+int choose_fingers(const Recommendation& two, const Recommendation& three);
+
+struct FingerChoice {
+  int fingers = 0;  // 2, 3, or 0 when neither model recommends (the caller picks)
+  Recommendation recommendation;  // of the chosen count
+  Recommendation two, three;      // both, for logging
+};
+
+class Learner {
+ public:
+  static constexpr const char* kSchema = "graspcue-learner";
+  static constexpr int kVersion = 1;
+
+  explicit Learner(LearnerOptions options = {});
+  const LearnerOptions& options() const { return options_; }
+  FingerModel& model(int fingers);  // 2 or 3; throws std::invalid_argument otherwise
+  const FingerModel& model(int fingers) const;
+
+  // responses2 / responses3: the responses of model(2) / model(3)'s features on this image.
+  FingerChoice choose(const std::vector<FeatureResponse>& responses2,
+                      const std::vector<FeatureResponse>& responses3) const;
+
+  // {"schema": "graspcue-learner", "version": 1, "options": {...}, "models": [{...}, {...}]}.
+  nlohmann::json to_json() const;
+  // The stored options are informational; the model runs with `options` (the current config).
+  // Throws BadInput naming `what` on a wrong schema, an unknown version or malformed content.
+  static Learner from_json(const nlohmann::json& j, const LearnerOptions& options,
+                           const std::string& what = "model");
+  void save(const std::filesystem::path& path) const;  // atomic; RunFailure on I/O errors
+  static Learner load(const std::filesystem::path& path, const LearnerOptions& options);
+
+ private:
+  LearnerOptions options_;
+  std::vector<FingerModel> models_;  // [0]: 2 fingers, [1]: 3 fingers
+};
+
+}  // namespace graspcue::learning

@@ -1,0 +1,54 @@
+#pragma once
+// The learner's tunables: TOML section [learning] (core/options.h protocol). The lead's config layer
+// adds training_signal_noise_deg and outlier_fraction to the same section; they belong to the
+// experiment, not to the learner.
+namespace graspcue::learning {
+
+struct LearnerOptions {
+  double error_threshold_deg = 15.0;  // t_e: a prediction with error < t_e is correct
+  double kappa_min = 15.0;            // a mode is usable only with kappa >= kappa_min
+  double kappa_max = 500.0;           // cap on every kappa (the likelihood is unbounded)
+  int kmax = 5;                       // largest number of mixture components tried
+  int min_points_per_mode = 3;        // a component must keep this many points; a usable mode too
+  int mixture_restarts = 3;           // deterministic restarts per K >= 2
+  int mixture_stop_after_worse = 2;   // stop raising K after this many K below the best ICL (0: off)
+  int em_passes = 2;                  // E (labels, KSD) / M (mixture) passes per re-estimation
+  bool one_sided_ks = true;           // threshold maximises F_false - F_correct (see docs)
+  int prune_every = 25;               // prune every this many learned grasps (per finger model)
+  int prune_unused_after = 100;       // drop features not used for this many grasps (and that old)
+  int max_features = 500;             // per finger model; the longest-unused is evicted beyond it
+
+  template <class V>
+  void visit(V& v) {
+    v.field("error_threshold_deg", error_threshold_deg,
+            "t_e: a prediction whose error (the haptic correction) is below this is correct", 0.1,
+            180.0);
+    v.field("kappa_min", kappa_min,
+            "smallest von Mises concentration of a mode the recommender may use (15 ~ 15 deg "
+            "spread)",
+            0.0, 1e4);
+    v.field("kappa_max", kappa_max, "cap on every fitted von Mises concentration", 1.0, 1e5);
+    v.field("kmax", kmax, "largest number of von Mises components tried per feature (ICL picks)",
+            1, 20);
+    v.field("min_points_per_mode", min_points_per_mode,
+            "points a mixture component must keep, and that a mode needs to be used", 1, 1000);
+    v.field("mixture_restarts", mixture_restarts, "deterministic restarts per K >= 2", 1, 50);
+    v.field("mixture_stop_after_worse", mixture_stop_after_worse,
+            "stop trying larger K after this many consecutive K below the best ICL (0 = try all)",
+            0, 20);
+    v.field("em_passes", em_passes,
+            "label/threshold (E) and mixture (M) passes per feature re-estimation", 1, 10);
+    v.field("one_sided_ks", one_sided_ks,
+            "threshold maximises F_false - F_correct (stronger responses more often correct); "
+            "false: the two-sided KS statistic");
+    v.field("prune_every", prune_every, "prune unused features every this many learned grasps", 1,
+            1000000);
+    v.field("prune_unused_after", prune_unused_after,
+            "a feature not chosen for this many grasps (and at least that old) is discarded", 1,
+            10000000);
+    v.field("max_features", max_features,
+            "features per finger model; beyond it the longest-unused one is evicted", 1, 1000000);
+  }
+};
+
+}  // namespace graspcue::learning

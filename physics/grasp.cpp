@@ -1,0 +1,407 @@
+// The probe-based grasp controller (DESIGN.md section 3, docs/physics.md). It sees only what a
+// real hand sees: its joint positions and the tactile contacts (point and normal, with noise).
+// Object shape and pose stay inside the simulation (HandSim) and the sensor model (ObjectSurface).
+#include "physics/grasp.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "core/angles.h"
+#include "core/rng.h"
+#include "physics/hand_sim.h"
+#include "physics/mu0.h"
+#include "physics/object_surface.h"
+
+namespace graspcue::physics {
+namespace {
+
+struct Contact {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();  // world
+  Eigen::Vector3d n = Eigen::Vector3d::UnitX();  // unit, into the object
+};
+
+double force_residual(const std::vector<Contact>& c) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (const auto& k : c) sum += k.n;
+  return sum.squaredNorm();
+}
+
+Eigen::Vector3d moment_residual(const std::vector<Contact>& c) {
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& k : c) centroid += k.p;
+  centroid /= static_cast<double>(c.size());
+  Eigen::Vector3d m = Eigen::Vector3d::Zero();
+  for (const auto& k : c) m += (k.p - centroid).cross(k.n);
+  return m;
+}
+
+std::optional<double> mu0_of(const std::vector<Contact>& c) {
+  std::vector<ContactPoint> points;
+  for (const auto& k : c) points.push_back({k.p, k.n});
+  const Mu0Result r = compute_mu0(points);
+  if (!r.feasible || !std::isfinite(r.mu0)) return std::nullopt;
+  return r.mu0;
+}
+
+// The horizontal surface tangent at a contact (the direction a finger can slide in).
+Eigen::Vector3d tangent_of(const Contact& c) {
+  Eigen::Vector3d t(-c.n.y(), c.n.x(), 0);
+  const double len = t.norm();
+  return len > 1e-9 ? Eigen::Vector3d(t / len) : Eigen::Vector3d::Zero();
+}
+
+// The step along finger j's tangent that zeroes the linearised moment (DESIGN.md section 3):
+// moving p_j by s t_j changes m by s (t_j x n_j - t_j x sum(n) / N); least squares for s.
+double proposed_step(const std::vector<Contact>& c, size_t j, double max_step) {
+  const Eigen::Vector3d t = tangent_of(c[j]);
+  if (t.isZero()) return 0;
+  Eigen::Vector3d sum_n = Eigen::Vector3d::Zero();
+  for (const auto& k : c) sum_n += k.n;
+  const Eigen::Vector3d dm = t.cross(c[j].n) - t.cross(sum_n) / static_cast<double>(c.size());
+  const double denom = dm.squaredNorm();
+  if (denom < 1e-12) return 0;
+  const double s = -moment_residual(c).dot(dm) / denom;
+  return std::clamp(s, -max_step, max_step);
+}
+
+class Controller {
+ public:
+  Controller(const GraspRequest& req, const GraspOptions& opt, const ObjectSurface& surface)
+      : req_(req), opt_(opt), surface_(surface) {
+    for (int f = 0; f < req.fingers; ++f) active_.push_back(f);
+  }
+
+  GraspResult run();
+
+ private:
+  // --- motion primitives (each steps the simulation until done) ---
+  void step() { sim_->step(); }
+  void wait_motion(int dof) {
+    const int64_t limit = sim_->steps() + static_cast<int64_t>(opt_.max_motion_s / sim_->dt());
+    while (!sim_->motion_done(dof) && sim_->steps() < limit) step();
+  }
+  bool touching(int f) const { return sim_->finger_touch(f, opt_.touch_distance_m).touching; }
+  std::optional<Contact> read_contact(int f);
+  void open_to(int f, double radius) {
+    sim_->move_finger_radius(f, radius, opt_.retract_speed_mps, opt_.squeeze_force_n);
+    wait_motion(HandSim::radial_dof(f));
+  }
+  void swing_to(int f, double azimuth_rad);
+  std::optional<Contact> close_until_touch(int f, double expected_radius);
+  std::optional<Contact> probe(int f, const Contact& from, double step);
+  void close_all_first_probe(std::vector<std::optional<Contact>>* out);
+  void squeeze_lift_hold(GraspResult* result);
+
+  double min_radius() const { return opt_.fingertip_radius_m; }
+
+  const GraspRequest& req_;
+  const GraspOptions& opt_;
+  const ObjectSurface& surface_;
+  std::unique_ptr<HandSim> sim_;
+  std::vector<int> active_;
+  double open_radius_ = 0;
+  uint64_t readings_ = 0;
+};
+
+std::optional<Contact> Controller::read_contact(int f) {
+  const RawTouch touch = sim_->finger_touch(f, opt_.touch_distance_m);
+  if (!touch.touching) return std::nullopt;
+  const Eigen::Isometry3d world_from_object = sim_->world_from_object();
+  const Eigen::Isometry3d object_from_world = world_from_object.inverse();
+  // A vertical fingertip on a vertical face touches along a line, and Bullet's manifold points
+  // lie anywhere on it: the sensor reports the line's centre, at the fingertip centre's height.
+  const Eigen::Vector3d tip = sim_->fingertip_centre_world(f);
+  const Eigen::Vector3d point(touch.point_world.x(), touch.point_world.y(), tip.z());
+  const SurfaceContact sc = surface_.touch(object_from_world * point, object_from_world * tip);
+  Contact c;
+  c.p = world_from_object * sc.position;
+  c.n = -(world_from_object.linear() * sc.normal_out).normalized();
+  // Tactile noise, one independent stream per reading.
+  Rng rng(req_.seed, req_.trial, Purpose::kContactNoise, readings_++);
+  const double a = deg_to_rad(opt_.contact_noise_deg) * rng.normal();
+  const double ca = std::cos(a), sa = std::sin(a);
+  c.n = Eigen::Vector3d(ca * c.n.x() - sa * c.n.y(), sa * c.n.x() + ca * c.n.y(), c.n.z());
+  c.p.x() += opt_.contact_noise_m * rng.normal();
+  c.p.y() += opt_.contact_noise_m * rng.normal();
+  return c;
+}
+
+void Controller::swing_to(int f, double azimuth_rad) {
+  const double speed = deg_to_rad(opt_.azimuth_speed_dps);
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    sim_->move_finger_azimuth(f, azimuth_rad, speed);
+    const int dof = HandSim::azimuth_dof(f);
+    const int64_t limit = sim_->steps() + static_cast<int64_t>(opt_.max_motion_s / sim_->dt());
+    bool bumped = false;
+    while (!sim_->motion_done(dof) && sim_->steps() < limit) {
+      step();
+      if (attempt == 0 && touching(f)) {
+        bumped = true;
+        break;
+      }
+    }
+    if (!bumped) return;
+    // A guarded move: the fingertip met the object on its way round; stop, open fully, go on.
+    sim_->move_finger_azimuth(f, sim_->finger_azimuth(f), speed);
+    open_to(f, open_radius_);
+  }
+}
+
+std::optional<Contact> Controller::close_until_touch(int f, double expected_radius) {
+  const int64_t limit = sim_->steps() + static_cast<int64_t>(opt_.max_motion_s / sim_->dt());
+  bool slow = !(expected_radius > 0);
+  sim_->close_finger(f, slow ? opt_.approach_speed_mps : opt_.close_speed_mps, opt_.probe_force_n);
+  if (expected_radius <= 0) slow = true;
+  while (sim_->steps() < limit) {
+    if (touching(f)) break;
+    if (sim_->finger_radius(f) <= min_radius()) break;
+    if (!slow && sim_->finger_radius(f) <= expected_radius + opt_.approach_gap_m) {
+      slow = true;
+      sim_->close_finger(f, opt_.approach_speed_mps, opt_.probe_force_n);
+    }
+    step();
+  }
+  sim_->hold_finger(f, opt_.squeeze_force_n);
+  return read_contact(f);
+}
+
+// One probe of finger f: open, move so that its fingertip meets the surface at from.p + step t
+// if the surface is the flat face it touched at `from`, and close until touch.
+std::optional<Contact> Controller::probe(int f, const Contact& from, double step_m) {
+  const Eigen::Vector3d target = from.p + step_m * tangent_of(from);
+  const Eigen::Vector3d tip_target = target - opt_.fingertip_radius_m * from.n;
+  const Eigen::Vector3d in_palm = sim_->world_from_palm().inverse() * tip_target;
+  const double azimuth = std::atan2(in_palm.y(), in_palm.x());
+  const double expected = std::hypot(in_palm.x(), in_palm.y());
+  const double retract =
+      std::min(open_radius_, std::max(sim_->finger_radius(f), expected) + opt_.probe_retract_m);
+  open_to(f, retract);
+  swing_to(f, azimuth);
+  return close_until_touch(f, expected);
+}
+
+void Controller::close_all_first_probe(std::vector<std::optional<Contact>>* out) {
+  out->assign(active_.size(), std::nullopt);
+  std::vector<bool> done(active_.size(), false);
+  for (int f : active_) sim_->close_finger(f, opt_.close_speed_mps, opt_.probe_force_n);
+  const int64_t limit = sim_->steps() + static_cast<int64_t>(opt_.max_motion_s / sim_->dt());
+  size_t remaining = active_.size();
+  while (remaining > 0 && sim_->steps() < limit) {
+    step();
+    for (size_t i = 0; i < active_.size(); ++i) {
+      if (done[i]) continue;
+      const int f = active_[i];
+      if (touching(f) || sim_->finger_radius(f) <= min_radius()) {
+        sim_->hold_finger(f, opt_.squeeze_force_n);
+        (*out)[i] = read_contact(f);
+        done[i] = true;
+        --remaining;
+      }
+    }
+  }
+  for (size_t i = 0; i < active_.size(); ++i) {
+    if (!done[i]) sim_->hold_finger(active_[i], opt_.squeeze_force_n);
+  }
+}
+
+void Controller::squeeze_lift_hold(GraspResult* result) {
+  for (int f : active_) sim_->squeeze_finger(f, opt_.squeeze_force_n, opt_.squeeze_depth_m, opt_.squeeze_s / 2);
+  const int64_t squeeze_steps = static_cast<int64_t>(std::ceil(opt_.squeeze_s / sim_->dt()));
+  for (int64_t i = 0; i < squeeze_steps; ++i) step();
+  const Eigen::Isometry3d hand_from_object0 =
+      sim_->world_from_palm().inverse() * sim_->world_from_object();
+  sim_->move_arm_z(sim_->arm_z() + opt_.lift_m, opt_.lift_s);
+  const int64_t steps =
+      static_cast<int64_t>(std::ceil((opt_.lift_s + opt_.hold_s) / sim_->dt()));
+  double max_dist = 0, max_angle = 0;
+  for (int64_t i = 0; i < steps; ++i) {
+    step();
+    const Eigen::Isometry3d hand_from_object =
+        sim_->world_from_palm().inverse() * sim_->world_from_object();
+    max_dist = std::max(
+        max_dist, (hand_from_object.translation() - hand_from_object0.translation()).norm());
+    const Eigen::AngleAxisd rot(hand_from_object0.linear().transpose() *
+                                hand_from_object.linear());
+    max_angle = std::max(max_angle, rad_to_deg(std::fabs(rot.angle())));
+  }
+  result->object_displacement_m = max_dist;
+  result->object_rotation_deg = max_angle;
+  result->stable = max_dist <= opt_.stable_dist_m && max_angle <= opt_.stable_angle_deg;
+}
+
+GraspResult Controller::run() {
+  GraspResult result;
+  result.initial_orientation_deg = wrap_deg(req_.initial_orientation_deg);
+  result.final_orientation_deg = result.initial_orientation_deg;
+  const ObjectModel& obj = *req_.object;
+
+  // The hand: centred on hand_center_xy, turned to the start orientation, fingertips at the
+  // object's mid-height (lower on tall objects, so the palm stays clear of the top), open wide
+  // enough to clear the object's footprint wherever the hand is centred.
+  const double height = surface_.height();
+  const double palm_bottom_clearance = 0.005;
+  const double tip_z = std::max(height / 2, height + palm_bottom_clearance + 0.005 -
+                                                opt_.finger_length_m);
+  const Eigen::Vector2d offset =
+      req_.hand_center_xy - Eigen::Vector2d(req_.object_pose.x, req_.object_pose.y);
+  open_radius_ = surface_.footprint_radius() + offset.norm() + opt_.fingertip_radius_m +
+                 opt_.open_clearance_m;
+  HandSimSetup setup;
+  setup.object = &obj;
+  setup.surface = &surface_;
+  setup.object_pose = req_.object_pose;
+  setup.hand_xy = req_.hand_center_xy;
+  setup.hand_yaw_rad = deg_to_rad(req_.initial_orientation_deg);
+  setup.tip_z = tip_z;
+  setup.open_radius = open_radius_;
+  if (req_.fingers == 2) {
+    setup.azimuth_rad = {0, kPi, kPi / 2};  // finger 2 unused, parked between the two
+  } else {
+    setup.azimuth_rad = {0, deg_to_rad(120), deg_to_rad(-120)};
+  }
+  sim_ = std::make_unique<HandSim>(setup, opt_);
+  const Eigen::Vector3d object_start = sim_->world_from_object().translation();
+
+  // Probe 1: all fingers close at once.
+  std::vector<std::optional<Contact>> first;
+  close_all_first_probe(&first);
+  result.probes = 1;
+  std::vector<Contact> good;
+  bool complete = true;
+  for (size_t i = 0; i < first.size(); ++i) {
+    if (first[i]) {
+      good.push_back(*first[i]);
+      result.contacts.push_back({active_[i], first[i]->p, first[i]->n});
+    } else {
+      complete = false;
+    }
+  }
+  if (!complete) {
+    // Nothing to grasp between the fingers: no contact set, no lift.
+    result.sim_steps = sim_->steps();
+    return result;
+  }
+
+  const size_t n = good.size();
+  std::vector<bool> sitting_out(n, false);
+  size_t next = 0;
+  auto mu0_now = mu0_of(good);
+  while (true) {
+    if (mu0_now && *mu0_now < opt_.mu0_target) {
+      result.converged = true;
+      break;
+    }
+    // The next finger in turn that proposes a step of at least the minimum.
+    int chosen = -1;
+    double step_m = 0;
+    for (size_t k = 0; k < n; ++k) {
+      const size_t j = (next + k) % n;
+      if (sitting_out[j]) continue;
+      const double s = proposed_step(good, j, opt_.max_step_m);
+      if (std::fabs(s) >= opt_.min_step_m) {
+        chosen = static_cast<int>(j);
+        step_m = s;
+        break;
+      }
+    }
+    if (chosen < 0) break;  // no finger proposes a step, or every finger sits out
+    const size_t j = static_cast<size_t>(chosen);
+    const int finger = active_[j];
+    const double rho0 = force_residual(good);
+    const double m0 = moment_residual(good).norm();
+    bool accepted = false;
+    while (true) {
+      if (result.probes >= opt_.max_probes) {
+        result.hit_probe_limit = true;
+        break;
+      }
+      const std::optional<Contact> c = probe(finger, good[j], step_m);
+      ++result.probes;
+      if (c) {
+        std::vector<Contact> trial = good;
+        trial[j] = *c;
+        const double rho1 = force_residual(trial);
+        const double m1 = moment_residual(trial).norm();
+        const bool better = rho1 < rho0 - opt_.force_tol ||
+                            (std::fabs(rho1 - rho0) <= opt_.force_tol &&
+                             m1 <= m0 - opt_.min_step_m / 2);
+        if (better) {
+          good = trial;
+          accepted = true;
+          break;
+        }
+      }
+      step_m /= 2;
+      if (std::fabs(step_m) < opt_.min_step_m) {
+        // Back to the last good contact, and sit out until another finger succeeds.
+        if (result.probes >= opt_.max_probes) {
+          result.hit_probe_limit = true;
+          break;
+        }
+        const std::optional<Contact> back = probe(finger, good[j], 0.0);
+        ++result.probes;
+        if (back) good[j] = *back;
+        sitting_out[j] = true;
+        break;
+      }
+    }
+    if (result.hit_probe_limit) break;
+    if (accepted) std::fill(sitting_out.begin(), sitting_out.end(), false);
+    next = (j + 1) % n;
+    mu0_now = mu0_of(good);
+  }
+
+  result.contacts.clear();
+  for (size_t i = 0; i < n; ++i) result.contacts.push_back({active_[i], good[i].p, good[i].n});
+  result.mu0 = mu0_of(good);
+  const double theta_hand_deg = hand_orientation_deg(result.contacts, req_.fingers);
+  if (std::isfinite(theta_hand_deg)) result.final_orientation_deg = theta_hand_deg;
+  Eigen::Vector3d moved = sim_->world_from_object().translation() - object_start;
+  moved.z() = 0;
+  result.probe_disturbance_m = moved.norm();
+  if (!result.hit_probe_limit) squeeze_lift_hold(&result);
+  result.sim_steps = sim_->steps();
+  return result;
+}
+
+}  // namespace
+
+GraspResult run_grasp(const GraspRequest& request, const GraspOptions& options) {
+  if (!request.object) throw std::invalid_argument("run_grasp: no object");
+  if (request.fingers != 2 && request.fingers != 3) {
+    throw std::invalid_argument("run_grasp: fingers must be 2 or 3");
+  }
+  if (!std::isfinite(request.initial_orientation_deg) || !request.hand_center_xy.allFinite()) {
+    throw std::invalid_argument("run_grasp: non-finite orientation or hand centre");
+  }
+  const ObjectSurface surface(*request.object);
+  Controller controller(request, options, surface);
+  return controller.run();
+}
+
+double hand_orientation_deg(const std::vector<FingerContact>& contacts, int fingers) {
+  const FingerContact* by_finger[3] = {nullptr, nullptr, nullptr};
+  for (const auto& c : contacts) {
+    if (c.finger >= 0 && c.finger < 3) by_finger[c.finger] = &c;
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (fingers != 2 && fingers != 3) return nan;
+  for (int f = 0; f < fingers; ++f) {
+    if (!by_finger[f]) return nan;
+  }
+  Eigen::Vector2d from;
+  if (fingers == 2) {
+    from = by_finger[1]->position.head<2>();
+  } else {
+    from = (by_finger[0]->position.head<2>() + by_finger[1]->position.head<2>() +
+            by_finger[2]->position.head<2>()) / 3.0;
+  }
+  const Eigen::Vector2d d = by_finger[0]->position.head<2>() - from;
+  if (d.norm() < 1e-12) return nan;
+  return wrap_deg(rad_to_deg(std::atan2(d.y(), d.x())));
+}
+
+}  // namespace graspcue::physics

@@ -1,0 +1,121 @@
+#pragma once
+// Options of the simulated hand and the probe-based grasp controller (config section [grasp]).
+// Every threshold of docs/physics.md is a field here, with its default and its reason.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace graspcue::physics {
+
+struct GraspOptions {
+  // --- Controller (DESIGN.md section 3) -------------------------------------------------------
+  int max_probes = 40;            // a trial needing more probes ends unstable
+  double max_step_m = 0.01;       // largest finger step along the surface per probe
+  double min_step_m = 0.001;      // smaller proposed steps do not count; halving stops below it
+  double force_tol = 0.1;         // rho_f change that counts as a change
+  double mu0_target = 0.05;       // stop as soon as the grasp's mu0 is below this
+  double contact_noise_deg = 0.5; // tactile normal noise (std, about the vertical axis)
+  double contact_noise_m = 0.0002;  // tactile position noise (std, per horizontal axis)
+
+  // --- Squeeze, lift, hold, stability ----------------------------------------------------------
+  double squeeze_force_n = 4.0;   // radial force of every finger once the grasp is chosen
+  double squeeze_depth_m = 0.01;  // rest point of the squeezing finger springs inside the contact
+  double squeeze_s = 0.15;        // squeeze time before lifting (force ramps up in its first half)
+  double lift_m = 0.05;           // lift height
+  double lift_s = 0.25;           // duration of the (minimum-jerk) lift
+  double hold_s = 1.0;            // hold time after the lift
+  double stable_dist_m = 0.005;   // max object displacement relative to the hand while lifted
+  double stable_angle_deg = 5.0;  // max object rotation relative to the hand while lifted
+
+  // --- Hand geometry and motion ----------------------------------------------------------------
+  double fingertip_radius_m = 0.005;    // capsule radius of a fingertip
+  double fingertip_length_m = 0.02;     // capsule segment length (vertical line contact)
+  double finger_length_m = 0.06;        // palm joint to fingertip centre, vertical
+  double open_clearance_m = 0.01;       // open fingertips clear the footprint by this much
+  double probe_force_n = 0.3;           // force limit while closing for a probe (light touch)
+  double close_speed_mps = 0.15;        // closing speed far from the expected surface
+  double approach_speed_mps = 0.05;     // closing speed in the last approach_gap_m
+  double approach_gap_m = 0.003;        // slow down this far before the expected surface
+  double retract_speed_mps = 0.3;       // peak radial speed when opening
+  double probe_retract_m = 0.01;        // a probing finger opens this far beyond its contact
+  double azimuth_speed_dps = 360.0;     // peak azimuth speed of a finger
+  double touch_distance_m = 0.0003;     // manifold distance that counts as a touch
+
+  // --- Simulation (DESIGN.md section 2) --------------------------------------------------------
+  double time_step_s = 1.0 / 480.0;     // fixed step; small steps keep grasped objects still
+  int solver_iterations = 20;           // sequential-impulse iterations per step
+  bool friction_anchors = true;         // keep friction anchored at the first touch point
+  double contact_erp = 0.2;             // contact error reduction (soft penetration recovery)
+  double fingertip_friction = 1.0;      // multiplied with the object's friction (Bullet's rule)
+  double table_friction = 1.0;          // multiplied with the object's friction
+  double fingertip_spinning_friction = 0.002;  // torsional friction of a soft fingertip (m)
+  double collision_margin_m = 0.001;    // Bullet margin of the object (hulls are shrunk by it)
+  double max_motion_s = 1.0;            // a single finger motion that takes longer is aborted
+
+  template <class V>
+  void visit(V& v) {
+    v.field("max_probes", max_probes, "probes after which a trial ends unstable", 1, 1000);
+    v.field("max_step_m", max_step_m, "largest finger step along the surface per probe (m)",
+            1e-4, 0.1);
+    v.field("min_step_m", min_step_m,
+            "smallest finger step that is tried; halving stops below it (m)", 1e-5, 0.05);
+    v.field("force_tol", force_tol, "change of the force residual rho_f that counts", 0.0, 4.0);
+    v.field("mu0_target", mu0_target, "stop probing once mu0 is below this", 0.0, 10.0);
+    v.field("contact_noise_deg", contact_noise_deg,
+            "std of the tactile normal noise about the vertical axis (deg)", 0.0, 30.0);
+    v.field("contact_noise_m", contact_noise_m,
+            "std of the tactile position noise per horizontal axis (m)", 0.0, 0.01);
+    v.field("squeeze_force_n", squeeze_force_n, "radial squeeze force of every finger (N)", 0.01,
+            100.0);
+    v.field("squeeze_depth_m", squeeze_depth_m,
+            "the squeeze springs' rest points lie this far inside the contacts (m)", 0.001, 0.1);
+    v.field("squeeze_s", squeeze_s, "squeeze time before lifting; the force ramps up in its first half (s)", 0.01, 5.0);
+    v.field("lift_m", lift_m, "lift height (m)", 0.0, 0.5);
+    v.field("lift_s", lift_s, "duration of the lift (s)", 0.01, 10.0);
+    v.field("hold_s", hold_s, "hold time after the lift (s)", 0.0, 60.0);
+    v.field("stable_dist_m", stable_dist_m,
+            "max object displacement relative to the hand while lifted (m)", 0.0, 0.1);
+    v.field("stable_angle_deg", stable_angle_deg,
+            "max object rotation relative to the hand while lifted (deg)", 0.0, 90.0);
+    v.field("fingertip_radius_m", fingertip_radius_m, "fingertip capsule radius (m)", 0.001,
+            0.03);
+    v.field("fingertip_length_m", fingertip_length_m, "fingertip capsule segment length (m)",
+            0.0, 0.1);
+    v.field("finger_length_m", finger_length_m, "palm to fingertip centre, vertical (m)", 0.02,
+            0.5);
+    v.field("open_clearance_m", open_clearance_m,
+            "open fingertips clear the object's footprint by this much (m)", 0.001, 0.1);
+    v.field("probe_force_n", probe_force_n, "finger force limit while probing (N)", 0.01, 50.0);
+    v.field("close_speed_mps", close_speed_mps, "finger closing speed (m/s)", 0.001, 2.0);
+    v.field("approach_speed_mps", approach_speed_mps,
+            "closing speed near the expected surface (m/s)", 0.001, 2.0);
+    v.field("approach_gap_m", approach_gap_m,
+            "distance before the expected surface where closing slows down (m)", 0.0, 0.05);
+    v.field("retract_speed_mps", retract_speed_mps, "peak finger opening speed (m/s)", 0.01,
+            5.0);
+    v.field("probe_retract_m", probe_retract_m,
+            "how far a probing finger opens beyond its contact before moving (m)", 0.001, 0.2);
+    v.field("azimuth_speed_dps", azimuth_speed_dps, "peak finger azimuth speed (deg/s)", 1.0,
+            10000.0);
+    v.field("touch_distance_m", touch_distance_m, "contact distance that counts as a touch (m)",
+            0.0, 0.005);
+    v.field("time_step_s", time_step_s, "fixed simulation time step (s)", 1e-4, 1.0 / 480.0);
+    v.field("solver_iterations", solver_iterations, "constraint solver iterations per step", 1,
+            1000);
+    v.field("friction_anchors", friction_anchors,
+            "anchor friction at the first touch point (Bullet friction anchors)");
+    v.field("contact_erp", contact_erp, "contact error reduction parameter", 0.0, 1.0);
+    v.field("fingertip_friction", fingertip_friction,
+            "fingertip friction (multiplied with the object's)", 0.0, 10.0);
+    v.field("table_friction", table_friction, "table friction (multiplied with the object's)",
+            0.0, 10.0);
+    v.field("fingertip_spinning_friction", fingertip_spinning_friction,
+            "torsional friction of a soft fingertip (m)", 0.0, 0.1);
+    v.field("collision_margin_m", collision_margin_m, "Bullet collision margin of the object (m)",
+            1e-5, 0.01);
+    v.field("max_motion_s", max_motion_s, "a single finger motion longer than this is aborted (s)",
+            0.05, 10.0);
+  }
+};
+
+}  // namespace graspcue::physics

@@ -1,0 +1,514 @@
+#include "physics/hand_sim.h"
+
+#include <BulletCollision/CollisionShapes/btConvexHullShape.h>
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+#include <LinearMath/btConvexHullComputer.h>
+#include <btBulletDynamicsCommon.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+#include "core/angles.h"
+
+namespace graspcue::physics {
+namespace {
+
+// Bullet works in centimetres here. Its single-precision GJK has an absolute tolerance of 1e-3
+// units (gGjkEpaPenetrationTolerance): in metres a fingertip sank up to 12 mm into a 5 cm
+// cylinder before any contact appeared (measured); in centimetres the distances are exact to
+// 1e-5 m. Lengths scale by kS, masses not, so forces scale by kS, torques and inertias by kS^2;
+// spring stiffness (N/m) and damping (N s/m) are unchanged. Only this file sees Bullet units.
+constexpr double kS = 100.0;
+
+constexpr int kLinks = 10;  // x, y, z, yaw, then (azimuth, radial) per finger
+constexpr int kObjectGroup = 1 << 6;
+constexpr int kTableGroup = 1 << 7;
+constexpr int kHandGroup = 1 << 8;
+
+// Masses (kg): a light hand on a heavy, stiff arm. Featherstone's articulated-body algorithm is
+// exact along the chain, so the mass ratios do not hurt.
+constexpr double kArmLinkMass = 1.0;
+constexpr double kPalmMass = 0.2;
+constexpr double kCarriageMass = 0.01;
+constexpr double kFingertipMass = 0.01;
+constexpr double kArmMaxForce = 200.0;     // N (prismatic arm joints), N m (yaw)
+constexpr double kAzimuthMaxTorque = 2.0;  // N m
+constexpr double kServoGain = 60.0;        // 1/s: position error decay rate of the servos
+constexpr double kPalmRadius = 0.02;
+constexpr double kPalmHalfThickness = 0.005;
+
+btVector3 to_bt(const Eigen::Vector3d& v_m) {
+  return btVector3(v_m.x() * kS, v_m.y() * kS, v_m.z() * kS);
+}
+Eigen::Vector3d from_bt(const btVector3& v) {
+  return Eigen::Vector3d(v.x(), v.y(), v.z()) / kS;
+}
+
+// Inertia of a solid sphere of radius r_m (metres), in Bullet units.
+btVector3 sphere_inertia(double mass, double r_m) {
+  const double i = 0.4 * mass * r_m * r_m * kS * kS;
+  return btVector3(i, i, i);
+}
+
+Eigen::Isometry3d to_eigen(const btTransform& t) {
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  const btMatrix3x3& b = t.getBasis();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) out.linear()(r, c) = b[r][c];
+  }
+  out.translation() = from_bt(t.getOrigin());
+  return out;
+}
+
+// Minimum-jerk interpolation from q0 to q1 over duration T: position and velocity at time t.
+void min_jerk(double q0, double q1, double t, double T, double* q, double* v) {
+  if (T <= 0 || t >= T) {
+    *q = q1;
+    *v = 0;
+    return;
+  }
+  const double s = std::max(0.0, t / T);
+  const double s2 = s * s, s3 = s2 * s;
+  *q = q0 + (q1 - q0) * (10 * s3 - 15 * s3 * s + 6 * s3 * s2);
+  *v = (q1 - q0) / T * (30 * s2 - 60 * s3 + 30 * s3 * s);
+}
+
+// A joint's command, in SI units (m or rad; N or N m).
+struct JointCommand {
+  enum class Mode { kTrajectory, kVelocity, kSpring } mode = Mode::kTrajectory;
+  double q0 = 0, q1 = 0, t0 = 0, duration = 0;  // trajectory; also the spring's rest-point ramp
+  double velocity = 0;                          // velocity mode
+  double stiffness = 0, damping = 0;            // spring mode
+  double max_force = 0;
+};
+
+}  // namespace
+
+struct HandSim::Impl {
+  GraspOptions options;
+  std::unique_ptr<btDefaultCollisionConfiguration> config;
+  std::unique_ptr<btCollisionDispatcher> dispatcher;
+  std::unique_ptr<btBroadphaseInterface> broadphase;
+  std::unique_ptr<btMultiBodyConstraintSolver> solver;
+  std::unique_ptr<btMultiBodyDynamicsWorld> world;
+  std::vector<std::unique_ptr<btCollisionShape>> shapes;
+  std::unique_ptr<btRigidBody> table;
+  std::unique_ptr<btRigidBody> object;
+  std::unique_ptr<btMultiBody> hand;
+  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
+  std::vector<std::unique_ptr<btMultiBodyJointMotor>> motors;
+  std::array<JointCommand, kLinks> commands;
+  std::array<bool, kLinks> prismatic = {true, true, true, false, false, true,
+                                        false, true, false, true};
+  std::array<const btCollisionObject*, 3> fingertips = {nullptr, nullptr, nullptr};
+  const btCollisionObject* palm = nullptr;
+  Eigen::Vector3d com_in_object = Eigen::Vector3d::Zero();  // body frame origin, object frame
+
+  ~Impl() {
+    if (!world) return;
+    for (auto& m : motors) world->removeMultiBodyConstraint(m.get());
+    for (auto& c : colliders) world->removeCollisionObject(c.get());
+    if (hand) world->removeMultiBody(hand.get());
+    if (object) world->removeRigidBody(object.get());
+    if (table) world->removeRigidBody(table.get());
+  }
+
+  btCollisionShape* keep(btCollisionShape* s) {
+    shapes.emplace_back(s);
+    return s;
+  }
+
+  // Joint position / velocity in SI units.
+  double q(int j) const { return hand->getJointPos(j) / (prismatic[j] ? kS : 1.0); }
+  double qd(int j) const { return hand->getJointVel(j) / (prismatic[j] ? kS : 1.0); }
+  // Scale of a joint's generalised force (N -> Bullet for prismatic, N m for revolute).
+  double force_scale(int j) const { return prismatic[j] ? kS : kS * kS; }
+
+  btCollisionShape* object_shape(const ObjectModel& obj, const ObjectSurface& surface) {
+    const double margin = options.collision_margin_m * kS;
+    if (obj.kind == ShapeKind::kBox || obj.kind == ShapeKind::kCube) {
+      // btBoxShape keeps its margin inside the given extents: the faces are exact.
+      auto* s = new btBoxShape(to_bt(obj.size / 2));
+      s->setMargin(margin);
+      return keep(s);
+    }
+    if (obj.kind == ShapeKind::kCylinder) {
+      // Exact, margin inside like the box.
+      auto* s = new btCylinderShapeZ(to_bt(obj.size / 2));
+      s->setMargin(margin);
+      return keep(s);
+    }
+    // Polyhedra and meshes: the convex hull, shrunk by the margin that Bullet adds back, so the
+    // simulated faces lie where the sensor's face planes are (edges rounded by the margin).
+    std::vector<double> coords;
+    for (const auto& v : surface.hull_vertices()) {
+      const Eigen::Vector3d c = (v - com_in_object) * kS;
+      coords.insert(coords.end(), {c.x(), c.y(), c.z()});
+    }
+    btConvexHullComputer shrunk;
+    const double done = shrunk.compute(coords.data(), 3 * sizeof(double),
+                                       static_cast<int>(coords.size() / 3), margin, 0.25);
+    auto* s = new btConvexHullShape();
+    if (done > 0 && shrunk.vertices.size() >= 4) {
+      for (int i = 0; i < shrunk.vertices.size(); ++i) s->addPoint(shrunk.vertices[i], false);
+      s->setMargin(done);
+    } else {
+      for (size_t i = 0; i < coords.size(); i += 3) {
+        s->addPoint(btVector3(coords[i], coords[i + 1], coords[i + 2]), false);
+      }
+      s->setMargin(1e-3);
+    }
+    s->recalcLocalAabb();
+    s->initializePolyhedralFeatures();
+    return keep(s);
+  }
+};
+
+HandSim::HandSim(const HandSimSetup& setup, const GraspOptions& options)
+    : impl_(std::make_unique<Impl>()), dt_(options.time_step_s) {
+  if (!setup.object || !setup.surface) throw std::invalid_argument("HandSim: no object");
+  Impl& s = *impl_;
+  s.options = options;
+  s.config = std::make_unique<btDefaultCollisionConfiguration>();
+  // Several manifold points per convex pair from the first touch: a fingertip's line contact and
+  // the object's face on the table are held by more than one point at once.
+  s.config->setConvexConvexMultipointIterations(3, 3);
+  s.config->setPlaneConvexMultipointIterations(3, 3);
+  s.dispatcher = std::make_unique<btCollisionDispatcher>(s.config.get());
+  s.broadphase = std::make_unique<btDbvtBroadphase>();
+  s.solver = std::make_unique<btMultiBodyConstraintSolver>();
+  s.world = std::make_unique<btMultiBodyDynamicsWorld>(s.dispatcher.get(), s.broadphase.get(),
+                                                       s.solver.get(), s.config.get());
+  btMultiBodyDynamicsWorld& world = *s.world;
+  world.setGravity(btVector3(0, 0, -9.81 * kS));
+  world.getDispatchInfo().m_deterministicOverlappingPairs = true;
+  btContactSolverInfo& info = world.getSolverInfo();
+  info.m_numIterations = options.solver_iterations;
+  info.m_solverMode = SOLVER_USE_WARMSTARTING | SOLVER_USE_2_FRICTION_DIRECTIONS;
+  info.m_erp2 = options.contact_erp;
+  info.m_frictionERP = options.contact_erp;
+  info.m_timeStep = options.time_step_s;
+
+  // Table: a thick static slab whose top is z = 0.
+  {
+    auto* shape = s.keep(new btBoxShape(to_bt(Eigen::Vector3d(0.5, 0.5, 0.05))));
+    shape->setMargin(0.001 * kS);
+    btTransform t;
+    t.setIdentity();
+    t.setOrigin(to_bt(Eigen::Vector3d(0, 0, -0.05)));
+    btRigidBody::btRigidBodyConstructionInfo ci(0, nullptr, shape);
+    ci.m_startWorldTransform = t;
+    ci.m_friction = options.table_friction;
+    s.table = std::make_unique<btRigidBody>(ci);
+    world.addRigidBody(s.table.get(), kTableGroup, kObjectGroup);
+  }
+
+  // Object: a rigid body whose frame is its centre of mass, resting on the table.
+  {
+    const ObjectModel& obj = *setup.object;
+    s.com_in_object = setup.surface->centre_of_mass();
+    btCollisionShape* shape = s.object_shape(obj, *setup.surface);
+    btVector3 inertia(0, 0, 0);
+    shape->calculateLocalInertia(obj.mass_kg, inertia);
+    const Eigen::Vector3d com_world = pose_point(setup.object_pose, s.com_in_object);
+    btTransform t;
+    t.setIdentity();
+    t.setOrigin(to_bt(com_world));
+    t.setRotation(btQuaternion(btVector3(0, 0, 1), deg_to_rad(setup.object_pose.yaw_deg)));
+    btRigidBody::btRigidBodyConstructionInfo ci(obj.mass_kg, nullptr, shape, inertia);
+    ci.m_startWorldTransform = t;
+    ci.m_friction = obj.friction;
+    ci.m_restitution = 0;
+    s.object = std::make_unique<btRigidBody>(ci);
+    s.object->setActivationState(DISABLE_DEACTIVATION);
+    if (options.friction_anchors) {
+      s.object->setCollisionFlags(s.object->getCollisionFlags() |
+                                  btCollisionObject::CF_HAS_FRICTION_ANCHOR);
+    }
+    world.addRigidBody(s.object.get(), kObjectGroup, kTableGroup | kHandGroup);
+  }
+
+  // Arm and hand: one fixed-base multibody.
+  {
+    auto mb = std::make_unique<btMultiBody>(kLinks, 1.0, btVector3(1, 1, 1), true, false);
+    const btQuaternion id = btQuaternion::getIdentity();
+    const btVector3 zero(0, 0, 0);
+    mb->setupPrismatic(0, kArmLinkMass, sphere_inertia(kArmLinkMass, 0.05), -1, id,
+                       btVector3(1, 0, 0), zero, zero, true);
+    mb->setupPrismatic(1, kArmLinkMass, sphere_inertia(kArmLinkMass, 0.05), 0, id,
+                       btVector3(0, 1, 0), zero, zero, true);
+    mb->setupPrismatic(2, kArmLinkMass, sphere_inertia(kArmLinkMass, 0.05), 1, id,
+                       btVector3(0, 0, 1), zero, zero, true);
+    mb->setupRevolute(3, kPalmMass, sphere_inertia(kPalmMass, kPalmRadius), 2, id,
+                      btVector3(0, 0, 1), zero, zero, true);
+    const btVector3 tip_drop = to_bt(Eigen::Vector3d(0, 0, -options.finger_length_m));
+    for (int f = 0; f < 3; ++f) {
+      mb->setupRevolute(azimuth_dof(f), kCarriageMass, sphere_inertia(kCarriageMass, 0.01), 3,
+                        id, btVector3(0, 0, 1), zero, zero, true);
+      mb->setupPrismatic(radial_dof(f), kFingertipMass,
+                         sphere_inertia(kFingertipMass, options.fingertip_radius_m),
+                         azimuth_dof(f), id, btVector3(1, 0, 0), tip_drop, zero, true);
+    }
+    mb->finalizeMultiDof();
+    mb->setHasSelfCollision(false);
+    mb->setCanSleep(false);
+    mb->setLinearDamping(0);
+    mb->setAngularDamping(0);
+    btTransform base;
+    base.setIdentity();
+    mb->setBaseWorldTransform(base);
+    const double palm_z = setup.tip_z + options.finger_length_m;
+    mb->setJointPos(0, setup.hand_xy.x() * kS);
+    mb->setJointPos(1, setup.hand_xy.y() * kS);
+    mb->setJointPos(2, palm_z * kS);
+    mb->setJointPos(3, setup.hand_yaw_rad);
+    for (int f = 0; f < 3; ++f) {
+      mb->setJointPos(azimuth_dof(f), setup.azimuth_rad[f]);
+      mb->setJointPos(radial_dof(f), setup.open_radius * kS);
+    }
+    world.addMultiBody(mb.get(), kHandGroup, kObjectGroup);
+
+    btAlignedObjectArray<btQuaternion> scratch_q;
+    btAlignedObjectArray<btVector3> scratch_v;
+    mb->forwardKinematics(scratch_q, scratch_v);
+    auto add_collider = [&](int link, btCollisionShape* shape, int mask) {
+      auto col = std::make_unique<btMultiBodyLinkCollider>(mb.get(), link);
+      col->setCollisionShape(shape);
+      col->setRestitution(0);
+      world.addCollisionObject(col.get(), kHandGroup, mask);
+      if (link < 0) {
+        mb->setBaseCollider(col.get());
+      } else {
+        mb->getLink(link).m_collider = col.get();
+      }
+      btMultiBodyLinkCollider* raw = col.get();
+      s.colliders.push_back(std::move(col));
+      return raw;
+    };
+    // Colliders that touch nothing on the base and on every link without a shape: Bullet 3.24
+    // files a joint motor under the simulation island of its link's (or its parent's) collider
+    // and never solves a motor that has neither (measured: the arm fell freely).
+    auto* dummy_shape = s.keep(new btSphereShape(0.1));
+    for (int link : {-1, 0, 1, 2, azimuth_dof(0), azimuth_dof(1), azimuth_dof(2)}) {
+      add_collider(link, dummy_shape, 0);
+    }
+    // The palm: a disc above the object. The fingertips: vertical capsules.
+    s.palm = add_collider(3,
+                          s.keep(new btCylinderShapeZ(to_bt(Eigen::Vector3d(
+                              kPalmRadius, kPalmRadius, kPalmHalfThickness)))),
+                          kObjectGroup);
+    auto* tip_shape = s.keep(new btCapsuleShapeZ(options.fingertip_radius_m * kS,
+                                                 options.fingertip_length_m * kS));
+    for (int f = 0; f < 3; ++f) {
+      btMultiBodyLinkCollider* col = add_collider(radial_dof(f), tip_shape, kObjectGroup);
+      col->setFriction(options.fingertip_friction);
+      col->setSpinningFriction(options.fingertip_spinning_friction * kS);
+      if (options.friction_anchors) {
+        col->setCollisionFlags(col->getCollisionFlags() |
+                               btCollisionObject::CF_HAS_FRICTION_ANCHOR);
+      }
+      s.fingertips[f] = col;
+    }
+    mb->updateCollisionObjectWorldTransforms(scratch_q, scratch_v);
+
+    // One motor per joint; every joint starts holding its initial position.
+    for (int j = 0; j < kLinks; ++j) {
+      auto motor = std::make_unique<btMultiBodyJointMotor>(mb.get(), j, 0.0, 0.0);
+      world.addMultiBodyConstraint(motor.get());
+      s.motors.push_back(std::move(motor));
+      JointCommand& c = s.commands[j];
+      c.mode = JointCommand::Mode::kTrajectory;
+      c.q0 = c.q1 = mb->getJointPos(j) / (s.prismatic[j] ? kS : 1.0);
+      c.duration = 0;
+      c.max_force = kArmMaxForce;
+    }
+    for (int f = 0; f < 3; ++f) {
+      s.commands[azimuth_dof(f)].max_force = kAzimuthMaxTorque;
+      s.commands[radial_dof(f)].max_force = options.squeeze_force_n;
+    }
+    s.hand = std::move(mb);
+  }
+}
+
+HandSim::~HandSim() = default;
+
+void HandSim::step() {
+  Impl& s = *impl_;
+  const double t = time();
+  const double kp = kServoGain * dt_;
+  for (int j = 0; j < kLinks; ++j) {
+    const JointCommand& c = s.commands[j];
+    btMultiBodyJointMotor& m = *s.motors[j];
+    const double unit = s.prismatic[j] ? kS : 1.0;  // joint coordinate scale
+    if (c.mode == JointCommand::Mode::kSpring) {
+      // Impedance control: a joint force, not a constraint, so that opposing fingers settle where
+      // their forces balance instead of drifting together as saturated force limits do.
+      m.setMaxAppliedImpulse(0);  // Bullet skips a motor whose impulse limit is zero
+      double rest = 0, rest_v = 0;  // the rest point moves in smoothly: no impact at the start
+      min_jerk(c.q0, c.q1, t + dt_ - c.t0, c.duration, &rest, &rest_v);
+      const double force =
+          std::clamp(c.stiffness * (rest - s.q(j)) - c.damping * (s.qd(j) - rest_v),
+                     -c.max_force, c.max_force);
+      s.hand->addJointTorque(j, force * s.force_scale(j));
+      continue;
+    }
+    m.setMaxAppliedImpulse(c.max_force * s.force_scale(j) * dt_);
+    if (c.mode == JointCommand::Mode::kVelocity) {
+      m.setPositionTarget(0, 0);
+      m.setVelocityTarget(c.velocity * unit, 1);
+    } else {
+      double q = 0, v = 0;
+      min_jerk(c.q0, c.q1, t + dt_ - c.t0, c.duration, &q, &v);
+      m.setPositionTarget(q * unit, kp);
+      m.setVelocityTarget(v * unit, 1);
+    }
+  }
+  s.world->stepSimulation(dt_, 0, dt_);
+  ++steps_;
+}
+
+double HandSim::finger_radius(int f) const { return impl_->q(radial_dof(f)); }
+double HandSim::finger_azimuth(int f) const { return impl_->q(azimuth_dof(f)); }
+double HandSim::arm_z() const { return impl_->q(arm_z_dof()); }
+
+namespace {
+void start_trajectory(JointCommand& c, double q_now, double target, double peak_speed,
+                      double t_now, double dt) {
+  c.mode = JointCommand::Mode::kTrajectory;
+  c.q0 = q_now;
+  c.q1 = target;
+  c.t0 = t_now;
+  // A minimum-jerk move peaks at 1.875 times its mean speed.
+  c.duration = std::max(2 * dt, 1.875 * std::fabs(target - q_now) / peak_speed);
+}
+}  // namespace
+
+void HandSim::move_finger_radius(int f, double target, double peak_speed, double max_force) {
+  JointCommand& c = impl_->commands[radial_dof(f)];
+  start_trajectory(c, finger_radius(f), target, peak_speed, time(), dt_);
+  c.max_force = max_force;
+}
+
+void HandSim::move_finger_azimuth(int f, double target_rad, double peak_speed_rad) {
+  JointCommand& c = impl_->commands[azimuth_dof(f)];
+  const double now = finger_azimuth(f);
+  const double target = now + wrap_signed_rad(target_rad - now);
+  start_trajectory(c, now, target, peak_speed_rad, time(), dt_);
+}
+
+void HandSim::close_finger(int f, double speed, double max_force) {
+  JointCommand& c = impl_->commands[radial_dof(f)];
+  c.mode = JointCommand::Mode::kVelocity;
+  c.velocity = -speed;
+  c.max_force = max_force;
+}
+
+void HandSim::squeeze_finger(int f, double force, double depth, double ramp_s) {
+  JointCommand& c = impl_->commands[radial_dof(f)];
+  c.mode = JointCommand::Mode::kSpring;
+  c.q0 = finger_radius(f);
+  c.q1 = c.q0 - depth;
+  c.t0 = time();
+  c.duration = ramp_s;
+  c.stiffness = force / depth;
+  // Critical damping of the fingertip alone, capped where explicit integration stays stable.
+  c.damping = std::min(2 * std::sqrt(c.stiffness * kFingertipMass), 0.5 * kFingertipMass / dt_);
+  c.max_force = 2 * force;
+}
+
+void HandSim::hold_finger(int f, double max_force) {
+  JointCommand& c = impl_->commands[radial_dof(f)];
+  c.mode = JointCommand::Mode::kTrajectory;
+  c.q0 = c.q1 = finger_radius(f);
+  c.duration = 0;
+  c.max_force = max_force;
+}
+
+void HandSim::move_arm_z(double target, double duration) {
+  JointCommand& c = impl_->commands[arm_z_dof()];
+  c.mode = JointCommand::Mode::kTrajectory;
+  c.q0 = arm_z();
+  c.q1 = target;
+  c.t0 = time();
+  c.duration = std::max(2 * dt_, duration);
+}
+
+bool HandSim::motion_done(int dof) const {
+  const JointCommand& c = impl_->commands[dof];
+  if (c.mode != JointCommand::Mode::kTrajectory) return false;
+  return time() >= c.t0 + c.duration;
+}
+
+RawTouch HandSim::finger_touch(int f, double max_distance) const {
+  const Impl& s = *impl_;
+  RawTouch out;
+  const btCollisionObject* tip = s.fingertips[f];
+  const btCollisionObject* obj = s.object.get();
+  btVector3 sum(0, 0, 0);
+  double min_distance = 0;
+  const int n = s.dispatcher->getNumManifolds();
+  for (int i = 0; i < n; ++i) {
+    const btPersistentManifold* m = s.dispatcher->getInternalManifoldPointer()[i];
+    const bool obj_is_b = m->getBody0() == tip && m->getBody1() == obj;
+    const bool obj_is_a = m->getBody0() == obj && m->getBody1() == tip;
+    if (!obj_is_a && !obj_is_b) continue;
+    for (int k = 0; k < m->getNumContacts(); ++k) {
+      const btManifoldPoint& p = m->getContactPoint(k);
+      const double d = p.getDistance() / kS;
+      if (d > max_distance) continue;
+      if (out.points == 0 || d < min_distance) min_distance = d;
+      ++out.points;
+      out.normal_impulse += p.getAppliedImpulse() / kS;
+      sum += obj_is_b ? p.getPositionWorldOnB() : p.getPositionWorldOnA();
+    }
+  }
+  if (out.points > 0) {
+    out.touching = true;
+    out.min_distance = min_distance;
+    out.point_world = from_bt(sum) / out.points;
+  }
+  return out;
+}
+
+Eigen::Vector3d HandSim::fingertip_centre_world(int f) const {
+  return from_bt(impl_->fingertips[f]->getWorldTransform().getOrigin());
+}
+
+Eigen::Isometry3d HandSim::world_from_object() const {
+  Eigen::Isometry3d t = to_eigen(impl_->object->getWorldTransform());
+  return t * Eigen::Translation3d(-impl_->com_in_object);
+}
+
+Eigen::Isometry3d HandSim::world_from_palm() const {
+  return to_eigen(impl_->palm->getWorldTransform());
+}
+
+int64_t raw_step_world(const HandSimSetup& setup, const GraspOptions& options, int64_t steps,
+                       bool squeeze) {
+  HandSim sim(setup, options);
+  HandSim::Impl& s = *sim.impl_;
+  for (int j = 0; j < kLinks; ++j) {
+    btMultiBodyJointMotor& m = *s.motors[j];
+    m.setMaxAppliedImpulse(s.commands[j].max_force * s.force_scale(j) * sim.dt());
+    m.setPositionTarget(s.hand->getJointPos(j), kServoGain * sim.dt());
+    m.setVelocityTarget(0, 1);
+  }
+  if (squeeze) {
+    for (int f = 0; f < 3; ++f) {
+      btMultiBodyJointMotor& m = *s.motors[HandSim::radial_dof(f)];
+      m.setMaxAppliedImpulse(options.squeeze_force_n * kS * sim.dt());
+      m.setPositionTarget(0, 0);
+      m.setVelocityTarget(-options.close_speed_mps * kS, 1);
+    }
+  }
+  for (int64_t i = 0; i < steps; ++i) s.world->stepSimulation(sim.dt(), 0, sim.dt());
+  return steps;
+}
+
+}  // namespace graspcue::physics

@@ -1,0 +1,96 @@
+#pragma once
+// The Bullet scene of one grasp trial (docs/physics.md): a static table, the object, and an arm
+// with a three-fingered hand as one btMultiBody, every joint driven by a motor. This header keeps
+// Bullet out (pimpl); the controller in grasp.cpp talks to the hand only through joint commands,
+// joint positions (proprioception) and tactile contacts, like the real controller.
+//
+// Joints: arm x, y, z (prismatic, world axes), hand yaw (revolute, vertical) -> palm; per finger
+// f = 0 (thumb), 1, 2: azimuth (revolute about the palm's vertical axis) -> radial slide
+// (prismatic, closing towards the palm axis) -> fingertip (vertical capsule).
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
+#include <memory>
+
+#include "core/object.h"
+#include "physics/grasp_options.h"
+#include "physics/object_surface.h"
+
+namespace graspcue::physics {
+
+struct HandSimSetup {
+  const ObjectModel* object = nullptr;
+  const ObjectSurface* surface = nullptr;
+  Pose2D object_pose;
+  Eigen::Vector2d hand_xy = Eigen::Vector2d::Zero();
+  double hand_yaw_rad = 0;
+  double tip_z = 0.02;                        // height of the fingertip centres
+  std::array<double, 3> azimuth_rad = {0, 0, 0};  // finger azimuths in the hand frame
+  double open_radius = 0.06;                  // initial radial position of every fingertip
+};
+
+// One tactile reading from the contact manifolds between a fingertip and the object.
+struct RawTouch {
+  bool touching = false;
+  int points = 0;                              // manifold points within the touch distance
+  double min_distance = 0;                     // smallest signed distance among them (m)
+  double normal_impulse = 0;                   // sum of their normal impulses in the last step
+  Eigen::Vector3d point_world = Eigen::Vector3d::Zero();  // mean point on the object's surface
+};
+
+int64_t raw_step_world(const HandSimSetup& setup, const GraspOptions& options, int64_t steps,
+                       bool squeeze);
+
+class HandSim {
+ public:
+  HandSim(const HandSimSetup& setup, const GraspOptions& options);
+  ~HandSim();
+  HandSim(const HandSim&) = delete;
+  HandSim& operator=(const HandSim&) = delete;
+
+  void step();
+  int64_t steps() const { return steps_; }
+  double time() const { return static_cast<double>(steps_) * dt_; }
+  double dt() const { return dt_; }
+
+  // Proprioception: joint positions (finger radius in m, azimuth in rad in the hand frame).
+  double finger_radius(int f) const;
+  double finger_azimuth(int f) const;
+  double arm_z() const;
+
+  // Commands. Position moves follow a minimum-jerk profile with the given peak speed.
+  void move_finger_radius(int f, double target, double peak_speed, double max_force);
+  void move_finger_azimuth(int f, double target_rad, double peak_speed_rad);
+  void close_finger(int f, double speed, double max_force);  // velocity control, inward
+  void hold_finger(int f, double max_force);                  // hold the current radius
+  // A radial spring whose rest point moves `depth` inside the current radius within `ramp_s`:
+  // then pushes with about `force` while the object stays put, more or less as it moves
+  // (a stable balance between opposing fingers, unlike saturated force limits).
+  void squeeze_finger(int f, double force, double depth, double ramp_s);
+  void move_arm_z(double target, double duration);
+  bool motion_done(int dof) const;  // trajectory time elapsed
+  static int radial_dof(int f) { return 5 + 2 * f; }
+  static int azimuth_dof(int f) { return 4 + 2 * f; }
+  static int arm_z_dof() { return 2; }
+
+  RawTouch finger_touch(int f, double max_distance) const;
+  Eigen::Vector3d fingertip_centre_world(int f) const;
+  Eigen::Isometry3d world_from_object() const;
+  Eigen::Isometry3d world_from_palm() const;
+
+ private:
+  friend int64_t raw_step_world(const HandSimSetup&, const GraspOptions&, int64_t, bool);
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  double dt_;
+  int64_t steps_ = 0;
+};
+
+// For the raw-stepping benchmark: builds the same world and calls Bullet's stepSimulation
+// `steps` times with no controller and no queries. With `squeeze` the fingers close on the object
+// with the squeeze force (the contact load of a grasp); otherwise every motor holds its position.
+int64_t raw_step_world(const HandSimSetup& setup, const GraspOptions& options, int64_t steps,
+                       bool squeeze);
+
+}  // namespace graspcue::physics

@@ -1,0 +1,542 @@
+// The path tracer. The table is the plane z = 0 and is intersected analytically (it cannot occlude
+// anything: every shadow ray goes up to the light); only the object lives in an Embree BVH, built once
+// per object in its own frame and shared by all poses: rays are moved into the object frame (a
+// rotation about z and a shift), which is exactly what an Embree instance does, minus the per-render
+// top-level scene. Rays that miss the object's bounding box never reach Embree.
+#include "render/renderer.h"
+
+#include <pmmintrin.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+#include <xmmintrin.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <utility>
+#include <vector>
+
+#include "core/angles.h"
+#include "core/errors.h"
+#include "core/rng.h"
+#include "render/embree_scene.h"
+#include "render/table_texture.h"
+
+namespace graspcue::render {
+
+// ---------------------------------------------------------------------------------------------
+// Options and camera.
+
+void validate(const RenderOptions& o, const std::string& prefix) {
+  auto bad = [&](const std::string& key, const std::string& why) {
+    throw BadInput(prefix + key + ": " + why);
+  };
+  if (o.width < 8 || o.width > 4096) bad("width", "must be in [8, 4096] pixels");
+  if (o.height < 8 || o.height > 4096) bad("height", "must be in [8, 4096] pixels");
+  if (o.spp < 1 || o.spp > 4096) bad("spp", "must be in [1, 4096] samples per pixel");
+  if (static_cast<double>(o.width) * o.height * o.spp > 2.0e9) {
+    bad("spp", "width x height x spp is above 2e9 samples (hours of work)");
+  }
+  if (o.max_bounces < 1 || o.max_bounces > 16) bad("max_bounces", "must be in [1, 16]");
+  if (o.threads < 0 || o.threads > 256) bad("threads", "must be in [0, 256] (0 = all)");
+  if (!(o.noise >= 0.0 && o.noise <= 64.0)) bad("noise", "must be in [0, 64] grey levels");
+  if (!(o.photon_gain >= 10.0 && o.photon_gain <= 1e8)) bad("photon_gain", "must be in [10, 1e8]");
+  if (!(o.blur_sigma_px >= 0.0 && o.blur_sigma_px <= 8.0)) bad("blur_sigma_px", "must be in [0, 8]");
+  if (!(o.exposure >= 0.01 && o.exposure <= 100.0)) bad("exposure", "must be in [0.01, 100]");
+  if (!(o.camera_height_m >= 0.1 && o.camera_height_m <= 10.0)) {
+    bad("camera_height_m", "must be in [0.1, 10] m");
+  }
+  if (!(o.view_width_m >= 0.01 && o.view_width_m <= 10.0)) bad("view_width_m", "must be in [0.01, 10] m");
+  if (!(std::fabs(o.principal_dx_px) <= 4096.0)) bad("principal_dx_px", "must be in [-4096, 4096]");
+  if (!(std::fabs(o.principal_dy_px) <= 4096.0)) bad("principal_dy_px", "must be in [-4096, 4096]");
+  if (!(o.light_height_m >= 0.2 && o.light_height_m <= 10.0)) bad("light_height_m", "must be in [0.2, 10] m");
+  if (!(o.light_size_m >= 0.01 && o.light_size_m <= 5.0)) bad("light_size_m", "must be in [0.01, 5] m");
+  if (!(std::fabs(o.light_x_m) <= 5.0)) bad("light_x_m", "must be in [-5, 5] m");
+  if (!(std::fabs(o.light_y_m) <= 5.0)) bad("light_y_m", "must be in [-5, 5] m");
+  if (!(o.light_radiance >= 0.0 && o.light_radiance <= 1e4)) bad("light_radiance", "must be in [0, 1e4]");
+  if (!(o.ambient_radiance >= 0.0 && o.ambient_radiance <= 100.0)) {
+    bad("ambient_radiance", "must be in [0, 100]");
+  }
+  if (o.table_texture != "wood" && o.table_texture != "cloth" && o.table_texture != "flat") {
+    bad("table_texture", "must be \"wood\", \"cloth\" or \"flat\", got \"" + o.table_texture + "\"");
+  }
+  if (!(o.table_albedo >= 0.0 && o.table_albedo <= 1.0)) bad("table_albedo", "must be in [0, 1]");
+  if (!(o.texture_contrast >= 0.0 && o.texture_contrast <= 1.0)) bad("texture_contrast", "must be in [0, 1]");
+  if (!(o.object_gloss >= 0.0 && o.object_gloss <= 1.0)) bad("object_gloss", "must be in [0, 1]");
+  if (!(o.object_gloss_exponent >= 1.0 && o.object_gloss_exponent <= 10000.0)) {
+    bad("object_gloss_exponent", "must be in [1, 10000]");
+  }
+}
+
+Camera::Camera(const RenderOptions& o)
+    : height_m(o.camera_height_m),
+      focal_px(o.width * o.camera_height_m / o.view_width_m),
+      cx(0.5 * o.width + o.principal_dx_px),
+      cy(0.5 * o.height + o.principal_dy_px),
+      width(o.width),
+      height(o.height) {}
+
+void Camera::project(double x, double y, double z, double* u, double* v) const {
+  const double depth = height_m - z;
+  *u = cx + focal_px * x / depth;
+  *v = cy - focal_px * y / depth;
+}
+
+void Camera::pixel_to_table(double col, double row, double* x, double* y) const {
+  *x = (col + 0.5 - cx) * height_m / focal_px;
+  *y = -(row + 0.5 - cy) * height_m / focal_px;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The tracer.
+namespace {
+
+constexpr float kInvPi = 0.31830988618f;
+constexpr float kTwoPi = 6.28318530718f;
+constexpr float kEps = 1e-5f;  // ray origin offset along the normal, metres
+
+struct V3 {
+  float x, y, z;
+};
+inline V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline V3 operator*(float s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
+inline float dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline V3 normalize(V3 a) { return (1.0f / std::sqrt(dot(a, a))) * a; }
+
+// The random numbers of one path sample: a counter-based stream, number k of sample s in a pixel is
+// a hash of (pixel key, s, k) with the pixel key from graspcue::stream_key(seed, trial, kRender,
+// pixel). Stateless per number, so a sample's k-th number never depends on how many numbers other
+// samples or other images used (the empty table and the object image share them).
+class SampleStream {
+ public:
+  SampleStream(uint64_t pixel_key, uint64_t sample)
+      : key_(splitmix(pixel_key ^ (0xA24BAED4963EE407ULL * (sample + 1)))) {}
+  // Uniform in [0, 1) (24 bits: never rounds up to 1).
+  float next() { return static_cast<float>(splitmix(key_ + 0x9E3779B97F4A7C15ULL * ++k_) >> 40) *
+                        (1.0f / 16777216.0f); }
+
+  // The SplitMix64 finaliser (as graspcue::mix64), inline for the inner loop.
+  static uint64_t splitmix(uint64_t x) {
+    x += 0x9e3779b97f4a7c15ULL;
+    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+    return x ^ (x >> 31);
+  }
+
+ private:
+  uint64_t key_;
+  uint64_t k_ = 0;
+};
+inline float uf(SampleStream& r) { return r.next(); }
+
+// Orthonormal basis around a unit vector n (Duff et al. 2017).
+inline void basis(V3 n, V3* t1, V3* t2) {
+  const float sign = std::copysign(1.0f, n.z);
+  const float a = -1.0f / (sign + n.z);
+  const float b = n.x * n.y * a;
+  *t1 = {1.0f + sign * n.x * n.x * a, sign * b, -sign * n.x};
+  *t2 = {b, sign + n.y * n.y * a, -n.y};
+}
+
+inline V3 around(V3 n, float cos_t, float phi) {
+  V3 t1, t2;
+  basis(n, &t1, &t2);
+  const float sin_t = std::sqrt(std::max(0.0f, 1.0f - cos_t * cos_t));
+  return (sin_t * std::cos(phi)) * t1 + (sin_t * std::sin(phi)) * t2 + cos_t * n;
+}
+
+struct Hit {
+  float t = 0.0f;
+  V3 p{}, n{};  // world point and unit normal facing the incoming ray
+  bool object = false;
+};
+
+struct Material {
+  std::array<float, 3> albedo;
+  float gloss = 0.0f;     // weight of the Phong lobe
+  float exponent = 1.0f;  // Phong exponent
+};
+
+// Everything one render needs, immutable during the render.
+struct Scene {
+  const detail::ObjectBvh* bvh = nullptr;
+  float c = 1.0f, s = 0.0f, tx = 0.0f, ty = 0.0f;  // object pose: world = R(yaw) p + t
+  std::array<float, 3> lo{}, hi{};                 // object-frame bounds
+  float radius = 0.0f, top = 0.0f;                  // bounding cylinder about the object's z axis
+  Material object_material;
+  const detail::TableTexture* texture = nullptr;
+  float light_x, light_y, light_z, light_size, light_area, light_radiance, ambient, exposure;
+  float camera_z, inv_focal, cx, cy;
+  int max_bounces;
+
+  void to_object(V3 o, V3 d, float* oo, float* dd) const {
+    const float x = o.x - tx, y = o.y - ty;
+    oo[0] = c * x + s * y;
+    oo[1] = -s * x + c * y;
+    oo[2] = o.z;
+    dd[0] = c * d.x + s * d.y;
+    dd[1] = -s * d.x + c * d.y;
+    dd[2] = d.z;
+  }
+  // Does o + t d, t in [t0, t1], touch the object's bounds? (object frame)
+  bool in_bounds(const float* o, const float* d, float t0, float t1) const {
+    for (int k = 0; k < 3; ++k) {
+      const float inv = 1.0f / d[k];
+      float a = (lo[k] - o[k]) * inv, b = (hi[k] - o[k]) * inv;
+      if (a > b) std::swap(a, b);
+      t0 = std::max(t0, a);  // NaN (o on a slab face, d parallel) keeps t0
+      t1 = std::min(t1, b);
+      if (t0 > t1) return false;
+    }
+    return true;
+  }
+
+  // A cheap world-space reject before the exact test in the object frame: the part of the ray
+  // between the planes z = 0 and z = top (the object's height) stays farther than `radius` from
+  // the object's vertical axis. Most rays (primary rays off the object, shadow and bounce rays
+  // from the table) end here: one division, no rotation.
+  bool far_from_object(V3 o, V3 d, float t_max) const {
+    if (std::fabs(d.z) < 1e-3f) return false;  // nearly horizontal: the exact test decides
+    const float inv = 1.0f / d.z;
+    float ta = -o.z * inv, tb = (top - o.z) * inv;
+    if (ta > tb) std::swap(ta, tb);
+    ta = std::max(ta, 0.0f);
+    tb = std::min(tb, t_max);
+    if (ta > tb) return true;
+    const float tm = 0.5f * (ta + tb);
+    const float mx = o.x + tm * d.x - tx, my = o.y + tm * d.y - ty;
+    const float reach = radius + 0.5f * (tb - ta) * std::sqrt(d.x * d.x + d.y * d.y);
+    return mx * mx + my * my > reach * reach;
+  }
+
+  // Closest hit; false when the ray escapes upwards (the room).
+  bool trace(V3 o, V3 d, Hit* hit) const {
+    float t_table = std::numeric_limits<float>::infinity();
+    if (d.z < 0.0f && o.z > 0.0f) t_table = -o.z / d.z;
+    if (bvh != nullptr && !far_from_object(o, d, t_table)) {
+      float oo[3], dd[3];
+      to_object(o, d, oo, dd);
+      detail::RayHit rh;
+      if (in_bounds(oo, dd, 0.0f, t_table) && bvh->intersect(oo, dd, 0.0f, t_table, &rh)) {
+        hit->t = rh.t;
+        hit->p = o + rh.t * d;
+        V3 n = {c * rh.normal[0] - s * rh.normal[1], s * rh.normal[0] + c * rh.normal[1],
+                rh.normal[2]};
+        if (dot(n, d) > 0.0f) n = -1.0f * n;
+        hit->n = n;
+        hit->object = true;
+        return true;
+      }
+    }
+    if (t_table == std::numeric_limits<float>::infinity()) return false;
+    hit->t = t_table;
+    hit->p = {o.x + t_table * d.x, o.y + t_table * d.y, 0.0f};
+    hit->n = {0.0f, 0.0f, 1.0f};
+    hit->object = false;
+    return true;
+  }
+
+  // Only the object can stand between a surface point and the light.
+  bool occluded(V3 o, V3 d, float dist) const {
+    if (bvh == nullptr) return false;
+    const float t1 = dist * 0.9999f;
+    if (far_from_object(o, d, t1)) return false;
+    float oo[3], dd[3];
+    to_object(o, d, oo, dd);
+    return in_bounds(oo, dd, 0.0f, t1) && bvh->occluded(oo, dd, 0.0f, t1);
+  }
+
+  Material material(const Hit& h) const {
+    if (h.object) return object_material;
+    return {texture->albedo(h.p.x, h.p.y), 0.0f, 1.0f};
+  }
+
+  // BSDF value times pi-free terms: diffuse (1 - gloss) albedo / pi + normalised Phong lobe.
+  std::array<float, 3> eval(const Material& m, V3 n, V3 wo, V3 wi) const {
+    const float diffuse = (1.0f - m.gloss) * kInvPi;
+    float spec = 0.0f;
+    if (m.gloss > 0.0f) {
+      const V3 r = (2.0f * dot(n, wo)) * n - wo;
+      const float cr = dot(r, wi);
+      if (cr > 0.0f) spec = m.gloss * (m.exponent + 2.0f) * (0.5f * kInvPi) * std::pow(cr, m.exponent);
+    }
+    return {diffuse * m.albedo[0] + spec, diffuse * m.albedo[1] + spec, diffuse * m.albedo[2] + spec};
+  }
+
+  // Next-event estimation: one point on the area light (u1, u2 in [0, 1)).
+  std::array<float, 3> direct(const Hit& h, const Material& m, V3 wo, float u1, float u2,
+                              uint64_t* rays) const {
+    const V3 q = {light_x + (u1 - 0.5f) * light_size, light_y + (u2 - 0.5f) * light_size, light_z};
+    V3 w = q - h.p;
+    const float d2 = dot(w, w);
+    const float dist = std::sqrt(d2);
+    w = (1.0f / dist) * w;
+    const float cos_p = dot(h.n, w), cos_l = w.z;  // the emitter faces straight down
+    if (cos_p <= 0.0f || cos_l <= 0.0f) return {0.0f, 0.0f, 0.0f};
+    ++*rays;
+    if (occluded(h.p + kEps * h.n, w, dist)) return {0.0f, 0.0f, 0.0f};
+    const float g = light_radiance * light_area * cos_p * cos_l / d2;
+    if (!h.object) {
+      const float k = g * kInvPi;  // the table is purely diffuse
+      return {k * m.albedo[0], k * m.albedo[1], k * m.albedo[2]};
+    }
+    const auto f = eval(m, h.n, wo, w);
+    return {f[0] * g, f[1] * g, f[2] * g};
+  }
+
+  // Samples an incoming direction; returns false if the path ends. beta *= f cos / pdf.
+  bool sample(const Hit& h, const Material& m, V3 wo, float u1, float u2, float u3, V3* wi,
+              std::array<float, 3>* beta) const {
+    if (m.gloss <= 0.0f) {  // cosine-weighted: f cos / pdf = albedo
+      *wi = around(h.n, std::sqrt(1.0f - u1), kTwoPi * u2);
+      for (int k = 0; k < 3; ++k) (*beta)[k] *= m.albedo[k];
+      return true;
+    }
+    const float p_spec = std::clamp(3.0f * m.gloss, 0.1f, 0.5f);
+    const V3 r = (2.0f * dot(h.n, wo)) * h.n - wo;
+    if (u3 < p_spec) {
+      *wi = around(r, std::pow(u1, 1.0f / (m.exponent + 1.0f)), kTwoPi * u2);
+    } else {
+      *wi = around(h.n, std::sqrt(1.0f - u1), kTwoPi * u2);
+    }
+    const float cos_n = dot(h.n, *wi);
+    if (cos_n <= 0.0f) return false;
+    const float cr = std::max(0.0f, dot(r, *wi));
+    const float pdf = (1.0f - p_spec) * cos_n * kInvPi +
+                      p_spec * (m.exponent + 1.0f) * (0.5f * kInvPi) * std::pow(cr, m.exponent);
+    if (!(pdf > 0.0f)) return false;
+    const auto f = eval(m, h.n, wo, *wi);
+    for (int k = 0; k < 3; ++k) (*beta)[k] *= f[k] * cos_n / pdf;
+    return true;
+  }
+};
+
+// Stratification of the first three 2-D dimensions (pixel position, light point, first bounce):
+// an nx x ny grid, each dimension visiting the strata in its own random order (per pixel).
+struct Strata {
+  int nx = 1, ny = 1, n = 1;
+  float inv_nx = 1.0f, inv_ny = 1.0f;
+  std::vector<float> u0, v0;  // lower corner of each cell (no integer division in the loop)
+  explicit Strata(int spp) {
+    nx = std::max(1, static_cast<int>(std::sqrt(static_cast<double>(spp))));
+    ny = spp / nx;
+    n = nx * ny;
+    inv_nx = 1.0f / nx;
+    inv_ny = 1.0f / ny;
+    for (int c = 0; c < n; ++c) {
+      u0.push_back(static_cast<float>(c % nx) * inv_nx);
+      v0.push_back(static_cast<float>(c / nx) * inv_ny);
+    }
+  }
+  // (u, v) in [0, 1)^2 for stratum index `cell` jittered by (ju, jv); cell < 0 (samples beyond the
+  // grid, later bounces) is plain random.
+  void point(int cell, float ju, float jv, float* u, float* v) const {
+    if (cell < 0) {
+      *u = ju;
+      *v = jv;
+      return;
+    }
+    *u = std::min(u0[cell] + ju * inv_nx, 0.99999994f);
+    *v = std::min(v0[cell] + jv * inv_ny, 0.99999994f);
+  }
+};
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+
+struct Renderer::Impl {
+  detail::TableTexture texture;
+  mutable std::mutex mutex;
+  // Object BVHs by object identity; the ObjectPtr keeps the address from being reused.
+  mutable std::vector<std::pair<ObjectPtr, std::shared_ptr<const detail::ObjectBvh>>> cache;
+
+  Impl(const RenderOptions& o, const Camera& cam) : texture(o, cam) {}
+
+  std::shared_ptr<const detail::ObjectBvh> bvh_for(const ObjectPtr& object) const {
+    std::lock_guard<std::mutex> lock(mutex);
+    for (const auto& [obj, bvh] : cache) {
+      if (obj == object) return bvh;
+    }
+    auto bvh = std::make_shared<const detail::ObjectBvh>(object->mesh);
+    if (cache.size() >= 16) cache.erase(cache.begin());
+    cache.emplace_back(object, bvh);
+    return bvh;
+  }
+};
+
+Renderer::Renderer(const RenderOptions& options)
+    : options_((validate(options), options)),
+      camera_(options_),
+      impl_(std::make_unique<Impl>(options_, camera_)) {}
+
+Renderer::~Renderer() = default;
+
+LinearRender Renderer::render_linear(const SceneDesc& desc, uint64_t seed, uint64_t trial) const {
+  const RenderOptions& o = options_;
+  std::shared_ptr<const detail::ObjectBvh> bvh;
+  Scene sc;
+  if (desc.object) {
+    bvh = impl_->bvh_for(desc.object);
+    sc.bvh = bvh.get();
+    sc.lo = bvh->lo();
+    sc.hi = bvh->hi();
+    float r2 = 0.0f;
+    for (const auto& v : desc.object->mesh.vertices) {
+      r2 = std::max(r2, static_cast<float>(v.x() * v.x() + v.y() * v.y()));
+    }
+    sc.radius = std::sqrt(r2) * 1.0001f + 1e-6f;  // conservative against rounding
+    sc.top = sc.hi[2] + 1e-6f;
+    const double yaw = deg_to_rad(desc.pose.yaw_deg);
+    sc.c = static_cast<float>(std::cos(yaw));
+    sc.s = static_cast<float>(std::sin(yaw));
+    sc.tx = static_cast<float>(desc.pose.x);
+    sc.ty = static_cast<float>(desc.pose.y);
+    sc.object_material = {desc.object->albedo, static_cast<float>(o.object_gloss),
+                          static_cast<float>(o.object_gloss_exponent)};
+  }
+  sc.texture = &impl_->texture;
+  sc.light_x = static_cast<float>(o.light_x_m);
+  sc.light_y = static_cast<float>(o.light_y_m);
+  sc.light_z = static_cast<float>(o.light_height_m);
+  sc.light_size = static_cast<float>(o.light_size_m);
+  sc.light_area = sc.light_size * sc.light_size;
+  sc.light_radiance = static_cast<float>(o.light_radiance);
+  sc.ambient = static_cast<float>(o.ambient_radiance);
+  sc.exposure = static_cast<float>(o.exposure);
+  sc.camera_z = static_cast<float>(camera_.height_m);
+  sc.inv_focal = static_cast<float>(1.0 / camera_.focal_px);
+  sc.cx = static_cast<float>(camera_.cx);
+  sc.cy = static_cast<float>(camera_.cy);
+  sc.max_bounces = o.max_bounces;
+
+  const int w = o.width, h = o.height, spp = o.spp;
+  LinearRender out;
+  out.rgb = ImageF(w, h, 3);
+  out.depth_mm = Image16(w, h, 1);
+  out.mask = Image8(w, h, 1);
+  const Strata strata(spp);
+  constexpr int kTile = 16;
+  const int tiles_x = (w + kTile - 1) / kTile, tiles_y = (h + kTile - 1) / kTile;
+  std::vector<uint64_t> tile_rays(static_cast<size_t>(tiles_x) * tiles_y, 0);
+
+  auto render_tile = [&](int tile) {
+    // Flush denormals to zero as Embree asks; restored so the caller's thread is left as it was.
+    const unsigned csr = _mm_getcsr();
+    _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+    _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+    uint64_t rays = 0;
+    std::vector<int> perm(3 * static_cast<size_t>(strata.n));
+    const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
+    const V3 cam = {0.0f, 0.0f, sc.camera_z};
+    for (int y = y0; y < std::min(y0 + kTile, h); ++y) {
+      for (int x = x0; x < std::min(x0 + kTile, w); ++x) {
+        const uint64_t pixel = static_cast<uint64_t>(y) * w + x;
+        const uint64_t pixel_key = stream_key(seed, trial, Purpose::kRender, pixel);
+        // Per-pixel stratum orders for the three stratified dimensions.
+        // (Fisher-Yates with multiply-shift indices: a bias below 2^-32 per swap, no division.)
+        for (int d = 0; d < 3; ++d) {
+          int* p = &perm[static_cast<size_t>(d) * strata.n];
+          for (int i = 0; i < strata.n; ++i) p[i] = i;
+          for (int i = strata.n - 1; i > 0; --i) {
+            const uint64_t r = SampleStream::splitmix(pixel_key + 0x632BE59BD9B4E019ULL *
+                                                      (static_cast<uint64_t>(d) * 4096 + i));
+            std::swap(p[i], p[((r >> 32) * static_cast<uint64_t>(i + 1)) >> 32]);
+          }
+        }
+        // Depth and mask from the pixel-centre ray.
+        {
+          const V3 d = normalize({(x + 0.5f - sc.cx) * sc.inv_focal, -(y + 0.5f - sc.cy) * sc.inv_focal, -1.0f});
+          Hit hit;
+          ++rays;
+          if (sc.trace(cam, d, &hit)) {
+            const float depth_mm = (sc.camera_z - hit.p.z) * 1000.0f;
+            out.depth_mm.at(x, y) = static_cast<uint16_t>(std::clamp(std::lround(depth_mm), 0L, 65535L));
+            out.mask.at(x, y) = hit.object ? 255 : 0;
+          }
+        }
+        float acc[3] = {0.0f, 0.0f, 0.0f};
+        for (int s = 0; s < spp; ++s) {
+          // The sample's own stream: a pure function of (seed, trial, pixel, sample).
+          SampleStream rng(pixel_key, static_cast<uint64_t>(s));
+          const bool strat = s < strata.n;
+          float u, v;
+          const float j0 = uf(rng), j1 = uf(rng);
+          strata.point(strat ? perm[s] : -1, j0, j1, &u, &v);
+          V3 dir = normalize({(x + u - sc.cx) * sc.inv_focal, -(y + v - sc.cy) * sc.inv_focal, -1.0f});
+          V3 org = cam;
+          std::array<float, 3> beta = {1.0f, 1.0f, 1.0f};
+          float radiance[3] = {0.0f, 0.0f, 0.0f};
+          ++rays;
+          for (int depth = 0;; ++depth) {
+            Hit hit;
+            if (!sc.trace(org, dir, &hit)) {
+              for (int k = 0; k < 3; ++k) radiance[k] += beta[k] * sc.ambient;
+              break;
+            }
+            const Material m = sc.material(hit);
+            const V3 wo = -1.0f * dir;
+            float l1, l2;
+            const float k0 = uf(rng), k1 = uf(rng);
+            strata.point(depth == 0 && strat ? perm[strata.n + s] : -1, k0, k1, &l1, &l2);
+            const auto ld = sc.direct(hit, m, wo, l1, l2, &rays);
+            for (int k = 0; k < 3; ++k) radiance[k] += beta[k] * ld[k];
+            if (depth == sc.max_bounces) break;
+            float b1, b2;
+            const float k2 = uf(rng), k3 = uf(rng), lobe = uf(rng);
+            strata.point(depth == 0 && strat ? perm[2 * strata.n + s] : -1, k2, k3, &b1, &b2);
+            V3 wi;
+            if (!sc.sample(hit, m, wo, b1, b2, lobe, &wi, &beta)) break;
+            if (depth >= 1) {  // Russian roulette from the second bounce on
+              const float q = std::clamp(std::max({beta[0], beta[1], beta[2]}), 0.05f, 0.95f);
+              if (uf(rng) >= q) break;
+              for (float& b : beta) b /= q;
+            }
+            org = hit.p + kEps * hit.n;
+            dir = wi;
+            ++rays;
+          }
+          for (int k = 0; k < 3; ++k) acc[k] += radiance[k];
+        }
+        const float scale = sc.exposure / spp;
+        for (int k = 0; k < 3; ++k) out.rgb.at(x, y, k) = acc[k] * scale;
+      }
+    }
+    tile_rays[tile] = rays;
+    _mm_setcsr(csr);
+  };
+
+  const int n_tiles = tiles_x * tiles_y;
+  auto run = [&] {
+    tbb::parallel_for(tbb::blocked_range<int>(0, n_tiles, 1), [&](const tbb::blocked_range<int>& r) {
+      for (int t = r.begin(); t != r.end(); ++t) render_tile(t);
+    });
+  };
+  if (o.threads > 0) {
+    tbb::task_arena arena(o.threads);
+    arena.execute(run);
+  } else {
+    run();
+  }
+  for (uint64_t r : tile_rays) out.rays += r;
+  return out;
+}
+
+RenderOutput Renderer::render(const SceneDesc& desc, uint64_t seed, uint64_t trial) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  LinearRender lin = render_linear(desc, seed, trial);
+  RenderOutput out;
+  out.rgb = apply_sensor(lin.rgb, options_, seed, trial);
+  out.depth_mm = std::move(lin.depth_mm);
+  out.mask = std::move(lin.mask);
+  out.rays = lin.rays;
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace graspcue::render

@@ -1,0 +1,8 @@
+graspcue_add_test(test_render_geometry SOURCES test_render_geometry.cpp LIBS graspcue_render LABELS unit)
+graspcue_add_test(test_render_determinism SOURCES test_render_determinism.cpp LIBS graspcue_render LABELS unit)
+graspcue_add_test(test_render_noise SOURCES test_render_noise.cpp LIBS graspcue_render LABELS unit)
+graspcue_add_test(test_render_realism SOURCES test_render_realism.cpp LIBS graspcue_render LABELS unit)
+graspcue_add_test(test_render_centroid SOURCES test_render_centroid.cpp LIBS graspcue_render LABELS unit)
+graspcue_add_test(test_render_cli SOURCES test_render_cli.cpp
+                  LIBS graspcue_core nlohmann_json::nlohmann_json LABELS cli)
+add_dependencies(test_render_cli graspcue)

@@ -1,0 +1,140 @@
+// `graspcue render`: the contract's JSON, outputs that match it, and every bad input ending with
+// exit 2, one line on stderr and no file written.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "core/atomic_file.h"
+#include "core/image.h"
+#include "core/sha256.h"
+
+namespace {
+namespace fs = std::filesystem;
+
+struct Proc {
+  int code = -1;
+  std::string out, err;
+};
+
+Proc run(const std::string& args) {
+  const fs::path err_file =
+      fs::temp_directory_path() / ("graspcue_render_cli_err_" + std::to_string(::getpid()));
+  const std::string cmd = std::string(GRASPCUE_BINARY) + " render " + args + " 2>" + err_file.string();
+  Proc r;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int status = ::pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  std::ifstream e(err_file);
+  r.err.assign(std::istreambuf_iterator<char>(e), {});
+  fs::remove(err_file);
+  return r;
+}
+
+class RenderCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir = fs::temp_directory_path() / ("graspcue_render_cli_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+  }
+  void TearDown() override { fs::remove_all(dir); }
+  std::string path(const std::string& name) const { return (dir / name).string(); }
+  fs::path dir;
+};
+
+TEST_F(RenderCli, WritesImageDepthMaskAndContractJson) {
+  const Proc r = run("--object triangle --pose 0.01,-0.02,15 --spp 2 --width 160 --height 120 "
+                     "--noise 3 --seed 9 --threads 2 --out " + path("i.png") + " --depth " +
+                     path("d.png") + " --mask " + path("m.png") + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* k : {"width", "height", "spp", "noise", "seed", "sha256", "seconds"}) {
+    EXPECT_TRUE(j.contains(k)) << k;
+  }
+  EXPECT_EQ(j["width"], 160);
+  EXPECT_EQ(j["height"], 120);
+  EXPECT_EQ(j["spp"], 2);
+  EXPECT_EQ(j["noise"], 3.0);
+  EXPECT_EQ(j["seed"], 9);
+  EXPECT_EQ(j["sha256"], graspcue::sha256_hex(graspcue::read_file(path("i.png"), "test")));
+  const auto img = graspcue::read_image8(path("i.png"), "test", 3);
+  EXPECT_EQ(img.width, 160);
+  EXPECT_EQ(img.height, 120);
+  const auto depth = graspcue::read_image16(path("d.png"), "test");
+  EXPECT_EQ(depth.at(0, 0), 1000);  // table corner: 1 m along the axis
+  const auto mask = graspcue::read_image8(path("m.png"), "test", 1);
+  int on = 0;
+  for (uint8_t v : mask.data) {
+    EXPECT_TRUE(v == 0 || v == 255);
+    on += v == 255;
+  }
+  EXPECT_GT(on, 0);
+  // One thread: the same bytes.
+  const Proc r1 = run("--object triangle --pose 0.01,-0.02,15 --spp 2 --width 160 --height 120 "
+                      "--noise 3 --seed 9 --threads 1 --out " + path("i1.png") + " --json");
+  ASSERT_EQ(r1.code, 0) << r1.err;
+  EXPECT_EQ(nlohmann::json::parse(r1.out)["sha256"], j["sha256"]);
+}
+
+TEST_F(RenderCli, BadInputExitsTwoWithOneLineAndNoFile) {
+  const std::string ok = "--object box --spp 1 --width 32 --height 24 ";
+  const std::string missing_dir = path("no/such/folder/x.png");
+  const std::string cases[] = {
+      "--object box --width 0",
+      "--object box --width 100000",
+      "--object box --height 0",
+      "--object box --height -5",
+      "--object box --spp 0",
+      "--object box --spp 100000",
+      "--object box --width 4096 --height 4096 --spp 4096",
+      "--object box --noise -1",
+      "--object box --noise nan",
+      "--object box --threads -1",
+      "--object nosuchthing",
+      "--object " + path("missing.obj"),
+      "--object box --pose 1,2",
+      "--object box --pose a,b,c",
+      "--object box --pose 0,0,inf",
+      "--object box --pose 5,0,0",
+      "--object box --up x",
+      "--object box --scale 2",
+      "--object box --seed -3",
+  };
+  for (const auto& c : cases) {
+    const std::string out = path("out.png");
+    const Proc r = run(ok + c + " --out " + out + " --depth " + path("d.png"));
+    EXPECT_EQ(r.code, 2) << c << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << c << ": " << r.err;
+    EXPECT_TRUE(r.out.empty()) << c;
+    EXPECT_FALSE(fs::exists(out)) << c;
+    EXPECT_FALSE(fs::exists(path("d.png"))) << c;
+  }
+  // Unwritable outputs: no output of any kind is written (the image is not written either).
+  const std::string outs[] = {
+      "--out " + missing_dir,
+      "--out " + path("i.png") + " --depth " + missing_dir,
+      "--out " + path("i.png") + " --mask " + missing_dir,
+      "--out " + dir.string(),  // a folder
+      "--out " + path("i.png") + " --mask " + path("i.png"),
+  };
+  for (const auto& c : outs) {
+    const Proc r = run(ok + c);
+    EXPECT_EQ(r.code, 2) << c << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << c << ": " << r.err;
+    EXPECT_FALSE(fs::exists(path("i.png"))) << c;
+  }
+  EXPECT_EQ(run(ok).code, 2);  // --out is required
+  EXPECT_EQ(run("--out " + path("i.png")).code, 2);  // --object is required
+  EXPECT_TRUE(fs::is_empty(dir));  // not even temporary files were left behind
+}
+
+}  // namespace

@@ -1,0 +1,91 @@
+#pragma once
+// Everything the features of a model share about one image, computed once per image by
+// compute_planes(): the 18 basis responses, gradient magnitude and orientation, the salient pixels
+// and the steered, unit-length texel vectors of the pixels that evaluation scans.
+#include <cstdint>
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include "core/image.h"
+#include "vision/filters.h"
+#include "vision/options.h"
+
+namespace graspcue::vision {
+
+enum class PrimitiveKind { kEdgel, kTexel };
+
+// Allocator that leaves floats uninitialised on resize: the planes are written in full right
+// after allocation, and zeroing megabytes per image costs a measurable share of compute_planes.
+template <class T>
+struct UninitialisedAllocator : std::allocator<T> {
+  template <class U>
+  struct rebind {
+    using other = UninitialisedAllocator<U>;
+  };
+  UninitialisedAllocator() = default;
+  template <class U>
+  UninitialisedAllocator(const UninitialisedAllocator<U>&) {}
+  template <class U>
+  void construct(U* p) {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+using FloatBuffer = std::vector<float, UninitialisedAllocator<float>>;
+
+class ImagePlanes {
+ public:
+  int width() const { return width_; }
+  int height() const { return height_; }
+  bool contains(int x, int y) const { return x >= 0 && y >= 0 && x < width_ && y < height_; }
+
+  // The 18 scale-normalised basis responses at pixel (column x, row y): fine scale then coarse,
+  // each in the order of filters.h. Pixel must be inside.
+  const float* basis(int x, int y) const { return &basis_[(static_cast<size_t>(y) * width_ + x) * 18]; }
+  const float* basis(int index) const { return &basis_[static_cast<size_t>(index) * 18]; }
+  // Fine-scale gradient magnitude sigma * |grad I| (grey levels).
+  float magnitude(int x, int y) const { return magnitude_[static_cast<size_t>(y) * width_ + x]; }
+  // Unit gradient direction (cos, sin of theta_l, y up); (1, 0) where the gradient vanishes.
+  void direction(int index, float* c, float* s) const;
+  // theta_l = atan2(L_y, L_x) at the fine scale, in [0, 360) degrees.
+  double orientation_deg(int x, int y) const;
+
+  // Salient pixels (index y * width + x), ascending.
+  const std::vector<int>& salient() const { return salient_; }
+  bool is_salient(int index) const;
+  // Pixels that evaluation scans (salient pixels or all pixels), ascending, and for each the
+  // steered texel vector divided by its length (zeros where it vanishes), stored component-major:
+  // unit_texel(c)[i] for c = 0..17 and i < eval_count(); padded to a multiple of 16 with zeros.
+  const std::vector<int>& eval_pixels() const { return eval_; }
+  int eval_count() const { return static_cast<int>(eval_.size()); }
+  const float* unit_texel(int c) const { return &unit_texel_[static_cast<size_t>(c) * eval_stride_]; }
+  // 1 where the fine gradient of eval pixel i is non-zero (an edgel is defined there).
+  const std::vector<uint8_t>& eval_has_gradient() const { return eval_has_gradient_; }
+
+ private:
+  friend ImagePlanes compute_planes(const ImageF& grey, const VisionOptions& options);
+  int width_ = 0, height_ = 0;
+  FloatBuffer basis_;      // width * height * 18
+  FloatBuffer magnitude_;  // width * height
+  std::vector<int> salient_;
+  std::vector<int> eval_;
+  size_t eval_stride_ = 0;
+  FloatBuffer unit_texel_;  // 18 * eval_stride_
+  std::vector<uint8_t> eval_has_gradient_;
+};
+
+// Filters one grey image (values in grey levels, any range). Throws BadInput on an empty image or a
+// multi-channel one. Single-threaded (so the experiment loop can run trials in parallel).
+ImagePlanes compute_planes(const ImageF& grey, const VisionOptions& options);
+
+// The primitive vector at pixel (x, y) steered to its own orientation theta_l: 2 numbers (edgel,
+// fine L_u, L_v) or 18 (texel, fine then coarse). This is what `graspcue features --at` prints.
+// Throws BadInput if (x, y) is outside the image.
+std::vector<float> response_at(const ImagePlanes& planes, int x, int y, PrimitiveKind kind,
+                               double* orientation_deg);
+
+}  // namespace graspcue::vision
