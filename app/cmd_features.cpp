@@ -37,23 +37,27 @@ void parse_pixel(const std::string& text, int* x, int* y) {
     }
     return static_cast<int>(v);
   };
-  if (comma == std::string::npos) throw BadInput("--at: '" + text + "' is not a pixel X,Y (two integers: column, row)");
+  if (comma == std::string::npos)
+    throw BadInput("--at: '" + text + "' is not a pixel X,Y (two integers: column, row)");
   *x = parse_int(text.substr(0, comma));
   *y = parse_int(text.substr(comma + 1));
 }
 
 void add_features(CLI::App& root) {
   auto* sub = root.add_subcommand(
-      "features", "Primitive response at a pixel (--at) or a feature's match on an image (--match)");
+      "features",
+      "Primitive response at a pixel (--at) or a feature's match on an image (--match)");
   auto opts = std::make_shared<FeaturesArgs>();
   sub->add_option("--image", opts->image, "grey or colour image (PNG, JPEG, ...)")->required();
   sub->add_option("--at", opts->at, "pixel X,Y (column, row; row 0 at the top)");
   sub->add_option("--kind", opts->kind, "edgel or texel (with --at)");
-  sub->add_option("--match", opts->match, "feature JSON (from features --at --json, or a model's feature)");
+  sub->add_option("--match", opts->match,
+                  "feature JSON (from features --at --json, or a model's feature)");
   sub->add_flag("--json", opts->json, "print one JSON object on stdout");
   sub->callback([opts] {
     const bool at = !opts->at.empty(), match = !opts->match.empty();
-    if (at == match) throw BadInput("features: give exactly one of --at X,Y and --match FEATURE.json");
+    if (at == match)
+      throw BadInput("features: give exactly one of --at X,Y and --match FEATURE.json");
     vision::PrimitiveKind kind = vision::PrimitiveKind::kTexel;
     int x = 0, y = 0;
     vision::Feature feature;
@@ -62,7 +66,8 @@ void add_features(CLI::App& root) {
       kind = vision::parse_kind(opts->kind, "--kind");
       parse_pixel(opts->at, &x, &y);
     } else {
-      if (!opts->kind.empty()) throw BadInput("--kind: only applies to --at (a feature file names its kinds)");
+      if (!opts->kind.empty())
+        throw BadInput("--kind: only applies to --at (a feature file names its kinds)");
       const std::string text = read_file(opts->match, "--match");
       nlohmann::json j;
       try {

@@ -88,16 +88,16 @@ void add_fit_mixture(CLI::App& root) {
     const learning::MixtureFit fit = learning::fit_mixture(angles, mo);
     nlohmann::json comps = nlohmann::json::array();
     for (const auto& c : fit.components) {
-      comps.push_back({{"mu_deg", c.mu_deg}, {"kappa", c.kappa}, {"p", c.p},
-                       {"n_points", c.n_points}});
+      comps.push_back(
+          {{"mu_deg", c.mu_deg}, {"kappa", c.kappa}, {"p", c.p}, {"n_points", c.n_points}});
     }
     nlohmann::json cands = nlohmann::json::array();
     for (const auto& c : fit.candidates) {
       cands.push_back({{"k", c.k}, {"loglik", c.loglik}, {"icl", c.icl}});
     }
-    nlohmann::json out = {{"k", fit.k},          {"components", comps}, {"loglik", fit.loglik},
-                          {"icl", fit.icl},      {"candidates", cands}, {"n", fit.n},
-                          {"kappa_max", mo.kappa_max}};
+    nlohmann::json out = {
+        {"k", fit.k},          {"components", comps}, {"loglik", fit.loglik},     {"icl", fit.icl},
+        {"candidates", cands}, {"n", fit.n},          {"kappa_max", mo.kappa_max}};
     emit_result(out, opts->json);
   });
 }

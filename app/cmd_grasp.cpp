@@ -26,7 +26,9 @@ struct GraspArgs {
   bool json = false;
 };
 
-nlohmann::json vec3(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
+nlohmann::json vec3(const Eigen::Vector3d& v) {
+  return nlohmann::json::array({v.x(), v.y(), v.z()});
+}
 
 void run_grasp_command(const GraspArgs& a) {
   // Cheap checks first, the object (a mesh import) last.
@@ -63,8 +65,8 @@ void run_grasp_command(const GraspArgs& a) {
   out["sim_steps"] = g.sim_steps;
   nlohmann::json contacts = nlohmann::json::array();
   for (const auto& c : g.contacts) {
-    contacts.push_back({{"finger", c.finger}, {"position", vec3(c.position)},
-                        {"normal", vec3(c.normal)}});
+    contacts.push_back(
+        {{"finger", c.finger}, {"position", vec3(c.position)}, {"normal", vec3(c.normal)}});
   }
   out["contacts"] = contacts;
   // Beyond the contract (fields may be added, never removed).

@@ -109,14 +109,11 @@ void add_ks(CLI::App& root) {
     std::vector<bool> correct;
     read_strengths(opts->path, &strengths, &correct);
     const learning::KsThreshold k = learning::ks_threshold(strengths, correct);
-    // The learner's one-sided version (stronger responses more often correct), for reference.
-    const learning::KsThreshold up = learning::ks_threshold_upper(strengths, correct);
     nlohmann::json out = {{"threshold", threshold_json(k)},
                           {"distance", k.distance},
                           {"n_correct", k.n_correct},
                           {"n_false", k.n_false},
-                          {"threshold_upper", threshold_json(up)},
-                          {"distance_upper", up.distance}};
+                          {"correct_above", k.correct_above}};
     emit_result(out, opts->json);
   });
 }

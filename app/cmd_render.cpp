@@ -1,6 +1,9 @@
 // `graspcue render`: one overhead image (and optionally its depth and mask) through the Embree path
-// tracer and the sensor model. Everything is validated before rendering, so bad input writes no file.
+// tracer and the sensor model. Everything is validated before rendering, so bad input writes no
+// file.
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <memory>
 #include <string>
 
@@ -25,11 +28,22 @@ struct RenderArgs {
   int height = 240;
   int spp = 16;
   double noise = 4.0;
-  uint64_t seed = 1;
+  std::string seed = "1";  // parsed here: CLI11 would wrap "-3" into a huge unsigned number
   int threads = 0;
   std::string out, depth, mask;
   bool json = false;
 };
+
+uint64_t parse_seed(const std::string& text) {
+  bool digits = !text.empty() && text.size() <= 20;
+  for (char c : text) digits = digits && c >= '0' && c <= '9';
+  errno = 0;
+  const unsigned long long v = digits ? std::strtoull(text.c_str(), nullptr, 10) : 0;
+  if (!digits || errno == ERANGE) {
+    throw BadInput("--seed: must be an integer in [0, 2^64 - 1], got '" + text + "'");
+  }
+  return static_cast<uint64_t>(v);
+}
 
 void run_render(const RenderArgs& a) {
   // Sizes and counts first (cheap), then the pose, the output paths and last the object (a mesh
@@ -49,6 +63,7 @@ void run_render(const RenderArgs& a) {
   if (a.threads < 0 || a.threads > 256) throw BadInput("--threads: must be in [0, 256] (0 = all)");
   render::validate(opts, "--");  // e.g. "--spp: width x height x spp is above ..."
   const Pose2D pose = parse_pose(a.pose, "--pose");
+  const uint64_t seed = parse_seed(a.seed);
   if (a.up != "z" && a.up != "y") throw BadInput("--up: must be z or y, got '" + a.up + "'");
   check_output_path(a.out, "--out");
   if (!a.depth.empty()) check_output_path(a.depth, "--depth");
@@ -60,7 +75,7 @@ void run_render(const RenderArgs& a) {
   const ObjectPtr object = mesh::resolve_object(a.object, a.scale, a.up[0], "--object");
 
   const render::Renderer renderer(opts);
-  const render::RenderOutput img = renderer.render({object, pose}, a.seed, 0);
+  const render::RenderOutput img = renderer.render({object, pose}, seed, 0);
   const std::string png = encode_png(img.rgb);
   write_file_atomic(a.out, png);
   if (!a.depth.empty()) write_file_atomic(a.depth, encode_png(img.depth_mm));
@@ -71,7 +86,7 @@ void run_render(const RenderArgs& a) {
   out["height"] = a.height;
   out["spp"] = a.spp;
   out["noise"] = a.noise;
-  out["seed"] = a.seed;
+  out["seed"] = seed;
   out["sha256"] = sha256_hex(png);
   out["seconds"] = img.seconds;
   out["object"] = object->name;
@@ -84,7 +99,8 @@ void add_render(CLI::App& root) {
   auto* sub = root.add_subcommand(
       "render", "Overhead image of an object on the table (Embree path tracer + sensor noise)");
   auto a = std::make_shared<RenderArgs>();
-  sub->add_option("--object", a->object, "built-in name (box, cube, triangle, cylinder) or mesh file")
+  sub->add_option("--object", a->object,
+                  "built-in name (box, cube, triangle, cylinder) or mesh file")
       ->required();
   sub->add_option("--pose", a->pose, "X,Y,YAW: centre on the table (m) and yaw (deg, ccw)")
       ->capture_default_str();

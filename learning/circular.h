@@ -1,7 +1,7 @@
 #pragma once
-// Circular statistics for the learner: exponentially scaled modified Bessel functions, the von Mises
-// log-density, the mean resultant length function A(kappa) = I1/I0 and its inverse, circular means and
-// spreads. Everything here is pure, allocation-free and thread-safe.
+// Circular statistics for the learner: exponentially scaled modified Bessel functions, the von
+// Mises log-density, the mean resultant length function A(kappa) = I1/I0 and its inverse, circular
+// means and spreads. Everything here is pure, allocation-free and thread-safe.
 //
 // Accuracy: i0e / i1e are computed from the ascending power series for x <= 20 and from the
 // Hankel asymptotic expansion (Abramowitz & Stegun 9.7.1) above, each summed until the next term is
@@ -31,17 +31,18 @@ double inverse_mean_resultant_length(double r, double kappa_max);
 // radian: kappa (cos(theta - mu) - 1) - log(2 pi) - log i0e(kappa). Stable for any kappa >= 0.
 double von_mises_log_density(double theta_rad, double mu_rad, double kappa);
 
-// Summary of a set of angles taken modulo `period_deg` (360 for plain directions, 180 for axes, ...).
+// Summary of a set of angles taken modulo `period_deg` (360 for plain directions, 180 for axes,
+// ...).
 struct CircularSummary {
   int n = 0;
-  double mean_deg = 0;           // in [0, period); 0 when n = 0 or the resultant is zero
-  double resultant_length = 0;   // R in [0, 1] (on the circle scaled to the period)
-  double spread_deg = 0;         // circular standard deviation sqrt(-2 ln R), scaled to the period
+  double mean_deg = 0;          // in [0, period); 0 when n = 0 or the resultant is zero
+  double resultant_length = 0;  // R in [0, 1] (on the circle scaled to the period)
+  double spread_deg = 0;        // circular std deviation sqrt(-2 ln R), scaled; inf if R = 0
 };
 CircularSummary circular_summary(const std::vector<double>& angles_deg, double period_deg = 360.0);
 
-// Signed difference a - b modulo period, in [-period/2, period/2) (the same as core's diff_deg, here
-// so the learner's callers need only this header), and the unsigned distance in [0, period/2].
+// Signed difference a - b modulo period, in [-period/2, period/2) (the same as core's diff_deg,
+// here so the learner's callers need only this header), and the unsigned distance in [0, period/2].
 double circular_diff_deg(double a_deg, double b_deg, double period_deg = 360.0);
 double circular_dist_deg(double a_deg, double b_deg, double period_deg = 360.0);
 

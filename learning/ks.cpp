@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <utility>
 #include <stdexcept>
+#include <utility>
 
 namespace graspcue::learning {
 namespace {
@@ -21,12 +21,12 @@ KsThreshold sweep(const std::vector<double>& strengths, const std::vector<bool>&
   // Sorting (strength, flag) pairs directly is cache-friendlier than sorting indices.
   std::vector<std::pair<double, bool>> v(n);
   for (size_t i = 0; i < n; ++i) v[i] = {strengths[i], correct[i]};
-  std::sort(v.begin(), v.end(),
-            [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::sort(v.begin(), v.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   const int64_t nc = out.n_correct, nf = out.n_false;
   int64_t cc = 0, cf = 0;  // counts <= t
   int64_t best = 0;
   double best_t = 0;
+  bool best_above = false;
   size_t i = 0;
   while (i < n) {
     const double t = v[i].first;
@@ -35,17 +35,19 @@ KsThreshold sweep(const std::vector<double>& strengths, const std::vector<bool>&
       ++i;
     }
     // F_c - F_f = (cc nf - cf nc) / (nc nf): exact in integers.
-    int64_t diff = cf * nc - cc * nf;  // (F_f - F_c) * nc nf
-    if (!one_sided && diff < 0) diff = -diff;
+    const int64_t signed_diff = cf * nc - cc * nf;  // (F_f - F_c) * nc nf
+    const int64_t diff = (!one_sided && signed_diff < 0) ? -signed_diff : signed_diff;
     if (diff > best) {  // strict: the smallest t attaining the maximum wins
       best = diff;
       best_t = t;
+      best_above = signed_diff > 0;
     }
   }
   out.distance = static_cast<double>(best) / (static_cast<double>(nc) * static_cast<double>(nf));
   if (best > 0) {
     out.has_threshold = true;
     out.threshold = best_t;
+    out.correct_above = best_above;
   }
   return out;
 }

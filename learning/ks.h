@@ -17,16 +17,17 @@ struct KsThreshold {
   double distance = 0;   // in [0, 1]
   int n_correct = 0;
   int n_false = 0;
+  // At the threshold, F_false(t) > F_correct(t): responses stronger than t are relatively more
+  // often correct than false. The two-sided maximum can sit where the weak responses are the
+  // better ones; the learner does not consult a feature whose threshold points that way.
+  bool correct_above = false;
 };
 
 // Two-sided: D = max_t |F_correct(t) - F_false(t)| (the `graspcue ks` command).
 KsThreshold ks_threshold(const std::vector<double>& strengths, const std::vector<bool>& correct);
 
-// One-sided, the learner's version: D+ = max_t (F_false(t) - F_correct(t)), the largest excess of
-// correct predictions among responses stronger than t. A threshold is only useful in that direction
-// (the feature fires when s > t, and "most predictions for cases with s > t_f are correct",
-// section 4.1); the two-sided maximum can sit where weak responses are the better ones. No
-// threshold when D+ = 0.
+// One-sided: D+ = max_t (F_false(t) - F_correct(t)), the largest excess of correct predictions
+// among responses stronger than t (the KS "greater" alternative). No threshold when D+ = 0.
 KsThreshold ks_threshold_upper(const std::vector<double>& strengths,
                                const std::vector<bool>& correct);
 

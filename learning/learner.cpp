@@ -48,14 +48,13 @@ MixtureOptions mixture_options(const LearnerOptions& o) {
 nlohmann::json num_or_null(double x) {
   return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
 }
-double num_from(const nlohmann::json& j) {
-  return j.is_null() ? kNaN : j.get<double>();
-}
+double num_from(const nlohmann::json& j) { return j.is_null() ? kNaN : j.get<double>(); }
 
 nlohmann::json mixture_to_json(const MixtureFit& m) {
   nlohmann::json comps = nlohmann::json::array();
   for (const auto& c : m.components) {
-    comps.push_back({{"mu_deg", c.mu_deg}, {"kappa", c.kappa}, {"p", c.p}, {"n_points", c.n_points}});
+    comps.push_back(
+        {{"mu_deg", c.mu_deg}, {"kappa", c.kappa}, {"p", c.p}, {"n_points", c.n_points}});
   }
   nlohmann::json cands = nlohmann::json::array();
   for (const auto& c : m.candidates) {
@@ -191,6 +190,7 @@ FeatureSummary FingerModel::feature_summary(int id) const {
   s.has_threshold = f.has_threshold;
   s.threshold = f.threshold;
   s.ksd = f.ksd;
+  s.correct_above = f.correct_above;
   s.mixture = f.mixture;
   s.best_mode = f.best_mode;
   s.created_at = f.created_at;
@@ -234,6 +234,7 @@ Recommendation FingerModel::recommend(const std::vector<FeatureResponse>& respon
   for (size_t i = 0; i < features_.size(); ++i) {
     const Feature& f = features_[i];
     if (!f.has_threshold || f.best_mode < 0) continue;
+    if (options_.require_correct_above && !f.correct_above) continue;
     if (!(responses[i].strength > f.threshold)) continue;
     if (best < 0 || f.ksd > features_[best].ksd) best = static_cast<int>(i);
   }
@@ -275,8 +276,7 @@ void FingerModel::reestimate_feature(Feature* f) const {
     // model made (the paper's stored e_f); one recorded before is labelled by the current model.
     strengths.clear();
     correct.clear();
-    const double delta =
-        f->best_mode >= 0 ? f->mixture.components[f->best_mode].mu_deg : kNaN;
+    const double delta = f->best_mode >= 0 ? f->mixture.components[f->best_mode].mu_deg : kNaN;
     for (const Observation& ob : f->observations) {
       double e = ob.stored_error_deg;
       if (!std::isfinite(e) && f->best_mode >= 0) {
@@ -287,13 +287,13 @@ void FingerModel::reestimate_feature(Feature* f) const {
       strengths.push_back(ob.strength);
       correct.push_back(e < o.error_threshold_deg);
     }
-    const KsThreshold ks = o.one_sided_ks ? ks_threshold_upper(strengths, correct)
-                                          : ks_threshold(strengths, correct);
-    const bool changed = ks.has_threshold != f->has_threshold ||
-                         (ks.has_threshold && ks.threshold != f->threshold);
+    const KsThreshold ks = ks_threshold(strengths, correct);
+    const bool changed =
+        ks.has_threshold != f->has_threshold || (ks.has_threshold && ks.threshold != f->threshold);
     f->has_threshold = ks.has_threshold;
     f->threshold = ks.has_threshold ? ks.threshold : 0.0;
     f->ksd = ks.distance;
+    f->correct_above = ks.correct_above;
     if (pass > 0 && !changed) break;
     // M: the mixture of the participating (super-threshold; all without a threshold) offsets.
     offsets.clear();
@@ -436,17 +436,18 @@ nlohmann::json FingerModel::to_json() const {
       obs["orientation_deg"].push_back(o.orientation_deg);
       obs["stored_error_deg"].push_back(num_or_null(o.stored_error_deg));
     }
-    feats.push_back({{"id", f.id},
-                     {"definition", f.definition},
-                     {"created_at", f.created_at},
-                     {"last_used", f.last_used},
-                     {"uses", f.uses},
-                     {"threshold", f.has_threshold ? nlohmann::json(f.threshold)
-                                                   : nlohmann::json(nullptr)},
-                     {"ksd", f.ksd},
-                     {"mixture", mixture_to_json(f.mixture)},
-                     {"best_mode", f.best_mode},
-                     {"observations", obs}});
+    feats.push_back(
+        {{"id", f.id},
+         {"definition", f.definition},
+         {"created_at", f.created_at},
+         {"last_used", f.last_used},
+         {"uses", f.uses},
+         {"threshold", f.has_threshold ? nlohmann::json(f.threshold) : nlohmann::json(nullptr)},
+         {"ksd", f.ksd},
+         {"correct_above", f.correct_above},
+         {"mixture", mixture_to_json(f.mixture)},
+         {"best_mode", f.best_mode},
+         {"observations", obs}});
   }
   return {{"fingers", fingers_},
           {"next_feature_id", next_id_},
@@ -489,6 +490,7 @@ FingerModel FingerModel::from_json(const nlohmann::json& j, const LearnerOptions
       f.has_threshold = !fj.at("threshold").is_null();
       f.threshold = f.has_threshold ? fj["threshold"].get<double>() : 0.0;
       f.ksd = fj.at("ksd").get<double>();
+      f.correct_above = fj.at("correct_above").get<bool>();
       f.mixture = mixture_from_json(fj.at("mixture"));
       f.best_mode = fj.at("best_mode").get<int>();
       if (f.best_mode >= f.mixture.k || f.best_mode < -1) {

@@ -61,21 +61,23 @@ struct FeatureSummary {
   bool has_threshold = false;
   double threshold = 0;
   double ksd = 0;
-  MixtureFit mixture;  // fitted to the offsets of the super-threshold observations
-  int best_mode = -1;  // usable mode the recommender would take, -1 when none
-  int64_t created_at = 0;  // instance index at creation
-  int64_t last_used = 0;   // instance index of the last grasp it recommended (or created_at)
+  bool correct_above = false;  // s > threshold is enriched in correct predictions
+  MixtureFit mixture;          // fitted to the offsets of the super-threshold observations
+  int best_mode = -1;          // usable mode the recommender would take, -1 when none
+  int64_t created_at = 0;      // instance index at creation
+  int64_t last_used = 0;       // instance index of the last grasp it recommended (or created_at)
   int uses = 0;
 };
 
 struct LearnOutcome {
-  bool want_new_features = false;  // the re-prediction was still wrong: add a primitive and a compound
-  int expand_feature_id = -1;      // the existing feature to expand into a compound (-1: none)
-  bool was_correct = false;        // the executed recommendation's error < t_e (false if none)
+  bool want_new_features =
+      false;                   // the re-prediction was still wrong: add a primitive and a compound
+  int expand_feature_id = -1;  // the existing feature to expand into a compound (-1: none)
+  bool was_correct = false;    // the executed recommendation's error < t_e (false if none)
   double error_deg = std::numeric_limits<double>::quiet_NaN();  // of the executed recommendation
-  bool reestimated = false;        // thresholds and mixtures were re-estimated
-  Recommendation reprediction;     // the new prediction after re-estimation (if reestimated)
-  std::vector<int> pruned;         // feature ids discarded by this call
+  bool reestimated = false;     // thresholds and mixtures were re-estimated
+  Recommendation reprediction;  // the new prediction after re-estimation (if reestimated)
+  std::vector<int> pruned;      // feature ids discarded by this call
 };
 
 class FingerModel {
@@ -89,7 +91,7 @@ class FingerModel {
   // Ids of the current features, in the order responses must be given.
   std::vector<int> feature_ids() const;
   const nlohmann::json& feature_definition(int id) const;  // throws std::out_of_range
-  FeatureSummary feature_summary(int id) const;           // throws std::out_of_range
+  FeatureSummary feature_summary(int id) const;            // throws std::out_of_range
 
   // Adds a feature and returns its id. `response_on_latest_trial` is its response on the image of
   // the most recently learned grasp (the one that asked for it), recorded as an observation of that
@@ -98,7 +100,8 @@ class FingerModel {
   int add_feature(nlohmann::json definition,
                   std::optional<FeatureResponse> response_on_latest_trial = std::nullopt);
 
-  // Section 4.2: among features with a threshold, s_f > t_f and a usable mode, the one with the
+  // Section 4.2: among features with a threshold (pointing the right way, see
+  // LearnerOptions::require_correct_above), s_f > t_f and a usable mode, the one with the
   // largest KSD (ties: the older feature); its usable mode (>= min_points_per_mode points,
   // kappa >= kappa_min) with the largest kappa; theta_h = theta_f + Delta theta.
   Recommendation recommend(const std::vector<FeatureResponse>& responses) const;
@@ -148,6 +151,7 @@ class FingerModel {
     bool has_threshold = false;
     double threshold = 0;
     double ksd = 0;
+    bool correct_above = false;
     MixtureFit mixture;
     int best_mode = -1;
   };
@@ -176,7 +180,7 @@ double expected_mu0(const std::vector<double>& offsets_deg, const std::vector<do
 int choose_fingers(const Recommendation& two, const Recommendation& three);
 
 struct FingerChoice {
-  int fingers = 0;  // 2, 3, or 0 when neither model recommends (the caller picks)
+  int fingers = 0;                // 2, 3, or 0 when neither model recommends (the caller picks)
   Recommendation recommendation;  // of the chosen count
   Recommendation two, three;      // both, for logging
 };

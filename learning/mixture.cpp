@@ -49,12 +49,12 @@ struct Params {
 // Per-evaluation scratch shared by the likelihood, posteriors and gradient.
 struct Evaluation {
   double loglik = 0;
-  double sum_log_tmax = 0;      // sum_i log t_{i, z_i} (the ICL entropy term)
-  std::vector<double> nk;       // sum_i t_ik
-  std::vector<double> sum_sin;  // sum_i t_ik sin(theta_i - mu_k)
-  std::vector<double> sum_cos;  // sum_i t_ik cos(theta_i - mu_k)
+  double sum_log_tmax = 0;           // sum_i log t_{i, z_i} (the ICL entropy term)
+  std::vector<double> nk;            // sum_i t_ik
+  std::vector<double> sum_sin;       // sum_i t_ik sin(theta_i - mu_k)
+  std::vector<double> sum_cos;       // sum_i t_ik cos(theta_i - mu_k)
   std::vector<double> sum_c, sum_s;  // sum_i t_ik (cos theta_i, sin theta_i) for the M-step
-  std::vector<int> map_count;   // MAP assignment counts
+  std::vector<int> map_count;        // MAP assignment counts
 };
 
 void evaluate(const Data& d, const Params& p, Evaluation* ev) {
@@ -157,8 +157,7 @@ double loglik_and_grad(const Data& d, int k, const double* x, double* grad) {
     const double n = d.n();
     for (int j = 0; j < k; ++j) {
       grad[j] = p.kappa[j] * ev.sum_sin[j];
-      grad[k + j] =
-          p.kappa[j] * (ev.sum_cos[j] - mean_resultant_length(p.kappa[j]) * ev.nk[j]);
+      grad[k + j] = p.kappa[j] * (ev.sum_cos[j] - mean_resultant_length(p.kappa[j]) * ev.nk[j]);
     }
     for (int j = 0; j + 1 < k; ++j) grad[2 * k + j] = ev.nk[j] - n * std::exp(p.logp[j]);
   }
@@ -276,8 +275,7 @@ bool seed_centres(const Data& d, int k, Rng& rng, std::vector<int>* centres) {
 }
 
 // Hard assignment to the nearest centre, then per-cluster moments.
-Params init_from_centres(const Data& d, const std::vector<int>& centres,
-                         const MixtureOptions& o) {
+Params init_from_centres(const Data& d, const std::vector<int>& centres, const MixtureOptions& o) {
   const int k = static_cast<int>(centres.size());
   std::vector<double> sc(k, 0), ss(k, 0), cnt(k, 0);
   for (int i = 0; i < d.n(); ++i) {
@@ -318,7 +316,8 @@ MixtureFit to_fit(const Data& d, const Params& p, const Evaluation& ev) {
   fit.k = p.k();
   fit.n = d.n();
   fit.loglik = ev.loglik;
-  fit.icl = ev.loglik + ev.sum_log_tmax - 0.5 * (3 * p.k() - 1) * std::log(static_cast<double>(d.n()));
+  fit.icl =
+      ev.loglik + ev.sum_log_tmax - 0.5 * (3 * p.k() - 1) * std::log(static_cast<double>(d.n()));
   for (int j = 0; j < p.k(); ++j) {
     VonMisesComponent c;
     c.mu_deg = wrap_deg(rad_to_deg(p.mu[j]));
@@ -327,10 +326,9 @@ MixtureFit to_fit(const Data& d, const Params& p, const Evaluation& ev) {
     c.n_points = ev.map_count[j];
     fit.components.push_back(c);
   }
-  std::sort(fit.components.begin(), fit.components.end(),
-            [](const VonMisesComponent& a, const VonMisesComponent& b) {
-              return a.mu_deg < b.mu_deg;
-            });
+  std::sort(
+      fit.components.begin(), fit.components.end(),
+      [](const VonMisesComponent& a, const VonMisesComponent& b) { return a.mu_deg < b.mu_deg; });
   return fit;
 }
 

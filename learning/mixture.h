@@ -4,16 +4,18 @@
 //
 // For a fixed K the 3K - 1 free parameters are mu_k, eta_k = log kappa_k and the softmax logits a_k
 // of p_k (a_K = 0 fixes the redundant one). Each restart seeds the centres k-means++-style on the
-// circle (Rng keyed by (seed, K, Purpose::kMixtureInit, restart)), runs EM (the M-step solves
-// A(kappa) = R with the Newton A^-1 and clamps kappa at kappa_max), then polishes with NLopt's
-// LD_LBFGS on the analytic gradient with eta <= log(kappa_max). A restart is valid only if every
+// circle (Rng keyed by (seed, K, Purpose::kMixtureInit, restart)) and runs a few EM iterations
+// (the M-step solves A(kappa) = R with the Newton A^-1 and clamps kappa at kappa_max); the best
+// valid EM solution is then polished with NLopt's LD_LBFGS on the analytic gradient with
+// eta <= log(kappa_max), kept if better and still valid. A solution is valid only if every
 // component keeps at least `min_points_per_component` points under the MAP assignment (the
 // likelihood is unbounded when a component collapses on one point). K = 1 is solved in closed form
 // (mu = the mean direction, kappa = A^-1(R) capped), which is its exact ML estimate, and is always
 // a candidate, even for n = 1 or 2 points, so there is a fit whenever there is data.
 //
-// ICL(K) = log L + sum_i log t_{i, z_i} - (3K - 1)/2 ln n, with z_i the MAP component of point i and
-// t the posteriors; the largest ICL wins (ties: the smaller K). mclust reports twice this value.
+// ICL(K) = log L + sum_i log t_{i, z_i} - (3K - 1)/2 ln n, with z_i the MAP component of point i
+// and t the posteriors; the largest ICL wins (ties: the smaller K). mclust reports twice this
+// value.
 #include <cstdint>
 #include <vector>
 
@@ -33,8 +35,8 @@ struct MixtureCandidate {
 };
 
 struct MixtureFit {
-  int k = 0;  // 0 only when there was no data
-  int n = 0;  // number of angles fitted
+  int k = 0;                                  // 0 only when there was no data
+  int n = 0;                                  // number of angles fitted
   std::vector<VonMisesComponent> components;  // sorted by mu_deg
   double loglik = 0;
   double icl = 0;
@@ -45,8 +47,8 @@ struct MixtureOptions {
   int kmax = 5;
   double kappa_max = 500;
   int min_points_per_component = 3;
-  int restarts = 3;         // per K >= 2
-  int em_iterations = 10;   // EM warm start, at most, per restart (LBFGS then converges)
+  int restarts = 3;        // per K >= 2
+  int em_iterations = 10;  // EM warm start, at most, per restart (LBFGS then converges)
   uint64_t seed = 1;
   // Stop trying larger K after this many consecutive K whose ICL is below the best so far
   // (0 = try every K up to kmax).

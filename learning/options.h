@@ -1,6 +1,6 @@
 #pragma once
-// The learner's tunables: TOML section [learning] (core/options.h protocol). The lead's config layer
-// adds training_signal_noise_deg and outlier_fraction to the same section; they belong to the
+// The learner's tunables: TOML section [learning] (core/options.h protocol). The lead's config
+// layer adds training_signal_noise_deg and outlier_fraction to the same section; they belong to the
 // experiment, not to the learner.
 namespace graspcue::learning {
 
@@ -11,9 +11,9 @@ struct LearnerOptions {
   int kmax = 5;                       // largest number of mixture components tried
   int min_points_per_mode = 3;        // a component must keep this many points; a usable mode too
   int mixture_restarts = 3;           // deterministic restarts per K >= 2
-  int mixture_stop_after_worse = 2;   // stop raising K after this many K below the best ICL (0: off)
-  int em_passes = 2;                  // E (labels, KSD) / M (mixture) passes per re-estimation
-  bool one_sided_ks = true;           // threshold maximises F_false - F_correct (see docs)
+  int mixture_stop_after_worse = 2;  // stop raising K after this many K below the best ICL (0: off)
+  int em_passes = 3;                 // E (labels, KSD) / M (mixture) passes per re-estimation
+  bool require_correct_above = true;  // consult a feature only if s > t_f is enriched in correct
   int prune_every = 25;               // prune every this many learned grasps (per finger model)
   int prune_unused_after = 100;       // drop features not used for this many grasps (and that old)
   int max_features = 500;             // per finger model; the longest-unused is evicted beyond it
@@ -28,8 +28,8 @@ struct LearnerOptions {
             "spread)",
             0.0, 1e4);
     v.field("kappa_max", kappa_max, "cap on every fitted von Mises concentration", 1.0, 1e5);
-    v.field("kmax", kmax, "largest number of von Mises components tried per feature (ICL picks)",
-            1, 20);
+    v.field("kmax", kmax, "largest number of von Mises components tried per feature (ICL picks)", 1,
+            20);
     v.field("min_points_per_mode", min_points_per_mode,
             "points a mixture component must keep, and that a mode needs to be used", 1, 1000);
     v.field("mixture_restarts", mixture_restarts, "deterministic restarts per K >= 2", 1, 50);
@@ -38,9 +38,9 @@ struct LearnerOptions {
             0, 20);
     v.field("em_passes", em_passes,
             "label/threshold (E) and mixture (M) passes per feature re-estimation", 1, 10);
-    v.field("one_sided_ks", one_sided_ks,
-            "threshold maximises F_false - F_correct (stronger responses more often correct); "
-            "false: the two-sided KS statistic");
+    v.field("require_correct_above", require_correct_above,
+            "consult a feature only if its super-threshold responses are relatively more often "
+            "correct than false (the KS maximum can point the other way)");
     v.field("prune_every", prune_every, "prune unused features every this many learned grasps", 1,
             1000000);
     v.field("prune_unused_after", prune_unused_after,

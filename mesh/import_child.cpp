@@ -1,6 +1,5 @@
 #include "mesh/import_child.h"
 
-#include <assimp/Importer.hpp>
 #include <assimp/config.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -13,6 +12,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <assimp/Importer.hpp>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -25,6 +25,20 @@
 
 namespace graspcue::mesh::detail {
 namespace {
+
+// AddressSanitizer reserves terabytes of shadow memory and reacts to a failed mmap with a slow
+// report of its own, so under it only the parent's resident-memory guard limits memory.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kLimitAddressSpace = false;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kLimitAddressSpace = false;
+#else
+constexpr bool kLimitAddressSpace = true;
+#endif
+#else
+constexpr bool kLimitAddressSpace = true;
+#endif
 
 constexpr uint64_t kMagic = 0x4855534d45555347ULL;  // "GSUEMSUH": graspcue mesh soup
 constexpr uint32_t kStatusOk = 0;
@@ -170,7 +184,7 @@ TestFault test_fault_from_env() {
 
   struct rlimit lim;
   // Memory: growth over what the fork inherited (the parent's threads and mappings count there).
-  if (limits.memory_limit_bytes > 0) {
+  if (kLimitAddressSpace && limits.memory_limit_bytes > 0) {
     lim.rlim_cur = lim.rlim_max = address_space_at_fork + limits.memory_limit_bytes;
     ::setrlimit(RLIMIT_AS, &lim);
   }
@@ -186,9 +200,9 @@ TestFault test_fault_from_env() {
     Assimp::Importer importer;
     importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
                                 aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-    const aiScene* scene = importer.ReadFile(
-        path, aiProcess_Triangulate | aiProcess_SortByPType | aiProcess_PreTransformVertices |
-                  aiProcess_ValidateDataStructure);
+    const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate | aiProcess_SortByPType |
+                                                       aiProcess_PreTransformVertices |
+                                                       aiProcess_ValidateDataStructure);
     if (scene == nullptr) {
       child_fail(fd, std::string("assimp cannot read it: ") + importer.GetErrorString());
     }
@@ -292,7 +306,8 @@ RawSoup failure(std::string problem) {
 
 RawSoup import_in_child(const std::string& path, const MeshLimits& limits) {
   // One import at a time: a second concurrent fork would inherit this one's pipe and hold its
-  // end-of-file back (the child also closes every inherited descriptor, so this is belt and braces).
+  // end-of-file back (the child also closes every inherited descriptor, so this is belt and
+  // braces).
   static std::mutex import_mutex;
   std::lock_guard<std::mutex> lock(import_mutex);
 
@@ -416,7 +431,7 @@ RawSoup import_in_child(const std::string& path, const MeshLimits& limits) {
                    (name ? std::string(", SIG") + name : std::string()) + ")");
   }
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    return failure("the import process failed (exit status " +
+    return failure("the import process failed on this file (exit status " +
                    std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")");
   }
   if (header_got < sizeof header || payload_got < payload.size()) {

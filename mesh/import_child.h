@@ -12,9 +12,9 @@ namespace graspcue::mesh::detail {
 
 struct RawSoup {
   bool ok = false;
-  std::string problem;           // when !ok: one line, e.g. "the importer crashed (signal 11)"
-  std::vector<double> xyz;       // 3 per vertex, as assimp gave them (after node transforms)
-  std::vector<uint32_t> indices; // 3 per triangle, into xyz / 3 (unchecked: the caller checks)
+  std::string problem;            // when !ok: one line, e.g. "the importer crashed (signal 11)"
+  std::vector<double> xyz;        // 3 per vertex, as assimp gave them (after node transforms)
+  std::vector<uint32_t> indices;  // 3 per triangle, into xyz / 3 (unchecked: the caller checks)
 };
 
 // Never throws for problems of the file (they come back in `problem`); throws RunFailure when no

@@ -43,9 +43,8 @@ TriangleMesh weld(const std::vector<double>& xyz, const std::vector<uint32_t>& i
   std::vector<uint32_t> order(n);
   std::iota(order.begin(), order.end(), 0u);
   auto key = [&](uint32_t i) { return std::tie(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]); };
-  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
-    return key(a) < key(b) || (key(a) == key(b) && a < b);
-  });
+  std::sort(order.begin(), order.end(),
+            [&](uint32_t a, uint32_t b) { return key(a) < key(b) || (key(a) == key(b) && a < b); });
   TriangleMesh mesh;
   std::vector<int> remap(n);
   for (size_t k = 0; k < n; ++k) {
@@ -66,8 +65,8 @@ TriangleMesh weld(const std::vector<double>& xyz, const std::vector<uint32_t>& i
 
 }  // namespace
 
-ObjectPtr load_mesh_object(const std::string& path, double scale, char up,
-                           const MeshLimits& limits, const std::string& flag) {
+ObjectPtr load_mesh_object(const std::string& path, double scale, char up, const MeshLimits& limits,
+                           const std::string& flag) {
   check_parameters(scale, up);
   auto fail = [&](const std::string& problem) -> void {
     throw BadInput(flag + ": " + path + ": " + problem);
@@ -177,8 +176,12 @@ ObjectPtr resolve_object(const std::string& name_or_path, double scale, char up,
                    " (and it is not a built-in object)");
   }
   using Key = std::tuple<std::string, double, char, int64_t, int64_t, int64_t>;
-  const Key key{name_or_path, scale, up, static_cast<int64_t>(st.st_size),
-                static_cast<int64_t>(st.st_mtim.tv_sec), static_cast<int64_t>(st.st_mtim.tv_nsec)};
+  const Key key{name_or_path,
+                scale,
+                up,
+                static_cast<int64_t>(st.st_size),
+                static_cast<int64_t>(st.st_mtim.tv_sec),
+                static_cast<int64_t>(st.st_mtim.tv_nsec)};
   static std::mutex cache_mutex;
   static std::map<Key, ObjectPtr> cache;
   {

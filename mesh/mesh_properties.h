@@ -16,10 +16,10 @@ struct MeshProperties {
   double area_m2 = 0.0;
   // Centre of the enclosed volume (uniform density); the bounds' centre when the volume is zero.
   Eigen::Vector3d volume_centroid = Eigen::Vector3d::Zero();
-  size_t edges = 0;               // distinct undirected edges
-  size_t boundary_edges = 0;      // used by exactly one triangle
-  size_t misoriented_edges = 0;   // used by two triangles in the same direction
-  size_t nonmanifold_edges = 0;   // used by more than two triangles
+  size_t edges = 0;              // distinct undirected edges
+  size_t boundary_edges = 0;     // used by exactly one triangle
+  size_t misoriented_edges = 0;  // used by two triangles in the same direction
+  size_t nonmanifold_edges = 0;  // used by more than two triangles
   Eigen::Vector3d extent() const { return max - min; }
   // Share of edges that keep the surface from being closed and consistently oriented.
   double open_edge_fraction() const {

@@ -19,7 +19,7 @@ namespace graspcue::physics {
 namespace {
 
 struct Contact {
-  Eigen::Vector3d p = Eigen::Vector3d::Zero();  // world
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();   // world
   Eigen::Vector3d n = Eigen::Vector3d::UnitX();  // unit, into the object
 };
 
@@ -69,19 +69,26 @@ double proposed_step(const std::vector<Contact>& c, size_t j, double max_step) {
 
 class Controller {
  public:
-  Controller(const GraspRequest& req, const GraspOptions& opt, const ObjectSurface& surface)
-      : req_(req), opt_(opt), surface_(surface) {
+  Controller(const GraspRequest& req, const GraspOptions& opt, const ObjectSurface& surface,
+             bool timed = false)
+      : req_(req), opt_(opt), surface_(surface), timed_(timed) {
     for (int f = 0; f < req.fingers; ++f) active_.push_back(f);
   }
 
   GraspResult run();
+  double bullet_seconds() const { return sim_ ? sim_->step_seconds() : 0.0; }
 
  private:
   // --- motion primitives (each steps the simulation until done) ---
   void step() { sim_->step(); }
+  // A planned move ends when its trajectory does (the servo is then within a fraction of a mm).
   void wait_motion(int dof) {
-    const int64_t limit = sim_->steps() + static_cast<int64_t>(opt_.max_motion_s / sim_->dt());
-    while (!sim_->motion_done(dof) && sim_->steps() < limit) step();
+    while (!sim_->motion_done(dof)) step();
+  }
+  // Step budget for closing from the current radius at `speed`, plus grasp.max_motion_s.
+  int64_t close_limit(int f, double speed) const {
+    return sim_->steps() +
+           static_cast<int64_t>((sim_->finger_radius(f) / speed + opt_.max_motion_s) / sim_->dt());
   }
   bool touching(int f) const { return sim_->finger_touch(f, opt_.touch_distance_m).touching; }
   std::optional<Contact> read_contact(int f);
@@ -102,6 +109,7 @@ class Controller {
   const ObjectSurface& surface_;
   std::unique_ptr<HandSim> sim_;
   std::vector<int> active_;
+  bool timed_ = false;
   double open_radius_ = 0;
   uint64_t readings_ = 0;
 };
@@ -134,9 +142,8 @@ void Controller::swing_to(int f, double azimuth_rad) {
   for (int attempt = 0; attempt < 2; ++attempt) {
     sim_->move_finger_azimuth(f, azimuth_rad, speed);
     const int dof = HandSim::azimuth_dof(f);
-    const int64_t limit = sim_->steps() + static_cast<int64_t>(opt_.max_motion_s / sim_->dt());
     bool bumped = false;
-    while (!sim_->motion_done(dof) && sim_->steps() < limit) {
+    while (!sim_->motion_done(dof)) {
       step();
       if (attempt == 0 && touching(f)) {
         bumped = true;
@@ -151,7 +158,7 @@ void Controller::swing_to(int f, double azimuth_rad) {
 }
 
 std::optional<Contact> Controller::close_until_touch(int f, double expected_radius) {
-  const int64_t limit = sim_->steps() + static_cast<int64_t>(opt_.max_motion_s / sim_->dt());
+  const int64_t limit = close_limit(f, opt_.approach_speed_mps);
   bool slow = !(expected_radius > 0);
   sim_->close_finger(f, slow ? opt_.approach_speed_mps : opt_.close_speed_mps, opt_.probe_force_n);
   if (expected_radius <= 0) slow = true;
@@ -187,7 +194,7 @@ void Controller::close_all_first_probe(std::vector<std::optional<Contact>>* out)
   out->assign(active_.size(), std::nullopt);
   std::vector<bool> done(active_.size(), false);
   for (int f : active_) sim_->close_finger(f, opt_.close_speed_mps, opt_.probe_force_n);
-  const int64_t limit = sim_->steps() + static_cast<int64_t>(opt_.max_motion_s / sim_->dt());
+  const int64_t limit = close_limit(active_.front(), opt_.close_speed_mps);
   size_t remaining = active_.size();
   while (remaining > 0 && sim_->steps() < limit) {
     step();
@@ -208,23 +215,22 @@ void Controller::close_all_first_probe(std::vector<std::optional<Contact>>* out)
 }
 
 void Controller::squeeze_lift_hold(GraspResult* result) {
-  for (int f : active_) sim_->squeeze_finger(f, opt_.squeeze_force_n, opt_.squeeze_depth_m, opt_.squeeze_s / 2);
+  for (int f : active_)
+    sim_->squeeze_finger(f, opt_.squeeze_force_n, opt_.squeeze_depth_m, opt_.squeeze_s / 2);
   const int64_t squeeze_steps = static_cast<int64_t>(std::ceil(opt_.squeeze_s / sim_->dt()));
   for (int64_t i = 0; i < squeeze_steps; ++i) step();
   const Eigen::Isometry3d hand_from_object0 =
       sim_->world_from_palm().inverse() * sim_->world_from_object();
   sim_->move_arm_z(sim_->arm_z() + opt_.lift_m, opt_.lift_s);
-  const int64_t steps =
-      static_cast<int64_t>(std::ceil((opt_.lift_s + opt_.hold_s) / sim_->dt()));
+  const int64_t steps = static_cast<int64_t>(std::ceil((opt_.lift_s + opt_.hold_s) / sim_->dt()));
   double max_dist = 0, max_angle = 0;
   for (int64_t i = 0; i < steps; ++i) {
     step();
     const Eigen::Isometry3d hand_from_object =
         sim_->world_from_palm().inverse() * sim_->world_from_object();
-    max_dist = std::max(
-        max_dist, (hand_from_object.translation() - hand_from_object0.translation()).norm());
-    const Eigen::AngleAxisd rot(hand_from_object0.linear().transpose() *
-                                hand_from_object.linear());
+    max_dist = std::max(max_dist,
+                        (hand_from_object.translation() - hand_from_object0.translation()).norm());
+    const Eigen::AngleAxisd rot(hand_from_object0.linear().transpose() * hand_from_object.linear());
     max_angle = std::max(max_angle, rad_to_deg(std::fabs(rot.angle())));
   }
   result->object_displacement_m = max_dist;
@@ -238,31 +244,11 @@ GraspResult Controller::run() {
   result.final_orientation_deg = result.initial_orientation_deg;
   const ObjectModel& obj = *req_.object;
 
-  // The hand: centred on hand_center_xy, turned to the start orientation, fingertips at the
-  // object's mid-height (lower on tall objects, so the palm stays clear of the top), open wide
-  // enough to clear the object's footprint wherever the hand is centred.
-  const double height = surface_.height();
-  const double palm_bottom_clearance = 0.005;
-  const double tip_z = std::max(height / 2, height + palm_bottom_clearance + 0.005 -
-                                                opt_.finger_length_m);
-  const Eigen::Vector2d offset =
-      req_.hand_center_xy - Eigen::Vector2d(req_.object_pose.x, req_.object_pose.y);
-  open_radius_ = surface_.footprint_radius() + offset.norm() + opt_.fingertip_radius_m +
-                 opt_.open_clearance_m;
-  HandSimSetup setup;
-  setup.object = &obj;
-  setup.surface = &surface_;
-  setup.object_pose = req_.object_pose;
-  setup.hand_xy = req_.hand_center_xy;
-  setup.hand_yaw_rad = deg_to_rad(req_.initial_orientation_deg);
-  setup.tip_z = tip_z;
-  setup.open_radius = open_radius_;
-  if (req_.fingers == 2) {
-    setup.azimuth_rad = {0, kPi, kPi / 2};  // finger 2 unused, parked between the two
-  } else {
-    setup.azimuth_rad = {0, deg_to_rad(120), deg_to_rad(-120)};
-  }
+  const HandSimSetup setup = grasp_setup(obj, surface_, req_.object_pose, req_.hand_center_xy,
+                                         req_.initial_orientation_deg, req_.fingers, opt_);
+  open_radius_ = setup.open_radius;
   sim_ = std::make_unique<HandSim>(setup, opt_);
+  if (timed_) sim_->enable_step_timer();
   const Eigen::Vector3d object_start = sim_->world_from_object().translation();
 
   // Probe 1: all fingers close at once.
@@ -325,9 +311,9 @@ GraspResult Controller::run() {
         trial[j] = *c;
         const double rho1 = force_residual(trial);
         const double m1 = moment_residual(trial).norm();
-        const bool better = rho1 < rho0 - opt_.force_tol ||
-                            (std::fabs(rho1 - rho0) <= opt_.force_tol &&
-                             m1 <= m0 - opt_.min_step_m / 2);
+        const bool better =
+            rho1 < rho0 - opt_.force_tol ||
+            (std::fabs(rho1 - rho0) <= opt_.force_tol && m1 <= m0 - opt_.min_step_m / 2);
         if (better) {
           good = trial;
           accepted = true;
@@ -369,7 +355,8 @@ GraspResult Controller::run() {
 
 }  // namespace
 
-GraspResult run_grasp(const GraspRequest& request, const GraspOptions& options) {
+namespace {
+void check_request(const GraspRequest& request) {
   if (!request.object) throw std::invalid_argument("run_grasp: no object");
   if (request.fingers != 2 && request.fingers != 3) {
     throw std::invalid_argument("run_grasp: fingers must be 2 or 3");
@@ -377,9 +364,24 @@ GraspResult run_grasp(const GraspRequest& request, const GraspOptions& options) 
   if (!std::isfinite(request.initial_orientation_deg) || !request.hand_center_xy.allFinite()) {
     throw std::invalid_argument("run_grasp: non-finite orientation or hand centre");
   }
+}
+}  // namespace
+
+GraspResult run_grasp(const GraspRequest& request, const GraspOptions& options) {
+  check_request(request);
   const ObjectSurface surface(*request.object);
   Controller controller(request, options, surface);
   return controller.run();
+}
+
+GraspResult run_grasp_profiled(const GraspRequest& request, const GraspOptions& options,
+                               double* bullet_seconds) {
+  check_request(request);
+  const ObjectSurface surface(*request.object);
+  Controller controller(request, options, surface, true);
+  GraspResult result = controller.run();
+  if (bullet_seconds) *bullet_seconds = controller.bullet_seconds();
+  return result;
 }
 
 double hand_orientation_deg(const std::vector<FingerContact>& contacts, int fingers) {
@@ -397,7 +399,8 @@ double hand_orientation_deg(const std::vector<FingerContact>& contacts, int fing
     from = by_finger[1]->position.head<2>();
   } else {
     from = (by_finger[0]->position.head<2>() + by_finger[1]->position.head<2>() +
-            by_finger[2]->position.head<2>()) / 3.0;
+            by_finger[2]->position.head<2>()) /
+           3.0;
   }
   const Eigen::Vector2d d = by_finger[0]->position.head<2>() - from;
   if (d.norm() < 1e-12) return nan;

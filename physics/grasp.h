@@ -14,8 +14,8 @@ namespace graspcue::physics {
 struct GraspRequest {
   ObjectPtr object;
   Pose2D object_pose;
-  int fingers = 2;                        // 2 (thumb + finger 1) or 3
-  double initial_orientation_deg = 0;     // hand orientation at the start (world yaw of the thumb)
+  int fingers = 2;                     // 2 (thumb + finger 1) or 3
+  double initial_orientation_deg = 0;  // hand orientation at the start (world yaw of the thumb)
   // Where the arm centres the hand: the pose centre for `graspcue grasp`, the image centroid in
   // experiments. The controller never sees the simulator's object pose.
   Eigen::Vector2d hand_center_xy = Eigen::Vector2d::Zero();

@@ -9,12 +9,12 @@ namespace graspcue::physics {
 
 struct GraspOptions {
   // --- Controller (DESIGN.md section 3) -------------------------------------------------------
-  int max_probes = 40;            // a trial needing more probes ends unstable
-  double max_step_m = 0.01;       // largest finger step along the surface per probe
-  double min_step_m = 0.001;      // smaller proposed steps do not count; halving stops below it
-  double force_tol = 0.1;         // rho_f change that counts as a change
-  double mu0_target = 0.05;       // stop as soon as the grasp's mu0 is below this
-  double contact_noise_deg = 0.5; // tactile normal noise (std, about the vertical axis)
+  int max_probes = 40;              // a trial needing more probes ends unstable
+  double max_step_m = 0.01;         // largest finger step along the surface per probe
+  double min_step_m = 0.001;        // smaller proposed steps do not count; halving stops below it
+  double force_tol = 0.1;           // rho_f change that counts as a change
+  double mu0_target = 0.05;         // stop as soon as the grasp's mu0 is below this
+  double contact_noise_deg = 0.5;   // tactile normal noise (std, about the vertical axis)
   double contact_noise_m = 0.0002;  // tactile position noise (std, per horizontal axis)
 
   // --- Squeeze, lift, hold, stability ----------------------------------------------------------
@@ -28,35 +28,38 @@ struct GraspOptions {
   double stable_angle_deg = 5.0;  // max object rotation relative to the hand while lifted
 
   // --- Hand geometry and motion ----------------------------------------------------------------
-  double fingertip_radius_m = 0.005;    // capsule radius of a fingertip
-  double fingertip_length_m = 0.02;     // capsule segment length (vertical line contact)
-  double finger_length_m = 0.06;        // palm joint to fingertip centre, vertical
-  double open_clearance_m = 0.01;       // open fingertips clear the footprint by this much
-  double probe_force_n = 0.3;           // force limit while closing for a probe (light touch)
-  double close_speed_mps = 0.15;        // closing speed far from the expected surface
-  double approach_speed_mps = 0.05;     // closing speed in the last approach_gap_m
-  double approach_gap_m = 0.003;        // slow down this far before the expected surface
-  double retract_speed_mps = 0.3;       // peak radial speed when opening
-  double probe_retract_m = 0.01;        // a probing finger opens this far beyond its contact
-  double azimuth_speed_dps = 360.0;     // peak azimuth speed of a finger
-  double touch_distance_m = 0.0003;     // manifold distance that counts as a touch
+  double fingertip_radius_m = 0.005;  // capsule radius of a fingertip
+  double fingertip_length_m = 0.02;   // capsule segment length (vertical line contact)
+  double finger_length_m = 0.06;      // palm joint to fingertip centre, vertical
+  double open_clearance_m = 0.01;     // open fingertips clear the footprint by this much
+  double probe_force_n = 0.3;         // force limit while closing for a probe (light touch)
+  double close_speed_mps = 0.15;      // closing speed far from the expected surface
+  double approach_speed_mps = 0.05;   // closing speed in the last approach_gap_m
+  double approach_gap_m = 0.003;      // slow down this far before the expected surface
+  double retract_speed_mps = 0.3;     // peak radial speed when opening
+  double probe_retract_m = 0.01;      // a probing finger opens this far beyond its contact
+  double azimuth_speed_dps = 360.0;   // peak azimuth speed of a finger
+  double touch_distance_m = 0.0003;   // manifold distance that counts as a touch
 
   // --- Simulation (DESIGN.md section 2) --------------------------------------------------------
-  double time_step_s = 1.0 / 480.0;     // fixed step; small steps keep grasped objects still
-  int solver_iterations = 20;           // sequential-impulse iterations per step
-  bool friction_anchors = true;         // keep friction anchored at the first touch point
-  double contact_erp = 0.2;             // contact error reduction (soft penetration recovery)
-  double fingertip_friction = 1.0;      // multiplied with the object's friction (Bullet's rule)
-  double table_friction = 1.0;          // multiplied with the object's friction
-  double fingertip_spinning_friction = 0.002;  // torsional friction of a soft fingertip (m)
-  double collision_margin_m = 0.001;    // Bullet margin of the object (hulls are shrunk by it)
-  double max_motion_s = 1.0;            // a single finger motion that takes longer is aborted
+  double time_step_s = 1.0 / 480.0;  // fixed step; small steps keep grasped objects still
+  int solver_iterations = 20;        // sequential-impulse iterations per step
+  bool friction_anchors = true;      // keep friction anchored at the first touch point
+  double contact_erp = 0.2;          // contact error reduction (soft penetration recovery)
+  double fingertip_friction = 1.0;   // multiplied with the object's friction (Bullet's rule)
+  double table_friction = 1.0;       // multiplied with the object's friction
+  // Torsional friction of a soft fingertip (m; Bullet multiplies it with the object's friction):
+  // 0.0035 x 0.5 = (2/3) mu a for a contact patch of radius a = 5 mm.
+  double fingertip_spinning_friction = 0.0035;
+  double collision_margin_m = 0.001;  // Bullet margin of the object (hulls are shrunk by it)
+  double max_motion_s = 1.0;          // a closing finger gives up this long after it should
+                                      // have reached the palm axis
 
   template <class V>
   void visit(V& v) {
     v.field("max_probes", max_probes, "probes after which a trial ends unstable", 1, 1000);
-    v.field("max_step_m", max_step_m, "largest finger step along the surface per probe (m)",
-            1e-4, 0.1);
+    v.field("max_step_m", max_step_m, "largest finger step along the surface per probe (m)", 1e-4,
+            0.1);
     v.field("min_step_m", min_step_m,
             "smallest finger step that is tried; halving stops below it (m)", 1e-5, 0.05);
     v.field("force_tol", force_tol, "change of the force residual rho_f that counts", 0.0, 4.0);
@@ -69,7 +72,8 @@ struct GraspOptions {
             100.0);
     v.field("squeeze_depth_m", squeeze_depth_m,
             "the squeeze springs' rest points lie this far inside the contacts (m)", 0.001, 0.1);
-    v.field("squeeze_s", squeeze_s, "squeeze time before lifting; the force ramps up in its first half (s)", 0.01, 5.0);
+    v.field("squeeze_s", squeeze_s,
+            "squeeze time before lifting; the force ramps up in its first half (s)", 0.01, 5.0);
     v.field("lift_m", lift_m, "lift height (m)", 0.0, 0.5);
     v.field("lift_s", lift_s, "duration of the lift (s)", 0.01, 10.0);
     v.field("hold_s", hold_s, "hold time after the lift (s)", 0.0, 60.0);
@@ -77,10 +81,9 @@ struct GraspOptions {
             "max object displacement relative to the hand while lifted (m)", 0.0, 0.1);
     v.field("stable_angle_deg", stable_angle_deg,
             "max object rotation relative to the hand while lifted (deg)", 0.0, 90.0);
-    v.field("fingertip_radius_m", fingertip_radius_m, "fingertip capsule radius (m)", 0.001,
-            0.03);
-    v.field("fingertip_length_m", fingertip_length_m, "fingertip capsule segment length (m)",
-            0.0, 0.1);
+    v.field("fingertip_radius_m", fingertip_radius_m, "fingertip capsule radius (m)", 0.001, 0.03);
+    v.field("fingertip_length_m", fingertip_length_m, "fingertip capsule segment length (m)", 0.0,
+            0.1);
     v.field("finger_length_m", finger_length_m, "palm to fingertip centre, vertical (m)", 0.02,
             0.5);
     v.field("open_clearance_m", open_clearance_m,
@@ -91,8 +94,7 @@ struct GraspOptions {
             "closing speed near the expected surface (m/s)", 0.001, 2.0);
     v.field("approach_gap_m", approach_gap_m,
             "distance before the expected surface where closing slows down (m)", 0.0, 0.05);
-    v.field("retract_speed_mps", retract_speed_mps, "peak finger opening speed (m/s)", 0.01,
-            5.0);
+    v.field("retract_speed_mps", retract_speed_mps, "peak finger opening speed (m/s)", 0.01, 5.0);
     v.field("probe_retract_m", probe_retract_m,
             "how far a probing finger opens beyond its contact before moving (m)", 0.001, 0.2);
     v.field("azimuth_speed_dps", azimuth_speed_dps, "peak finger azimuth speed (deg/s)", 1.0,
@@ -107,14 +109,14 @@ struct GraspOptions {
     v.field("contact_erp", contact_erp, "contact error reduction parameter", 0.0, 1.0);
     v.field("fingertip_friction", fingertip_friction,
             "fingertip friction (multiplied with the object's)", 0.0, 10.0);
-    v.field("table_friction", table_friction, "table friction (multiplied with the object's)",
-            0.0, 10.0);
+    v.field("table_friction", table_friction, "table friction (multiplied with the object's)", 0.0,
+            10.0);
     v.field("fingertip_spinning_friction", fingertip_spinning_friction,
             "torsional friction of a soft fingertip (m)", 0.0, 0.1);
     v.field("collision_margin_m", collision_margin_m, "Bullet collision margin of the object (m)",
             1e-5, 0.01);
-    v.field("max_motion_s", max_motion_s, "a single finger motion longer than this is aborted (s)",
-            0.05, 10.0);
+    v.field("max_motion_s", max_motion_s,
+            "extra time a closing finger gets beyond reaching the palm axis (s)", 0.05, 10.0);
   }
 };
 

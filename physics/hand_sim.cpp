@@ -10,6 +10,7 @@
 #include <btBulletDynamicsCommon.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <vector>
@@ -46,9 +47,7 @@ constexpr double kPalmHalfThickness = 0.005;
 btVector3 to_bt(const Eigen::Vector3d& v_m) {
   return btVector3(v_m.x() * kS, v_m.y() * kS, v_m.z() * kS);
 }
-Eigen::Vector3d from_bt(const btVector3& v) {
-  return Eigen::Vector3d(v.x(), v.y(), v.z()) / kS;
-}
+Eigen::Vector3d from_bt(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()) / kS; }
 
 // Inertia of a solid sphere of radius r_m (metres), in Bullet units.
 btVector3 sphere_inertia(double mass, double r_m) {
@@ -104,8 +103,8 @@ struct HandSim::Impl {
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
   std::vector<std::unique_ptr<btMultiBodyJointMotor>> motors;
   std::array<JointCommand, kLinks> commands;
-  std::array<bool, kLinks> prismatic = {true, true, true, false, false, true,
-                                        false, true, false, true};
+  std::array<bool, kLinks> prismatic = {true, true,  true, false, false,
+                                        true, false, true, false, true};
   std::array<const btCollisionObject*, 3> fingertips = {nullptr, nullptr, nullptr};
   const btCollisionObject* palm = nullptr;
   Eigen::Vector3d com_in_object = Eigen::Vector3d::Zero();  // body frame origin, object frame
@@ -249,11 +248,11 @@ HandSim::HandSim(const HandSimSetup& setup, const GraspOptions& options)
                       btVector3(0, 0, 1), zero, zero, true);
     const btVector3 tip_drop = to_bt(Eigen::Vector3d(0, 0, -options.finger_length_m));
     for (int f = 0; f < 3; ++f) {
-      mb->setupRevolute(azimuth_dof(f), kCarriageMass, sphere_inertia(kCarriageMass, 0.01), 3,
-                        id, btVector3(0, 0, 1), zero, zero, true);
+      mb->setupRevolute(azimuth_dof(f), kCarriageMass, sphere_inertia(kCarriageMass, 0.01), 3, id,
+                        btVector3(0, 0, 1), zero, zero, true);
       mb->setupPrismatic(radial_dof(f), kFingertipMass,
-                         sphere_inertia(kFingertipMass, options.fingertip_radius_m),
-                         azimuth_dof(f), id, btVector3(1, 0, 0), tip_drop, zero, true);
+                         sphere_inertia(kFingertipMass, options.fingertip_radius_m), azimuth_dof(f),
+                         id, btVector3(1, 0, 0), tip_drop, zero, true);
     }
     mb->finalizeMultiDof();
     mb->setHasSelfCollision(false);
@@ -300,11 +299,11 @@ HandSim::HandSim(const HandSimSetup& setup, const GraspOptions& options)
     }
     // The palm: a disc above the object. The fingertips: vertical capsules.
     s.palm = add_collider(3,
-                          s.keep(new btCylinderShapeZ(to_bt(Eigen::Vector3d(
-                              kPalmRadius, kPalmRadius, kPalmHalfThickness)))),
+                          s.keep(new btCylinderShapeZ(to_bt(
+                              Eigen::Vector3d(kPalmRadius, kPalmRadius, kPalmHalfThickness)))),
                           kObjectGroup);
-    auto* tip_shape = s.keep(new btCapsuleShapeZ(options.fingertip_radius_m * kS,
-                                                 options.fingertip_length_m * kS));
+    auto* tip_shape = s.keep(
+        new btCapsuleShapeZ(options.fingertip_radius_m * kS, options.fingertip_length_m * kS));
     for (int f = 0; f < 3; ++f) {
       btMultiBodyLinkCollider* col = add_collider(radial_dof(f), tip_shape, kObjectGroup);
       col->setFriction(options.fingertip_friction);
@@ -349,12 +348,12 @@ void HandSim::step() {
     if (c.mode == JointCommand::Mode::kSpring) {
       // Impedance control: a joint force, not a constraint, so that opposing fingers settle where
       // their forces balance instead of drifting together as saturated force limits do.
-      m.setMaxAppliedImpulse(0);  // Bullet skips a motor whose impulse limit is zero
+      m.setMaxAppliedImpulse(0);    // Bullet skips a motor whose impulse limit is zero
       double rest = 0, rest_v = 0;  // the rest point moves in smoothly: no impact at the start
       min_jerk(c.q0, c.q1, t + dt_ - c.t0, c.duration, &rest, &rest_v);
       const double force =
-          std::clamp(c.stiffness * (rest - s.q(j)) - c.damping * (s.qd(j) - rest_v),
-                     -c.max_force, c.max_force);
+          std::clamp(c.stiffness * (rest - s.q(j)) - c.damping * (s.qd(j) - rest_v), -c.max_force,
+                     c.max_force);
       s.hand->addJointTorque(j, force * s.force_scale(j));
       continue;
     }
@@ -369,7 +368,13 @@ void HandSim::step() {
       m.setVelocityTarget(v * unit, 1);
     }
   }
-  s.world->stepSimulation(dt_, 0, dt_);
+  if (timing_) {
+    const auto t0 = std::chrono::steady_clock::now();
+    s.world->stepSimulation(dt_, 0, dt_);
+    step_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  } else {
+    s.world->stepSimulation(dt_, 0, dt_);
+  }
   ++steps_;
 }
 
@@ -378,8 +383,8 @@ double HandSim::finger_azimuth(int f) const { return impl_->q(azimuth_dof(f)); }
 double HandSim::arm_z() const { return impl_->q(arm_z_dof()); }
 
 namespace {
-void start_trajectory(JointCommand& c, double q_now, double target, double peak_speed,
-                      double t_now, double dt) {
+void start_trajectory(JointCommand& c, double q_now, double target, double peak_speed, double t_now,
+                      double dt) {
   c.mode = JointCommand::Mode::kTrajectory;
   c.q0 = q_now;
   c.q1 = target;
@@ -487,6 +492,30 @@ Eigen::Isometry3d HandSim::world_from_object() const {
 
 Eigen::Isometry3d HandSim::world_from_palm() const {
   return to_eigen(impl_->palm->getWorldTransform());
+}
+
+HandSimSetup grasp_setup(const ObjectModel& object, const ObjectSurface& surface,
+                         const Pose2D& object_pose, const Eigen::Vector2d& hand_xy,
+                         double orientation_deg, int fingers, const GraspOptions& options) {
+  HandSimSetup setup;
+  setup.object = &object;
+  setup.surface = &surface;
+  setup.object_pose = object_pose;
+  setup.hand_xy = hand_xy;
+  setup.hand_yaw_rad = deg_to_rad(orientation_deg);
+  const double height = surface.height();
+  const double palm_clearance = 0.005;
+  setup.tip_z =
+      std::max(height / 2, height + palm_clearance + kPalmHalfThickness - options.finger_length_m);
+  const Eigen::Vector2d offset = hand_xy - Eigen::Vector2d(object_pose.x, object_pose.y);
+  setup.open_radius = surface.footprint_radius() + offset.norm() + options.fingertip_radius_m +
+                      options.open_clearance_m;
+  if (fingers == 2) {
+    setup.azimuth_rad = {0, kPi, kPi / 2};
+  } else {
+    setup.azimuth_rad = {0, deg_to_rad(120), deg_to_rad(-120)};
+  }
+  return setup;
 }
 
 int64_t raw_step_world(const HandSimSetup& setup, const GraspOptions& options, int64_t steps,

@@ -25,22 +25,31 @@ struct HandSimSetup {
   Pose2D object_pose;
   Eigen::Vector2d hand_xy = Eigen::Vector2d::Zero();
   double hand_yaw_rad = 0;
-  double tip_z = 0.02;                        // height of the fingertip centres
+  double tip_z = 0.02;                            // height of the fingertip centres
   std::array<double, 3> azimuth_rad = {0, 0, 0};  // finger azimuths in the hand frame
-  double open_radius = 0.06;                  // initial radial position of every fingertip
+  double open_radius = 0.06;                      // initial radial position of every fingertip
 };
 
 // One tactile reading from the contact manifolds between a fingertip and the object.
 struct RawTouch {
   bool touching = false;
-  int points = 0;                              // manifold points within the touch distance
-  double min_distance = 0;                     // smallest signed distance among them (m)
-  double normal_impulse = 0;                   // sum of their normal impulses in the last step
+  int points = 0;             // manifold points within the touch distance
+  double min_distance = 0;    // smallest signed distance among them (m)
+  double normal_impulse = 0;  // sum of their normal impulses in the last step
   Eigen::Vector3d point_world = Eigen::Vector3d::Zero();  // mean point on the object's surface
 };
 
 int64_t raw_step_world(const HandSimSetup& setup, const GraspOptions& options, int64_t steps,
                        bool squeeze);
+
+// The start of a grasp trial (DESIGN.md section 3): the hand centred on hand_xy, turned to the
+// start orientation, fingertips at the object's mid-height (higher on objects too tall for the
+// fingers, so the palm clears the top), open wide enough to clear the footprint wherever the hand
+// is centred; 2 fingers: thumb at 0 and finger 1 at 180 deg (finger 2 parked at 90 deg, unused),
+// 3 fingers: 0, +120, -120 deg in the hand frame.
+HandSimSetup grasp_setup(const ObjectModel& object, const ObjectSurface& surface,
+                         const Pose2D& object_pose, const Eigen::Vector2d& hand_xy,
+                         double orientation_deg, int fingers, const GraspOptions& options);
 
 class HandSim {
  public:
@@ -51,6 +60,10 @@ class HandSim {
 
   void step();
   int64_t steps() const { return steps_; }
+  // For benchmarks: time spent inside Bullet's stepSimulation (off unless enabled: the clock
+  // reads cost ~40 ns a step).
+  void enable_step_timer() { timing_ = true; }
+  double step_seconds() const { return step_seconds_; }
   double time() const { return static_cast<double>(steps_) * dt_; }
   double dt() const { return dt_; }
 
@@ -63,7 +76,7 @@ class HandSim {
   void move_finger_radius(int f, double target, double peak_speed, double max_force);
   void move_finger_azimuth(int f, double target_rad, double peak_speed_rad);
   void close_finger(int f, double speed, double max_force);  // velocity control, inward
-  void hold_finger(int f, double max_force);                  // hold the current radius
+  void hold_finger(int f, double max_force);                 // hold the current radius
   // A radial spring whose rest point moves `depth` inside the current radius within `ramp_s`:
   // then pushes with about `force` while the object stays put, more or less as it moves
   // (a stable balance between opposing fingers, unlike saturated force limits).
@@ -85,7 +98,16 @@ class HandSim {
   std::unique_ptr<Impl> impl_;
   double dt_;
   int64_t steps_ = 0;
+  bool timing_ = false;
+  double step_seconds_ = 0;
 };
+
+struct GraspRequest;
+struct GraspResult;
+// run_grasp (grasp.h) that also reports the time spent inside Bullet's stepSimulation, for the
+// controller-overhead benchmark.
+GraspResult run_grasp_profiled(const GraspRequest& request, const GraspOptions& options,
+                               double* bullet_seconds);
 
 // For the raw-stepping benchmark: builds the same world and calls Bullet's stepSimulation
 // `steps` times with no controller and no queries. With `squeeze` the fingers close on the object

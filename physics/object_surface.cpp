@@ -23,9 +23,17 @@ ObjectSurface::ObjectSurface(const ObjectModel& object) {
   if (hull.vertices.size() < 4 || hull.faces.size() < 4) {
     throw std::invalid_argument("object's convex hull is degenerate (flat or empty)");
   }
+  // The hull's own vertices are single precision: take the exact input vertices instead.
   for (int i = 0; i < hull.vertices.size(); ++i) {
-    const btVector3& v = hull.vertices[i];
-    hull_vertices_.emplace_back(v.x(), v.y(), v.z());
+    const int original = hull.original_vertex_index.size() == hull.vertices.size()
+                             ? hull.original_vertex_index[i]
+                             : -1;
+    if (original >= 0 && original < static_cast<int>(vertices.size())) {
+      hull_vertices_.push_back(vertices[original]);
+    } else {
+      const btVector3& v = hull.vertices[i];
+      hull_vertices_.emplace_back(v.x(), v.y(), v.z());
+    }
   }
   // Faces (planar n-gons, counterclockwise seen from outside): Newell normal, and the volume and
   // centroid of the hull from a fan of tetrahedra around an interior reference point.

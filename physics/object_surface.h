@@ -13,12 +13,12 @@ namespace graspcue::physics {
 
 struct FacePlane {
   Eigen::Vector3d normal_out = Eigen::Vector3d::UnitZ();  // unit, pointing out of the object
-  double offset = 0;                                     // normal_out . p = offset on the face
+  double offset = 0;                                      // normal_out . p = offset on the face
 };
 
 struct SurfaceContact {
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();    // on the chosen face
-  Eigen::Vector3d normal_out = Eigen::Vector3d::UnitZ(); // unit, out of the object
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();     // on the chosen face
+  Eigen::Vector3d normal_out = Eigen::Vector3d::UnitZ();  // unit, out of the object
 };
 
 class ObjectSurface {

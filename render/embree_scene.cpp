@@ -3,8 +3,8 @@
 #include "render/embree_scene.h"
 
 #include <embree3/rtcore.h>
-#include <xmmintrin.h>
 #include <pmmintrin.h>
+#include <xmmintrin.h>
 
 #include <chrono>
 #include <cmath>
@@ -134,8 +134,8 @@ bool ObjectBvh::intersect(const float o[3], const float d[3], float t_near, floa
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(impl_->scene, &ctx, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
-  const float n = std::sqrt(rh.hit.Ng_x * rh.hit.Ng_x + rh.hit.Ng_y * rh.hit.Ng_y +
-                            rh.hit.Ng_z * rh.hit.Ng_z);
+  const float n =
+      std::sqrt(rh.hit.Ng_x * rh.hit.Ng_x + rh.hit.Ng_y * rh.hit.Ng_y + rh.hit.Ng_z * rh.hit.Ng_z);
   if (!(n > 0.0f)) return false;  // degenerate triangle: treat as a miss
   hit->t = rh.ray.tfar;
   hit->normal = {rh.hit.Ng_x / n, rh.hit.Ng_y / n, rh.hit.Ng_z / n};
@@ -156,8 +156,8 @@ bool ObjectBvh::occluded(const float o[3], const float d[3], float t_near, float
 // ---------------------------------------------------------------------------------------------
 // Raw-Embree limit: the whole scene (a 2 m table quad and the posed object) in one Embree BVH, per
 // sample one jittered primary ray, one shadow ray to a uniform point on the area light and one
-// cosine-distributed bounce ray; no shading, no texture, no sensor. Single-threaded: callers measure
-// per-core throughput.
+// cosine-distributed bounce ray; no shading, no texture, no sensor. Single-threaded: callers
+// measure per-core throughput.
 namespace {
 
 struct CheapRng {  // the benchmark measures rays, not random numbers
@@ -196,7 +196,8 @@ RawTraceResult trace_raw_embree(const SceneDesc& scene_desc, const RenderOptions
     const unsigned base = static_cast<unsigned>(v.size());
     for (const auto& p : scene_desc.object->mesh.vertices) {
       const Eigen::Vector3d w = pose_point(scene_desc.pose, p);
-      v.push_back({static_cast<float>(w.x()), static_cast<float>(w.y()), static_cast<float>(w.z())});
+      v.push_back(
+          {static_cast<float>(w.x()), static_cast<float>(w.y()), static_cast<float>(w.z())});
     }
     for (const auto& tri : scene_desc.object->mesh.triangles) {
       t.push_back({base + tri[0], base + tri[1], base + tri[2]});

@@ -1,8 +1,8 @@
 // The path tracer. The table is the plane z = 0 and is intersected analytically (it cannot occlude
-// anything: every shadow ray goes up to the light); only the object lives in an Embree BVH, built once
-// per object in its own frame and shared by all poses: rays are moved into the object frame (a
-// rotation about z and a shift), which is exactly what an Embree instance does, minus the per-render
-// top-level scene. Rays that miss the object's bounding box never reach Embree.
+// anything: every shadow ray goes up to the light); only the object lives in an Embree BVH, built
+// once per object in its own frame and shared by all poses: rays are moved into the object frame (a
+// rotation about z and a shift), which is exactly what an Embree instance does, minus the
+// per-render top-level scene. Rays that miss the object's bounding box never reach Embree.
 #include "render/renderer.h"
 
 #include <pmmintrin.h>
@@ -45,27 +45,34 @@ void validate(const RenderOptions& o, const std::string& prefix) {
   if (o.threads < 0 || o.threads > 256) bad("threads", "must be in [0, 256] (0 = all)");
   if (!(o.noise >= 0.0 && o.noise <= 64.0)) bad("noise", "must be in [0, 64] grey levels");
   if (!(o.photon_gain >= 10.0 && o.photon_gain <= 1e8)) bad("photon_gain", "must be in [10, 1e8]");
-  if (!(o.blur_sigma_px >= 0.0 && o.blur_sigma_px <= 8.0)) bad("blur_sigma_px", "must be in [0, 8]");
+  if (!(o.blur_sigma_px >= 0.0 && o.blur_sigma_px <= 8.0))
+    bad("blur_sigma_px", "must be in [0, 8]");
   if (!(o.exposure >= 0.01 && o.exposure <= 100.0)) bad("exposure", "must be in [0.01, 100]");
   if (!(o.camera_height_m >= 0.1 && o.camera_height_m <= 10.0)) {
     bad("camera_height_m", "must be in [0.1, 10] m");
   }
-  if (!(o.view_width_m >= 0.01 && o.view_width_m <= 10.0)) bad("view_width_m", "must be in [0.01, 10] m");
+  if (!(o.view_width_m >= 0.01 && o.view_width_m <= 10.0))
+    bad("view_width_m", "must be in [0.01, 10] m");
   if (!(std::fabs(o.principal_dx_px) <= 4096.0)) bad("principal_dx_px", "must be in [-4096, 4096]");
   if (!(std::fabs(o.principal_dy_px) <= 4096.0)) bad("principal_dy_px", "must be in [-4096, 4096]");
-  if (!(o.light_height_m >= 0.2 && o.light_height_m <= 10.0)) bad("light_height_m", "must be in [0.2, 10] m");
-  if (!(o.light_size_m >= 0.01 && o.light_size_m <= 5.0)) bad("light_size_m", "must be in [0.01, 5] m");
+  if (!(o.light_height_m >= 0.2 && o.light_height_m <= 10.0))
+    bad("light_height_m", "must be in [0.2, 10] m");
+  if (!(o.light_size_m >= 0.01 && o.light_size_m <= 5.0))
+    bad("light_size_m", "must be in [0.01, 5] m");
   if (!(std::fabs(o.light_x_m) <= 5.0)) bad("light_x_m", "must be in [-5, 5] m");
   if (!(std::fabs(o.light_y_m) <= 5.0)) bad("light_y_m", "must be in [-5, 5] m");
-  if (!(o.light_radiance >= 0.0 && o.light_radiance <= 1e4)) bad("light_radiance", "must be in [0, 1e4]");
+  if (!(o.light_radiance >= 0.0 && o.light_radiance <= 1e4))
+    bad("light_radiance", "must be in [0, 1e4]");
   if (!(o.ambient_radiance >= 0.0 && o.ambient_radiance <= 100.0)) {
     bad("ambient_radiance", "must be in [0, 100]");
   }
   if (o.table_texture != "wood" && o.table_texture != "cloth" && o.table_texture != "flat") {
-    bad("table_texture", "must be \"wood\", \"cloth\" or \"flat\", got \"" + o.table_texture + "\"");
+    bad("table_texture",
+        "must be \"wood\", \"cloth\" or \"flat\", got \"" + o.table_texture + "\"");
   }
   if (!(o.table_albedo >= 0.0 && o.table_albedo <= 1.0)) bad("table_albedo", "must be in [0, 1]");
-  if (!(o.texture_contrast >= 0.0 && o.texture_contrast <= 1.0)) bad("texture_contrast", "must be in [0, 1]");
+  if (!(o.texture_contrast >= 0.0 && o.texture_contrast <= 1.0))
+    bad("texture_contrast", "must be in [0, 1]");
   if (!(o.object_gloss >= 0.0 && o.object_gloss <= 1.0)) bad("object_gloss", "must be in [0, 1]");
   if (!(o.object_gloss_exponent >= 1.0 && o.object_gloss_exponent <= 10000.0)) {
     bad("object_gloss_exponent", "must be in [1, 10000]");
@@ -117,8 +124,10 @@ class SampleStream {
   SampleStream(uint64_t pixel_key, uint64_t sample)
       : key_(splitmix(pixel_key ^ (0xA24BAED4963EE407ULL * (sample + 1)))) {}
   // Uniform in [0, 1) (24 bits: never rounds up to 1).
-  float next() { return static_cast<float>(splitmix(key_ + 0x9E3779B97F4A7C15ULL * ++k_) >> 40) *
-                        (1.0f / 16777216.0f); }
+  float next() {
+    return static_cast<float>(splitmix(key_ + 0x9E3779B97F4A7C15ULL * ++k_) >> 40) *
+           (1.0f / 16777216.0f);
+  }
 
   // The SplitMix64 finaliser (as graspcue::mix64), inline for the inner loop.
   static uint64_t splitmix(uint64_t x) {
@@ -167,7 +176,7 @@ struct Scene {
   const detail::ObjectBvh* bvh = nullptr;
   float c = 1.0f, s = 0.0f, tx = 0.0f, ty = 0.0f;  // object pose: world = R(yaw) p + t
   std::array<float, 3> lo{}, hi{};                 // object-frame bounds
-  float radius = 0.0f, top = 0.0f;                  // bounding cylinder about the object's z axis
+  float radius = 0.0f, top = 0.0f;                 // bounding cylinder about the object's z axis
   Material object_material;
   const detail::TableTexture* texture = nullptr;
   float light_x, light_y, light_z, light_size, light_area, light_radiance, ambient, exposure;
@@ -263,9 +272,11 @@ struct Scene {
     if (m.gloss > 0.0f) {
       const V3 r = (2.0f * dot(n, wo)) * n - wo;
       const float cr = dot(r, wi);
-      if (cr > 0.0f) spec = m.gloss * (m.exponent + 2.0f) * (0.5f * kInvPi) * std::pow(cr, m.exponent);
+      if (cr > 0.0f)
+        spec = m.gloss * (m.exponent + 2.0f) * (0.5f * kInvPi) * std::pow(cr, m.exponent);
     }
-    return {diffuse * m.albedo[0] + spec, diffuse * m.albedo[1] + spec, diffuse * m.albedo[2] + spec};
+    return {diffuse * m.albedo[0] + spec, diffuse * m.albedo[1] + spec,
+            diffuse * m.albedo[2] + spec};
   }
 
   // Next-event estimation: one point on the area light (u1, u2 in [0, 1)).
@@ -444,19 +455,21 @@ LinearRender Renderer::render_linear(const SceneDesc& desc, uint64_t seed, uint6
           int* p = &perm[static_cast<size_t>(d) * strata.n];
           for (int i = 0; i < strata.n; ++i) p[i] = i;
           for (int i = strata.n - 1; i > 0; --i) {
-            const uint64_t r = SampleStream::splitmix(pixel_key + 0x632BE59BD9B4E019ULL *
-                                                      (static_cast<uint64_t>(d) * 4096 + i));
+            const uint64_t r = SampleStream::splitmix(
+                pixel_key + 0x632BE59BD9B4E019ULL * (static_cast<uint64_t>(d) * 4096 + i));
             std::swap(p[i], p[((r >> 32) * static_cast<uint64_t>(i + 1)) >> 32]);
           }
         }
         // Depth and mask from the pixel-centre ray.
         {
-          const V3 d = normalize({(x + 0.5f - sc.cx) * sc.inv_focal, -(y + 0.5f - sc.cy) * sc.inv_focal, -1.0f});
+          const V3 d = normalize(
+              {(x + 0.5f - sc.cx) * sc.inv_focal, -(y + 0.5f - sc.cy) * sc.inv_focal, -1.0f});
           Hit hit;
           ++rays;
           if (sc.trace(cam, d, &hit)) {
             const float depth_mm = (sc.camera_z - hit.p.z) * 1000.0f;
-            out.depth_mm.at(x, y) = static_cast<uint16_t>(std::clamp(std::lround(depth_mm), 0L, 65535L));
+            out.depth_mm.at(x, y) =
+                static_cast<uint16_t>(std::clamp(std::lround(depth_mm), 0L, 65535L));
             out.mask.at(x, y) = hit.object ? 255 : 0;
           }
         }
@@ -468,7 +481,8 @@ LinearRender Renderer::render_linear(const SceneDesc& desc, uint64_t seed, uint6
           float u, v;
           const float j0 = uf(rng), j1 = uf(rng);
           strata.point(strat ? perm[s] : -1, j0, j1, &u, &v);
-          V3 dir = normalize({(x + u - sc.cx) * sc.inv_focal, -(y + v - sc.cy) * sc.inv_focal, -1.0f});
+          V3 dir =
+              normalize({(x + u - sc.cx) * sc.inv_focal, -(y + v - sc.cy) * sc.inv_focal, -1.0f});
           V3 org = cam;
           std::array<float, 3> beta = {1.0f, 1.0f, 1.0f};
           float radiance[3] = {0.0f, 0.0f, 0.0f};
@@ -513,9 +527,10 @@ LinearRender Renderer::render_linear(const SceneDesc& desc, uint64_t seed, uint6
 
   const int n_tiles = tiles_x * tiles_y;
   auto run = [&] {
-    tbb::parallel_for(tbb::blocked_range<int>(0, n_tiles, 1), [&](const tbb::blocked_range<int>& r) {
-      for (int t = r.begin(); t != r.end(); ++t) render_tile(t);
-    });
+    tbb::parallel_for(tbb::blocked_range<int>(0, n_tiles, 1),
+                      [&](const tbb::blocked_range<int>& r) {
+                        for (int t = r.begin(); t != r.end(); ++t) render_tile(t);
+                      });
   };
   if (o.threads > 0) {
     tbb::task_arena arena(o.threads);

@@ -2,15 +2,16 @@
 // Overhead camera images of one object on a textured table: a small path tracer over Embree 3
 // (wrapped privately in render/embree_scene.cpp) followed by a sensor model.
 //
-// Conventions (CONTRACT.md): a pinhole camera hangs camera_height_m above the world origin and looks
-// straight down; world +x is image right (columns), world +y is image up (towards row 0), yaw is
-// counterclockwise seen from above. At the defaults, 320 x 240 pixels see 0.32 m x 0.24 m of the table
-// surface (1 mm per pixel at z = 0).
+// Conventions (CONTRACT.md): a pinhole camera hangs camera_height_m above the world origin and
+// looks straight down; world +x is image right (columns), world +y is image up (towards row 0), yaw
+// is counterclockwise seen from above. At the defaults, 320 x 240 pixels see 0.32 m x 0.24 m of the
+// table surface (1 mm per pixel at z = 0).
 //
-// Determinism: every random number is drawn from a stream keyed by (seed, trial, pixel, sample), so the
-// same (seed, trial) gives the same bytes whatever the thread count. The empty table (no object) with
-// the same (seed, trial) has the very same path samples and sensor noise on every table pixel that the
-// object does not influence, so |image - empty| is exactly 0 there (segmentation by differencing).
+// Determinism: every random number is drawn from a stream keyed by (seed, trial, pixel, sample), so
+// the same (seed, trial) gives the same bytes whatever the thread count. The empty table (no
+// object) with the same (seed, trial) has the very same path samples and sensor noise on every
+// table pixel that the object does not influence, so |image - empty| is exactly 0 there
+// (segmentation by differencing).
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -25,44 +26,45 @@ struct RenderOptions {
   // Image and sampling.
   int width = 320;
   int height = 240;
-  int spp = 16;          // samples per pixel (stratified)
-  int max_bounces = 3;   // indirect bounces at most (Russian roulette from the second one)
-  int threads = 0;       // 0 = all hardware threads; results never depend on it
+  int spp = 16;         // samples per pixel (stratified)
+  int max_bounces = 3;  // indirect bounces at most (Russian roulette from the second one)
+  int threads = 0;      // 0 = all hardware threads; results never depend on it
   // Sensor model (applied after rendering; noise = 0 turns all of it off).
-  double noise = 4.0;             // read noise: std of additive Gaussian noise, 8-bit grey levels
-  double photon_gain = 10000.0;   // electrons at full scale (linear 1.0): photon (Poisson) noise
-  double blur_sigma_px = 0.5;     // optical blur before the sensor (Gaussian, pixels; 0 = none)
-  double exposure = 1.0;          // linear scale from scene radiance to sensor full scale
+  double noise = 4.0;            // read noise: std of additive Gaussian noise, 8-bit grey levels
+  double photon_gain = 10000.0;  // electrons at full scale (linear 1.0): photon (Poisson) noise
+  double blur_sigma_px = 0.5;    // optical blur before the sensor (Gaussian, pixels; 0 = none)
+  double exposure = 1.0;         // linear scale from scene radiance to sensor full scale
   // Camera intrinsics.
   double camera_height_m = 1.0;
-  double view_width_m = 0.32;     // width of table surface (z = 0) seen across the image width
-  double principal_dx_px = 0.0;   // principal point offset from the image centre (+ = right)
-  double principal_dy_px = 0.0;   // (+ = down)
+  double view_width_m = 0.32;    // width of table surface (z = 0) seen across the image width
+  double principal_dx_px = 0.0;  // principal point offset from the image centre (+ = right)
+  double principal_dy_px = 0.0;  // (+ = down)
   // Light: a square emitter facing down, roughly above the table (soft shadows).
   double light_height_m = 1.2;
   double light_size_m = 0.6;
-  double light_x_m = -0.03;       // slightly offset so the shadow falls a little to the lower right
+  double light_x_m = -0.03;  // slightly offset so the shadow falls a little to the lower right
   double light_y_m = 0.04;
-  double light_radiance = 9.0;    // white emitter radiance (linear)
-  double ambient_radiance = 0.12; // the room: radiance of every ray that escapes upwards
+  double light_radiance = 9.0;     // white emitter radiance (linear)
+  double ambient_radiance = 0.12;  // the room: radiance of every ray that escapes upwards
   // Materials.
-  std::string table_texture = "wood";  // "wood" | "cloth" | "flat"
-  double table_albedo = 0.14;          // mean luma albedo of the table (dark, for object contrast)
-  double texture_contrast = 0.35;      // relative albedo variation of the table texture
-  double object_gloss = 0.02;          // weight of the glossy (Phong) lobe of object materials
-  double object_gloss_exponent = 40.0; // Phong exponent of the glossy lobe
+  std::string table_texture = "wood";   // "wood" | "cloth" | "flat"
+  double table_albedo = 0.14;           // mean luma albedo of the table (dark, for object contrast)
+  double texture_contrast = 0.35;       // relative albedo variation of the table texture
+  double object_gloss = 0.02;           // weight of the glossy (Phong) lobe of object materials
+  double object_gloss_exponent = 40.0;  // Phong exponent of the glossy lobe
 
   template <class V>
   void visit(V& v) {
     v.field("width", width, "image width, pixels", 8, 4096);
     v.field("height", height, "image height, pixels", 8, 4096);
     v.field("spp", spp, "path-traced samples per pixel (stratified)", 1, 4096);
-    v.field("max_bounces", max_bounces, "indirect bounces at most (Russian roulette after the first)",
-            1, 16);
+    v.field("max_bounces", max_bounces,
+            "indirect bounces at most (Russian roulette after the first)", 1, 16);
     v.field("threads", threads, "render threads (0 = all); images do not depend on it", 0, 256);
-    v.field("noise", noise, "read noise std in 8-bit grey levels; 0 turns the sensor model off", 0.0,
-            64.0);
-    v.field("photon_gain", photon_gain, "electrons at full scale (photon noise ~ 1/sqrt)", 10.0, 1e8);
+    v.field("noise", noise, "read noise std in 8-bit grey levels; 0 turns the sensor model off",
+            0.0, 64.0);
+    v.field("photon_gain", photon_gain, "electrons at full scale (photon noise ~ 1/sqrt)", 10.0,
+            1e8);
     v.field("blur_sigma_px", blur_sigma_px, "optical blur (Gaussian sigma, pixels; 0 = none)", 0.0,
             8.0);
     v.field("exposure", exposure, "scale from scene radiance to sensor full scale", 0.01, 100.0);
@@ -73,11 +75,13 @@ struct RenderOptions {
     v.field("principal_dy_px", principal_dy_px, "principal point offset, pixels down", -4096.0,
             4096.0);
     v.field("light_height_m", light_height_m, "height of the area light", 0.2, 10.0);
-    v.field("light_size_m", light_size_m, "side of the square area light (soft shadows)", 0.01, 5.0);
+    v.field("light_size_m", light_size_m, "side of the square area light (soft shadows)", 0.01,
+            5.0);
     v.field("light_x_m", light_x_m, "area light centre x", -5.0, 5.0);
     v.field("light_y_m", light_y_m, "area light centre y", -5.0, 5.0);
     v.field("light_radiance", light_radiance, "area light radiance (linear)", 0.0, 1e4);
-    v.field("ambient_radiance", ambient_radiance, "radiance of the room (escaped rays)", 0.0, 100.0);
+    v.field("ambient_radiance", ambient_radiance, "radiance of the room (escaped rays)", 0.0,
+            100.0);
     v.field("table_texture", table_texture, "procedural table texture",
             std::vector<std::string>{"wood", "cloth", "flat"});
     v.field("table_albedo", table_albedo, "mean albedo (luma) of the table", 0.0, 1.0);
@@ -156,8 +160,9 @@ class Renderer {
   std::unique_ptr<Impl> impl_;
 };
 
-// Raw-Embree throughput limit for docs/performance.md: the same scene (table quad + object) entirely in
-// Embree, primary + shadow + one bounce ray per sample, no shading. Returns rays traced.
+// Raw-Embree throughput limit for docs/performance.md: the same scene (table quad + object)
+// entirely in Embree, primary + shadow + one bounce ray per sample, no shading. Returns rays
+// traced.
 struct RawTraceResult {
   uint64_t rays = 0;
   double seconds = 0.0;

@@ -1,5 +1,5 @@
-// The sensor model, applied to the path tracer's linear image: optical blur, photon (Poisson) noise,
-// sRGB encoding, read (Gaussian) noise in 8-bit grey levels, quantisation.
+// The sensor model, applied to the path tracer's linear image: optical blur, photon (Poisson)
+// noise, sRGB encoding, read (Gaussian) noise in 8-bit grey levels, quantisation.
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -19,7 +19,8 @@ double srgb_encode_exact(double v) {
   return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
 }
 
-// sRGB transfer curve as a table with linear interpolation (4096 intervals: < 0.01 grey levels off).
+// sRGB transfer curve as a table with linear interpolation (4096 intervals: < 0.01 grey levels
+// off).
 class SrgbTable {
  public:
   SrgbTable() {
@@ -79,8 +80,8 @@ Image8 sensor(const ImageF& linear, const RenderOptions& o, uint64_t seed, uint6
     for (int x = 0; x < w; ++x) {
       const uint64_t pixel = static_cast<uint64_t>(y) * w + x;
       // The read-noise draw is shared by the channels (luminance noise), so the grey image and each
-      // channel carry exactly `noise` grey levels. It is the first draw of the pixel's stream, so it
-      // is the same for the same (seed, trial, pixel) whatever the pixel's brightness (the empty
+      // channel carry exactly `noise` grey levels. It is the first draw of the pixel's stream, so
+      // it is the same for the same (seed, trial, pixel) whatever the pixel's brightness (the empty
       // table and the object image share it: differencing cancels it).
       Rng photons(seed, trial, Purpose::kSensorNoise, pixel);
       float read = 0.0f;

@@ -1,9 +1,9 @@
 #include "render/table_texture.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <tbb/parallel_for.h>
 
 #include "core/rng.h"
 
@@ -123,7 +123,8 @@ std::array<float, 3> TableTexture::procedural(float x, float y) const {
       const float u = x / pitch, w = y / pitch;
       const float fu = std::floor(u), fw = std::floor(w);
       const bool over = (static_cast<int64_t>(fu) + static_cast<int64_t>(fw)) & 1;
-      const float profile = over ? std::sin(3.14159265f * (w - fw)) : std::sin(3.14159265f * (u - fu));
+      const float profile =
+          over ? std::sin(3.14159265f * (w - fw)) : std::sin(3.14159265f * (u - fu));
       const float slub = fbm(x * 60.0f, y * 60.0f, 303, 3);
       v = 1.0f + contrast_ * (1.2f * (profile - 0.64f) + 1.0f * (slub - 0.5f));
       tint = {0.55f / 0.713f, 0.75f / 0.713f, 0.95f / 0.713f};

@@ -12,7 +12,9 @@
 
 namespace graspcue::vision {
 
-const char* kind_name(PrimitiveKind kind) { return kind == PrimitiveKind::kEdgel ? "edgel" : "texel"; }
+const char* kind_name(PrimitiveKind kind) {
+  return kind == PrimitiveKind::kEdgel ? "edgel" : "texel";
+}
 
 PrimitiveKind parse_kind(const std::string& name, const std::string& what) {
   if (name == "edgel") return PrimitiveKind::kEdgel;
@@ -22,7 +24,9 @@ PrimitiveKind parse_kind(const std::string& name, const std::string& what) {
 
 namespace {
 
-int pattern_size(PrimitiveKind kind) { return kind == PrimitiveKind::kEdgel ? kEdgelSize : kTexelSize; }
+int pattern_size(PrimitiveKind kind) {
+  return kind == PrimitiveKind::kEdgel ? kEdgelSize : kTexelSize;
+}
 
 // --- JSON -------------------------------------------------------------------------------------
 
@@ -126,10 +130,52 @@ inline float steered_cosine(const PreparedPart& part, const SteerMatrix& m, cons
   return n2 > 0.f ? dot / std::sqrt(n2) : 0.f;
 }
 
+// Cosine of a unit texel pattern with the texel at pixel `index` steered by m, without steering
+// the texel: the pattern is turned back instead (q = M^T p, once per anchor), and the steered
+// texel's length comes from the pixel's invariant jet size minus the terms by which the plain
+// length differs from it: |M b|^2 = J - sum over scales (L_uv^2 + 2 L_uuv^2 + 2 L_uvv^2).
+struct TurnedTexel {
+  float q[18];
+  float r2[3], r3a[4], r3b[4];  // rows of M giving L_uv, L_uuv, L_uvv
+  TurnedTexel(const PreparedPart& part, const SteerMatrix& sm) {
+    const float* m = sm.m.data();
+    for (int sc = 0; sc < 2; ++sc) {
+      const float* p = part.unit + sc * 9;
+      float* o = q + sc * 9;
+      for (int n = 1; n <= 3; ++n) {
+        const float* mn = m + SteerMatrix::offset(n);
+        for (int i = 0; i <= n; ++i) {
+          float acc = 0.f;
+          for (int k = 0; k <= n; ++k) acc += mn[k * (n + 1) + i] * p[order_offset(n) + k];
+          o[order_offset(n) + i] = acc;
+        }
+      }
+    }
+    for (int i = 0; i < 3; ++i) r2[i] = m[7 + i];
+    for (int i = 0; i < 4; ++i) r3a[i] = m[17 + i], r3b[i] = m[21 + i];
+  }
+  float cosine(const float* b, float jet_norm2) const {
+    float dot = 0.f;
+    for (int k = 0; k < 18; ++k) dot += q[k] * b[k];
+    float corr = 0.f;
+    for (int sc = 0; sc < 2; ++sc) {
+      const float* c = b + sc * 9;
+      const float luv = r2[0] * c[2] + r2[1] * c[3] + r2[2] * c[4];
+      const float luuv = r3a[0] * c[5] + r3a[1] * c[6] + r3a[2] * c[7] + r3a[3] * c[8];
+      const float luvv = r3b[0] * c[5] + r3b[1] * c[6] + r3b[2] * c[7] + r3b[3] * c[8];
+      corr += luv * luv + 2.f * (luuv * luuv + luvv * luvv);
+    }
+    const float n2 = jet_norm2 - corr;
+    return n2 > 0.f ? dot / std::sqrt(n2) : 0.f;
+  }
+};
+
 // Similarity of constituent j >= 1 for an anchor at (ax, ay) with direction (c0, s0): its vector
-// steered to the expected orientation theta0 + psi, best over the +-radius neighbourhood of x_j.
+// steered to the expected orientation theta0 + psi, best over the +-radius neighbourhood of x_j
+// (centre first). With the min rule a value >= `enough` cannot change the compound, so the search
+// stops there (the result is then >= enough and the minimum is the same as with the full search).
 float constituent_similarity(const PreparedPart& part, const ImagePlanes& planes, int ax, int ay,
-                             float c0, float s0, int radius) {
+                             float c0, float s0, int radius, float enough) {
   const float cp = c0 * part.cos_phi - s0 * part.sin_phi;  // cos(theta0 + phi)
   const float sp = s0 * part.cos_phi + c0 * part.sin_phi;
   const int xj = static_cast<int>(std::floor(ax + part.d * cp + 0.5f));
@@ -137,13 +183,25 @@ float constituent_similarity(const PreparedPart& part, const ImagePlanes& planes
   const float ce = c0 * part.cos_psi - s0 * part.sin_psi;  // expected orientation theta0 + psi
   const float se = s0 * part.cos_psi + c0 * part.sin_psi;
   const SteerMatrix m = steer_matrix_fast(ce, se);
+  const bool texel = part.kind == PrimitiveKind::kTexel;
+  const TurnedTexel turned =
+      texel ? TurnedTexel(part, m) : TurnedTexel(part, steer_matrix_fast(1, 0));
   float best = 0.f;
-  for (int y = yj - radius; y <= yj + radius; ++y) {
-    if (y < 0 || y >= planes.height()) continue;
-    for (int x = xj - radius; x <= xj + radius; ++x) {
-      if (x < 0 || x >= planes.width()) continue;
-      best = std::max(best, steered_cosine(part, m, planes.basis(x, y)));
+  for (int step = 0; step < (2 * radius + 1) * (2 * radius + 1); ++step) {
+    // step 0 is the centre, then the rest of the square in row-major order.
+    int dx = 0, dy = 0;
+    if (step > 0) {
+      const int cell = step - 1 < ((2 * radius + 1) * (2 * radius + 1)) / 2 ? step - 1 : step;
+      dx = cell % (2 * radius + 1) - radius;
+      dy = cell / (2 * radius + 1) - radius;
     }
+    const int x = xj + dx, y = yj + dy;
+    if (x < 0 || y < 0 || x >= planes.width() || y >= planes.height()) continue;
+    const int index = y * planes.width() + x;
+    const float sim = texel ? turned.cosine(planes.basis(index), planes.jet_norm2(index))
+                            : steered_cosine(part, m, planes.basis(index));
+    best = std::max(best, sim);
+    if (best >= enough) break;
   }
   return clamp01(best);
 }
@@ -164,8 +222,9 @@ float compound_at(const Prepared& f, const ImagePlanes& planes, int index, float
   float value = s0;
   for (size_t j = 1; j < f.parts.size(); ++j) {
     if (!beats(value)) return value;
+    const float enough = combine.product ? 2.f : value;  // product: always the full search
     value = combine(value, constituent_similarity(f.parts[j], planes, ax, ay, c0, sn0,
-                                                  options.match_radius_px));
+                                                  options.match_radius_px, enough));
   }
   return value;
 }
@@ -239,27 +298,38 @@ void evaluate_block(const std::vector<Prepared>& prepared, size_t begin, size_t 
       }
     }
   }
+  // Compounds: seed each bound with the compound at its best anchor, then scan the anchors in
+  // row-major order; an anchor can only win with a larger value, or an equal one earlier in the
+  // order. The block's compounds share the scan (anchor-major), so the basis around the current
+  // anchor is read from cache by all of them instead of streaming the whole image once per
+  // feature; each feature still sees its anchors in ascending order, so its result is the same.
   const auto& eval = planes.eval_pixels();
+  std::vector<size_t> compounds;
   for (size_t f = begin; f < end; ++f) {
     State& s = st[f - begin];
-    if (!s.s0.empty()) {
-      const Prepared& p = prepared[f];
-      // Seed the bound with the compound at the best anchor, then scan in row-major order; a pixel
-      // can only win with a larger value, or an equal one earlier in the order.
-      const int seed = static_cast<int>(std::max_element(s.s0.begin(), s.s0.end()) - s.s0.begin());
-      s.best_e = seed;
-      s.best = compound_at(p, planes, eval[seed], s.s0[seed], options, combine,
-                           [](float) { return true; });
-      for (int e = 0; e < n; ++e) {
+    if (s.s0.empty()) continue;
+    compounds.push_back(f);
+    const int seed = static_cast<int>(std::max_element(s.s0.begin(), s.s0.end()) - s.s0.begin());
+    s.best_e = seed;
+    s.best = compound_at(prepared[f], planes, eval[seed], s.s0[seed], options, combine,
+                         [](float) { return true; });
+  }
+  if (!compounds.empty()) {
+    for (int e = 0; e < n; ++e) {
+      for (size_t f : compounds) {
+        State& s = st[f - begin];
         auto beats = [&](float v) { return v > s.best || (v == s.best && e < s.best_e); };
-        if (e == seed || !beats(s.s0[e])) continue;
-        const float v = compound_at(p, planes, eval[e], s.s0[e], options, combine, beats);
+        if (e == s.best_e || !beats(s.s0[e])) continue;
+        const float v = compound_at(prepared[f], planes, eval[e], s.s0[e], options, combine, beats);
         if (beats(v)) {
           s.best = v;
           s.best_e = e;
         }
       }
     }
+  }
+  for (size_t f = begin; f < end; ++f) {
+    const State& s = st[f - begin];
     out[f] = make_match(planes, eval[s.best_e], s.best);
   }
 }
@@ -304,13 +374,15 @@ Feature Feature::from_json(const nlohmann::json& j) {
       part.d_px = number_field(pj, "d_px", where);
       part.phi_deg = number_field(pj, "phi_deg", where);
       part.psi_deg = number_field(pj, "psi_deg", where);
-      if (part.d_px < 0 || part.d_px > 1e5) throw BadInput("feature: " + where + " \"d_px\" out of range");
+      if (part.d_px < 0 || part.d_px > 1e5)
+        throw BadInput("feature: " + where + " \"d_px\" out of range");
     }
     f.parts.push_back(std::move(part));
   }
   auto order_it = j.find("order");
   if (order_it != j.end() &&
-      (!order_it->is_number_integer() || order_it->get<long long>() != static_cast<long long>(f.parts.size()))) {
+      (!order_it->is_number_integer() ||
+       order_it->get<long long>() != static_cast<long long>(f.parts.size()))) {
     throw BadInput("feature: \"order\" does not match the number of parts");
   }
   return f;
@@ -330,12 +402,13 @@ std::vector<Match> evaluate_all(const std::vector<Feature>& features, const Imag
   for (const auto& f : features) prepared.push_back(prepare(f));
   std::vector<Match> out(features.size());
   const size_t blocks = (features.size() + kBlock - 1) / kBlock;
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, blocks, 1), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t b = r.begin(); b < r.end(); ++b) {
-      evaluate_block(prepared, b * kBlock, std::min(features.size(), (b + 1) * kBlock), planes, options,
-                     out);
-    }
-  });
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, blocks, 1), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t b = r.begin(); b < r.end(); ++b) {
+          evaluate_block(prepared, b * kBlock, std::min(features.size(), (b + 1) * kBlock), planes,
+                         options, out);
+        }
+      });
   return out;
 }
 
@@ -346,9 +419,11 @@ Match evaluate_at(const Feature& feature, const ImagePlanes& planes, int x, int 
   const int index = y * planes.width() + x;
   float c0, s0;
   planes.direction(index, &c0, &s0);
-  const float anchor = clamp01(steered_cosine(p.parts[0], steer_matrix_fast(c0, s0), planes.basis(index)));
+  const float anchor =
+      clamp01(steered_cosine(p.parts[0], steer_matrix_fast(c0, s0), planes.basis(index)));
   const Combine combine{options.compound_rule == "product"};
-  const float v = compound_at(p, planes, index, anchor, options, combine, [](float) { return true; });
+  const float v =
+      compound_at(p, planes, index, anchor, options, combine, [](float) { return true; });
   return make_match(planes, index, v);
 }
 
@@ -365,7 +440,8 @@ Feature sample_primitive(const ImagePlanes& planes, PrimitiveKind kind, Rng& rng
       const float m = planes.magnitude(i % planes.width(), i / planes.width());
       if (m > best) best = m, index = i;
     }
-    if (!(best > 0.f)) throw RunFailure("vision: cannot sample a feature from an image without gradient");
+    if (!(best > 0.f))
+      throw RunFailure("vision: cannot sample a feature from an image without gradient");
   }
   const int x = index % planes.width(), y = index / planes.width();
   if (source_x) *source_x = x;
@@ -381,14 +457,16 @@ std::optional<Feature> expand(const Feature& feature, const Match& best_match,
   const int x0 = static_cast<int>(std::lround(best_match.x));
   const int y0 = static_cast<int>(std::lround(best_match.y));
   if (!planes.contains(x0, y0)) return std::nullopt;
-  const PrimitiveKind kind =
-      rng.uniform() < options.expand_texel_probability ? PrimitiveKind::kTexel : PrimitiveKind::kEdgel;
+  const PrimitiveKind kind = rng.uniform() < options.expand_texel_probability
+                                 ? PrimitiveKind::kTexel
+                                 : PrimitiveKind::kEdgel;
   const double r_max = options.expand_radius_px, r_min = options.expand_min_radius_px;
   const int r = static_cast<int>(std::floor(r_max));
   std::vector<int> candidates;
   for (int y = std::max(0, y0 - r); y <= std::min(planes.height() - 1, y0 + r); ++y) {
     for (int x = std::max(0, x0 - r); x <= std::min(planes.width() - 1, x0 + r); ++x) {
-      const double d2 = static_cast<double>(x - x0) * (x - x0) + static_cast<double>(y - y0) * (y - y0);
+      const double d2 =
+          static_cast<double>(x - x0) * (x - x0) + static_cast<double>(y - y0) * (y - y0);
       if (d2 < r_min * r_min || d2 > r_max * r_max) continue;
       const int index = y * planes.width() + x;
       if (planes.is_salient(index)) candidates.push_back(index);

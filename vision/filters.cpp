@@ -8,7 +8,8 @@ int kernel_radius(double sigma) { return static_cast<int>(std::ceil(4.0 * sigma)
 
 double gaussian_derivative(int n, double x, double sigma) {
   const double s2 = sigma * sigma;
-  const double g = std::exp(-x * x / (2.0 * s2)) / (std::sqrt(2.0 * 3.14159265358979323846) * sigma);
+  const double g =
+      std::exp(-x * x / (2.0 * s2)) / (std::sqrt(2.0 * 3.14159265358979323846) * sigma);
   switch (n) {
     case 0:
       return g;
@@ -26,7 +27,8 @@ std::vector<float> taps(int n, double sigma, bool flip) {
   const int r = kernel_radius(sigma);
   std::vector<float> k(2 * r + 1);
   const double norm = std::pow(sigma, n) * ((flip && (n % 2 == 1)) ? -1.0 : 1.0);
-  for (int i = -r; i <= r; ++i) k[i + r] = static_cast<float>(norm * gaussian_derivative(n, i, sigma));
+  for (int i = -r; i <= r; ++i)
+    k[i + r] = static_cast<float>(norm * gaussian_derivative(n, i, sigma));
   return k;
 }
 }  // namespace

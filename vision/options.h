@@ -13,18 +13,18 @@ struct VisionOptions {
   // exceeds this floor and is a local maximum across the edge. Sensor noise of 4 grey levels gives
   // about 0.4 here at sigma = 2, a 10-level step about 4.
   double salient_floor = 2.0;
-  bool salient_only = true;             // evaluate s_f over salient pixels (false: every pixel)
-  std::string compound_rule = "min";    // "min" or "product" of the constituents' similarities
-  int match_radius_px = 1;              // constituents j >= 1 are searched within +-this of x_j
-  int max_order = 4;                    // expand() stops at this many primitives
-  double expand_radius_px = 30.0;       // expand() picks a salient pixel at most this far ...
-  double expand_min_radius_px = 3.0;    // ... and at least this far from the best match
+  bool salient_only = true;               // evaluate s_f over salient pixels (false: every pixel)
+  std::string compound_rule = "min";      // "min" or "product" of the constituents' similarities
+  int match_radius_px = 1;                // constituents j >= 1 are searched within +-this of x_j
+  int max_order = 4;                      // expand() stops at this many primitives
+  double expand_radius_px = 30.0;         // expand() picks a salient pixel at most this far ...
+  double expand_min_radius_px = 3.0;      // ... and at least this far from the best match
   double expand_texel_probability = 0.5;  // kind of the added primitive: texel with this chance
 
   template <class V>
   void visit(V& v) {
-    v.field("sigma_fine_px", sigma_fine_px, "Gaussian scale of edgels and of orientations (px)", 0.5,
-            16.0);
+    v.field("sigma_fine_px", sigma_fine_px, "Gaussian scale of edgels and of orientations (px)",
+            0.5, 16.0);
     v.field("sigma_coarse_px", sigma_coarse_px, "second Gaussian scale of texels (px)", 0.5, 32.0);
     v.field("salient_floor", salient_floor,
             "minimum scale-normalised gradient magnitude of a salient pixel (grey levels)", 0.0,

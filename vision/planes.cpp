@@ -39,7 +39,8 @@ HalfKernels half_kernels(double sigma) {
 // The hot loops are compiled twice, for AVX2 and for the baseline x86-64, and picked at load time.
 // Only element-wise adds and multiplies in a fixed order (no FMA contraction under -std=c++17), so
 // both versions give the same bits.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(__SANITIZE_ADDRESS__)
 #define GRASPCUE_VISION_CLONES __attribute__((target_clones("avx2", "default")))
 #else
 #define GRASPCUE_VISION_CLONES
@@ -57,7 +58,8 @@ typedef float V8 __attribute__((vector_size(32)));
 GRASPCUE_VISION_CLONES
 void row_pass(const float* __restrict in, int width, int radius, const float* __restrict h0,
               const float* __restrict h1, const float* __restrict h2, const float* __restrict h3,
-              float* __restrict t0, float* __restrict t1, float* __restrict t2, float* __restrict t3) {
+              float* __restrict t0, float* __restrict t1, float* __restrict t2,
+              float* __restrict t3) {
   for (int x = 0; x < width; x += 8) {
     V8 centre;
     GRASPCUE_LOAD8(centre, in + x);
@@ -86,7 +88,7 @@ void row_pass(const float* __restrict in, int width, int radius, const float* __
 // differences of the mirrored rows.
 template <int kLo, int kHi>
 GRASPCUE_VISION_CLONES void column_pass(const float* __restrict rows, size_t stride, int width,
-                                         int radius, const float* const* hy, float* const* out) {
+                                        int radius, const float* const* hy, float* const* out) {
   static_assert(kLo >= 0 && kHi <= 3 && kLo <= kHi, "orders 0..3");
   const float* __restrict h0 = hy[0];
   const float* __restrict h1 = hy[1];
@@ -116,8 +118,8 @@ GRASPCUE_VISION_CLONES void column_pass(const float* __restrict rows, size_t str
 // All 9 maps of one scale into the interleaved basis (offset scale * 9 of each pixel's 18).
 // `padded` has `pad` mirrored pixels on every side plus kLanes spare columns on the right, so the
 // register blocks may run past the last column (those outputs are dropped).
-void filter_scale(const FloatBuffer& padded, size_t padded_width, int pad, int width,
-                  int height, double sigma, int scale, FloatBuffer& basis, float* magnitude) {
+void filter_scale(const FloatBuffer& padded, size_t padded_width, int pad, int width, int height,
+                  double sigma, int scale, FloatBuffer& basis, float* magnitude, float* jet_norm2) {
   const HalfKernels h = half_kernels(sigma);
   const int r = h.radius;
   const int wide = (width + kLanes - 1) / kLanes * kLanes;
@@ -148,6 +150,20 @@ void filter_scale(const FloatBuffer& padded, size_t padded_width, int pad, int w
       const float* lx = out[1][0];
       const float* ly = out[0][1];
       for (int x = 0; x < width; ++x) m[x] = std::sqrt(lx[x] * lx[x] + ly[x] * ly[x]);
+    }
+    {  // the invariant jet size (filters.h order: weights 1 1 | 1 2 1 | 1 3 3 1), summed over
+       // scales
+      float* __restrict jn = jet_norm2 + static_cast<size_t>(y) * width;
+      const float* const* o0 = out[0];
+      const float* const* o1 = out[1];
+      const float* const* o2 = out[2];
+      const float* const* o3 = out[3];
+      for (int x = 0; x < width; ++x) {
+        const float v = o1[0][x] * o1[0][x] + o0[1][x] * o0[1][x] + o2[0][x] * o2[0][x] +
+                        2.f * o1[1][x] * o1[1][x] + o0[2][x] * o0[2][x] + o3[0][x] * o3[0][x] +
+                        3.f * o2[1][x] * o2[1][x] + 3.f * o1[2][x] * o1[2][x] + o0[3][x] * o0[3][x];
+        jn[x] = scale == 0 ? v : jn[x] + v;
+      }
     }
     // Interleave into the per-pixel layout (local restrict pointers: the compiler may otherwise
     // reload the pointer table after every store).
@@ -205,7 +221,8 @@ ImagePlanes compute_planes(const ImageF& grey, const VisionOptions& options) {
   const int w = grey.width, h = grey.height;
   p.width_ = w;
   p.height_ = h;
-  const int pad = std::max(kernel_radius(options.sigma_fine_px), kernel_radius(options.sigma_coarse_px));
+  const int pad =
+      std::max(kernel_radius(options.sigma_fine_px), kernel_radius(options.sigma_coarse_px));
   const size_t pw = static_cast<size_t>(w) + 2 * pad + kLanes;
   FloatBuffer padded(pw * (static_cast<size_t>(h) + 2 * pad));
   for (int y = -pad; y < h + pad; ++y) {
@@ -219,8 +236,11 @@ ImagePlanes compute_planes(const ImageF& grey, const VisionOptions& options) {
   const size_t n = static_cast<size_t>(w) * h;
   p.basis_.resize(n * 18);
   p.magnitude_.resize(n);
-  filter_scale(padded, pw, pad, w, h, options.sigma_fine_px, 0, p.basis_, p.magnitude_.data());
-  filter_scale(padded, pw, pad, w, h, options.sigma_coarse_px, 1, p.basis_, nullptr);
+  p.jet_norm2_.resize(n);
+  filter_scale(padded, pw, pad, w, h, options.sigma_fine_px, 0, p.basis_, p.magnitude_.data(),
+               p.jet_norm2_.data());
+  filter_scale(padded, pw, pad, w, h, options.sigma_coarse_px, 1, p.basis_, nullptr,
+               p.jet_norm2_.data());
 
   // Salient pixels: gradient magnitude above the floor and a maximum across the edge (the two
   // neighbours along the gradient, quantised to 45 degrees). Ties: >= on the + side, > on the -

@@ -45,8 +45,14 @@ class ImagePlanes {
 
   // The 18 scale-normalised basis responses at pixel (column x, row y): fine scale then coarse,
   // each in the order of filters.h. Pixel must be inside.
-  const float* basis(int x, int y) const { return &basis_[(static_cast<size_t>(y) * width_ + x) * 18]; }
+  const float* basis(int x, int y) const {
+    return &basis_[(static_cast<size_t>(y) * width_ + x) * 18];
+  }
   const float* basis(int index) const { return &basis_[static_cast<size_t>(index) * 18]; }
+  // Rotation-invariant squared size of the jet at pixel `index`, summed over both scales:
+  // |L1|^2 + (L_xx^2 + 2 L_xy^2 + L_yy^2) + (L_xxx^2 + 3 L_xxy^2 + 3 L_xyy^2 + L_yyy^2). The plain
+  // squared length of a steered texel follows from it with a few terms (features.cpp).
+  float jet_norm2(int index) const { return jet_norm2_[index]; }
   // Fine-scale gradient magnitude sigma * |grad I| (grey levels).
   float magnitude(int x, int y) const { return magnitude_[static_cast<size_t>(y) * width_ + x]; }
   // Unit gradient direction (cos, sin of theta_l, y up); (1, 0) where the gradient vanishes.
@@ -62,7 +68,9 @@ class ImagePlanes {
   // unit_texel(c)[i] for c = 0..17 and i < eval_count(); padded to a multiple of 16 with zeros.
   const std::vector<int>& eval_pixels() const { return eval_; }
   int eval_count() const { return static_cast<int>(eval_.size()); }
-  const float* unit_texel(int c) const { return &unit_texel_[static_cast<size_t>(c) * eval_stride_]; }
+  const float* unit_texel(int c) const {
+    return &unit_texel_[static_cast<size_t>(c) * eval_stride_];
+  }
   // 1 where the fine gradient of eval pixel i is non-zero (an edgel is defined there).
   const std::vector<uint8_t>& eval_has_gradient() const { return eval_has_gradient_; }
 
@@ -71,6 +79,7 @@ class ImagePlanes {
   int width_ = 0, height_ = 0;
   FloatBuffer basis_;      // width * height * 18
   FloatBuffer magnitude_;  // width * height
+  FloatBuffer jet_norm2_;  // width * height
   std::vector<int> salient_;
   std::vector<int> eval_;
   size_t eval_stride_ = 0;

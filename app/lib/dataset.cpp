@@ -168,6 +168,21 @@ void check_identity(const fs::path& out, const std::string& identity) {
   }
 }
 
+// Temporary files of write_file_atomic (".NAME.tmp.XXXXXX") that a killed run left behind; safe to
+// remove while we hold the lock.
+void remove_stale_temporaries(const fs::path& out) {
+  for (const fs::path& dir : {out, out / "images", out / "depth", out / "masks",
+                              out / kStateDir, out / kStateDir / "done"}) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      const std::string name = e.path().filename().string();
+      if (name.size() > 12 && name[0] == '.' && name.find(".tmp.") == name.size() - 11) {
+        fs::remove(e.path(), ec);
+      }
+    }
+  }
+}
+
 // ---- Per image -----------------------------------------------------------------------------
 
 struct ImageRecord {
@@ -475,6 +490,7 @@ DatasetSummary write_dataset(const DatasetRequest& request) {
   const DirLock lock(state / "lock");
   check_identity(out, ctx.identity);
   for (const char* sub : {"images", "depth", "masks"}) make_dirs(out / sub);
+  remove_stale_temporaries(out);
   write_file_atomic(state / "config.sha256", ctx.identity + "\n");
   // A fresh (non-resumed) run starts over: earlier records of this configuration are dropped.
   if (!request.resume) {

@@ -378,10 +378,34 @@ class TrainLoop {
       const learning::LearnOutcome out = fm.learn(responses, recorded, mu0, rec, learn_rng);
       if (out.want_new_features) {
         r.new_features = true;
-        add_features(fm, ids, features, matches, planes, out.expand_feature_id, learn_rng);
+        add_features(fm, ids, features, matches, planes, *obs, out.expand_feature_id, learn_rng);
       }
       st->records.push_back(r);
     }
+  }
+
+  // A texel at a random salient pixel within sample_window_px of the servoing centroid: the camera
+  // attends to where the hand is going (the object and the table around it), as a person looks at
+  // what they reach for. Falls back to the whole image when no salient pixel lies in the window.
+  vision::Feature sample_near(const vision::ImagePlanes& planes, const Observation& obs, Rng& rng) {
+    const double radius = c_.training.sample_window_px;
+    std::vector<int> candidates;
+    if (radius > 0 && obs.segmentation.found) {
+      for (int index : planes.salient()) {
+        const double dx = index % planes.width() - obs.segmentation.centroid_col;
+        const double dy = index / planes.width() - obs.segmentation.centroid_row;
+        if (dx * dx + dy * dy <= radius * radius) candidates.push_back(index);
+      }
+    }
+    if (candidates.empty()) {
+      return vision::sample_primitive(planes, vision::PrimitiveKind::kTexel, rng, c_.vision);
+    }
+    const int index = candidates[rng.below(candidates.size())];
+    double orientation = 0;
+    std::vector<float> pattern = vision::response_at(planes, index % planes.width(),
+                                                     index / planes.width(),
+                                                     vision::PrimitiveKind::kTexel, &orientation);
+    return vision::Feature::primitive(vision::PrimitiveKind::kTexel, std::move(pattern));
   }
 
   // Paper 4.2: one primitive sampled from the image, one compound by expanding an existing
@@ -391,9 +415,8 @@ class TrainLoop {
   void add_features(learning::FingerModel& fm, const std::vector<int>& ids,
                     const std::vector<vision::Feature>& features,
                     const std::vector<vision::Match>& matches, const vision::ImagePlanes& planes,
-                    int expand_id, Rng& rng) {
-    vision::Feature prim =
-        vision::sample_primitive(planes, vision::PrimitiveKind::kTexel, rng, c_.vision);
+                    const Observation& obs, int expand_id, Rng& rng) {
+    vision::Feature prim = sample_near(planes, obs, rng);
     const vision::Match pm = vision::evaluate(prim, planes, c_.vision);
     fm.add_feature(prim.to_json(), learning::FeatureResponse{pm.strength, pm.orientation_deg});
     for (size_t i = 0; i < ids.size(); ++i) {

@@ -38,6 +38,7 @@ struct SceneOptions {
 struct TrainingSignalOptions {
   double training_signal_noise_deg = 0.0;
   double outlier_fraction = 0.0;
+  double sample_window_px = 70.0;
   template <class V>
   void visit(V& v) {
     v.field("training_signal_noise_deg", training_signal_noise_deg,

@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <ctime>
 #include <vector>
 
 #include "core/angles.h"
@@ -56,7 +57,9 @@ BENCHMARK(BM_FitMixtureIclUniform)->Unit(benchmark::kMillisecond);
 // 500 features, 200 instances: one object type in half the trials; a quarter of the features
 // respond to it consistently (strong, theta_f = yaw + c), the rest are noise.
 gl::FingerModel make_model(int features, int instances) {
-  gl::FingerModel model(2, gl::LearnerOptions{});
+  gl::LearnerOptions opts;
+  opts.prune_unused_after = 10000000;  // the synthetic grasps name no feature: keep them all
+  gl::FingerModel model(2, opts);
   for (int f = 0; f < features; ++f) model.add_feature({{"f", f}});
   Rng rng(7, 0, Purpose::kTest, 1);
   gl::Recommendation exact;  // marks each grasp as correctly predicted: no re-estimation inside
@@ -80,16 +83,25 @@ gl::FingerModel make_model(int features, int instances) {
   return model;
 }
 
+// The machine is shared: besides wall time (real_time) this reports the CPU time of all threads
+// of the process per iteration (process_cpu_ms), which the load of other processes does not
+// inflate.
 void BM_Reestimate500x200(benchmark::State& state) {
   const gl::FingerModel base = make_model(500, 200);
+  double cpu_ms = 0;
   for (auto _ : state) {
     state.PauseTiming();
     gl::FingerModel m = base;
     m.set_max_threads(static_cast<int>(state.range(0)));
+    const std::clock_t c0 = std::clock();
     state.ResumeTiming();
     m.reestimate_all();
     benchmark::DoNotOptimize(m.num_features());
+    state.PauseTiming();
+    cpu_ms += 1000.0 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+    state.ResumeTiming();
   }
+  state.counters["process_cpu_ms"] = cpu_ms / static_cast<double>(state.iterations());
 }
 BENCHMARK(BM_Reestimate500x200)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -12,7 +12,7 @@ namespace graspcue::physics {
 namespace {
 
 // A pool of contact sets around an object centre, normals roughly inward: the mix a grasp
-// controller produces (most feasible, some not).
+// controller produces.
 std::vector<std::vector<ContactPoint>> random_sets(int count, int contacts) {
   std::vector<std::vector<ContactPoint>> sets;
   for (int s = 0; s < count; ++s) {
@@ -54,7 +54,25 @@ void BM_Mu0_BoxThumbTwoFingers(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(compute_mu0(c).mu0);
 }
 
+// Degenerate sets that fall back to the numeric search over one free angle.
+void BM_Mu0_CollinearFallback(benchmark::State& state) {
+  const std::vector<ContactPoint> c = {{{-0.03, 0, 0}, {0.866, -0.5, 0}},
+                                       {{0.0, 0, 0}, {0, 1, 0}},
+                                       {{0.03, 0, 0}, {-0.866, -0.5, 0}}};
+  for (auto _ : state) benchmark::DoNotOptimize(compute_mu0(c).mu0);
+}
+void BM_Mu0_EquilateralFallback(benchmark::State& state) {
+  std::vector<ContactPoint> c;
+  for (int i = 0; i < 3; ++i) {
+    const double a = 2.0 * 3.14159265358979 * i / 3.0;
+    c.push_back({{0.02 * std::cos(a), 0.02 * std::sin(a), 0.02}, {-std::cos(a), -std::sin(a), 0}});
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(compute_mu0(c).mu0);
+}
+
 BENCHMARK(BM_Mu0_ThreeContacts);
+BENCHMARK(BM_Mu0_CollinearFallback);
+BENCHMARK(BM_Mu0_EquilateralFallback);
 BENCHMARK(BM_Mu0_TwoContacts);
 BENCHMARK(BM_Mu0_BoxThumbTwoFingers);
 

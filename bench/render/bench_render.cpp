@@ -11,8 +11,8 @@
 
 namespace {
 using graspcue::make_builtin_object;
-using graspcue::render::RenderOptions;
 using graspcue::render::Renderer;
+using graspcue::render::RenderOptions;
 using graspcue::render::SceneDesc;
 
 SceneDesc box_scene() { return {make_builtin_object("box"), {0.01, -0.005, 25.0}}; }
@@ -34,7 +34,8 @@ void BM_Render(benchmark::State& state) {
     rays += out.rays;
     benchmark::DoNotOptimize(out.rgb.data.data());
   }
-  state.counters["rays/s"] = benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
+  state.counters["rays/s"] =
+      benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Render)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -47,7 +48,8 @@ void BM_RenderEmptyTable(benchmark::State& state) {
     rays += out.rays;
     benchmark::DoNotOptimize(out.rgb.data.data());
   }
-  state.counters["rays/s"] = benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
+  state.counters["rays/s"] =
+      benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_RenderEmptyTable)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -61,7 +63,8 @@ void BM_RenderLinear(benchmark::State& state) {
     rays += out.rays;
     benchmark::DoNotOptimize(out.rgb.data.data());
   }
-  state.counters["rays/s"] = benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
+  state.counters["rays/s"] =
+      benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_RenderLinear)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -99,7 +102,8 @@ void BM_RawEmbree(benchmark::State& state) {
     seconds += res.seconds;
     benchmark::DoNotOptimize(res.checksum);
   }
-  state.counters["rays/s"] = benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
+  state.counters["rays/s"] =
+      benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
   state.counters["trace_only_rays/s"] = static_cast<double>(rays) / seconds;
 }
 BENCHMARK(BM_RawEmbree)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -36,7 +36,8 @@ void BM_OpenCvBank18SepFilter2D(benchmark::State& state) {
   std::vector<cv::Mat> dst(18);
   for (auto _ : state) {
     for (int i = 0; i < 18; ++i) {
-      cv::sepFilter2D(src, dst[i], CV_32F, kx[i], ky[i], cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
+      cv::sepFilter2D(src, dst[i], CV_32F, kx[i], ky[i], cv::Point(-1, -1), 0,
+                      cv::BORDER_REFLECT_101);
     }
     benchmark::DoNotOptimize(dst[17].data);
   }
@@ -61,8 +62,8 @@ std::vector<gv::Feature> make_model(const gv::ImagePlanes& p, int count, int ord
   for (int i = 0; fs.size() < static_cast<size_t>(count); ++i) {
     graspcue::Rng rng(1, static_cast<uint64_t>(i), graspcue::Purpose::kFeatureSample, 0);
     int sx, sy;
-    gv::Feature f = gv::sample_primitive(p, i % 4 ? gv::PrimitiveKind::kTexel : gv::PrimitiveKind::kEdgel,
-                                         rng, o, &sx, &sy);
+    gv::Feature f = gv::sample_primitive(
+        p, i % 4 ? gv::PrimitiveKind::kTexel : gv::PrimitiveKind::kEdgel, rng, o, &sx, &sy);
     const gv::Match m = gv::evaluate_at(f, p, sx, sy, o);
     while (f.order() < order) {
       auto g = gv::expand(f, m, p, rng, o);

@@ -1,3 +1,13 @@
 graspcue_add_test(test_app_config SOURCES test_config.cpp LIBS graspcue_app LABELS unit)
 graspcue_add_test(test_app_cli SOURCES test_cli.cpp LIBS graspcue_core LABELS cli)
 add_dependencies(test_app_cli graspcue)
+graspcue_add_test(test_app_dataset_rle SOURCES test_dataset_rle.cpp LIBS graspcue_app LABELS unit)
+graspcue_add_test(test_app_dataset SOURCES test_dataset.cpp
+  LIBS graspcue_core nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs LABELS cli)
+add_dependencies(test_app_dataset graspcue)
+graspcue_add_test(test_app_experiment SOURCES test_experiment.cpp
+  LIBS graspcue_core nlohmann_json::nlohmann_json LABELS cli TIMEOUT 900)
+add_dependencies(test_app_experiment graspcue)
+graspcue_add_test(test_app_reproduction SOURCES test_reproduction.cpp
+  LIBS graspcue_core nlohmann_json::nlohmann_json LABELS slow TIMEOUT 3600)
+add_dependencies(test_app_reproduction graspcue)

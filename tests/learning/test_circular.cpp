@@ -47,9 +47,10 @@ TEST(Bessel, LargeArgumentsStayFiniteAndFollowTheAsymptote) {
     EXPECT_TRUE(std::isfinite(log_bessel_i0(x)));
   }
   // A naive log(I0(1000)) overflows; ours: 1000 + log(i0e(1000)).
-  EXPECT_NEAR(log_bessel_i0(1000.0), 1000.0 - 0.5 * std::log(2 * kPi * 1000.0) +
-                                         std::log1p(1.0 / 8000.0 + 9.0 / (128.0 * 1e6)),
-              1e-9);
+  EXPECT_NEAR(
+      log_bessel_i0(1000.0),
+      1000.0 - 0.5 * std::log(2 * kPi * 1000.0) + std::log1p(1.0 / 8000.0 + 9.0 / (128.0 * 1e6)),
+      1e-9);
 }
 
 TEST(VonMises, DensityIntegratesToOne) {

@@ -43,13 +43,14 @@ Brute brute(const std::vector<double>& s, const std::vector<bool>& c, bool one_s
 
 TEST(Ks, HandWorked) {
   // Perfectly separated: correct {0.6, 0.7, 0.8}, false {0.1, 0.2, 0.3}: D = 1 at t = 0.3.
-  KsThreshold k = ks_threshold({0.6, 0.1, 0.7, 0.2, 0.8, 0.3},
-                               {true, false, true, false, true, false});
+  KsThreshold k =
+      ks_threshold({0.6, 0.1, 0.7, 0.2, 0.8, 0.3}, {true, false, true, false, true, false});
   EXPECT_TRUE(k.has_threshold);
   EXPECT_DOUBLE_EQ(k.distance, 1.0);
   EXPECT_DOUBLE_EQ(k.threshold, 0.3);
   EXPECT_EQ(k.n_correct, 3);
   EXPECT_EQ(k.n_false, 3);
+  EXPECT_TRUE(k.correct_above);
   // correct {0.5, 0.9}, false {0.2, 0.5, 0.6}. At t = 0.2: |0 - 1/3| = 1/3; t = 0.5: |1/2 - 2/3| =
   // 1/6; t = 0.6: |1/2 - 1| = 1/2; t = 0.9: 0. D = 1/2 at t = 0.6 (the tie at 0.5 counts both).
   k = ks_threshold({0.5, 0.9, 0.2, 0.5, 0.6}, {true, true, false, false, false});
@@ -71,6 +72,7 @@ TEST(Ks, HandWorked) {
   EXPECT_DOUBLE_EQ(k.threshold, 0.3);
   // Correct responses weaker: the two-sided statistic is 1, the one-sided one 0.
   EXPECT_DOUBLE_EQ(ks_threshold({0.1, 0.9}, {true, false}).distance, 1.0);
+  EXPECT_FALSE(ks_threshold({0.1, 0.9}, {true, false}).correct_above);
   EXPECT_FALSE(ks_threshold_upper({0.1, 0.9}, {true, false}).has_threshold);
 }
 

@@ -72,9 +72,9 @@ TEST(MixtureGradient, AgreesWithTheComponentForm) {
   for (double d : deg) rad.push_back(deg_to_rad(d));
   double direct = 0;
   for (double d : deg) {
-    direct += std::log(p0 * std::exp(von_mises_log_density(deg_to_rad(d), deg_to_rad(5.0), 20)) +
-                       (1 - p0) * std::exp(von_mises_log_density(deg_to_rad(d),
-                                                                 deg_to_rad(105.0), 4)));
+    direct +=
+        std::log(p0 * std::exp(von_mises_log_density(deg_to_rad(d), deg_to_rad(5.0), 20)) +
+                 (1 - p0) * std::exp(von_mises_log_density(deg_to_rad(d), deg_to_rad(105.0), 4)));
   }
   EXPECT_NEAR(mixture_loglik_params(rad, 2, x, nullptr), direct, 1e-10);
   EXPECT_NEAR(mixture_loglik(deg, comps), direct, 1e-10);
@@ -89,9 +89,9 @@ class MixtureRecovery : public ::testing::TestWithParam<int> {};
 
 TEST_P(MixtureRecovery, KnownParametersAreRecovered) {
   const std::vector<RecoveryCase> cases = {
-      {{{355.0}, {20.0}, {1.0}}, 100},                              // K = 1 across 0
-      {{{10.0, 190.0}, {30.0, 8.0}, {0.5, 0.5}}, 200},              // symmetric duplicates
-      {{{330.0, 30.0}, {60.0, 40.0}, {0.6, 0.4}}, 150},             // two modes around 0
+      {{{355.0}, {20.0}, {1.0}}, 100},                   // K = 1 across 0
+      {{{10.0, 190.0}, {30.0, 8.0}, {0.5, 0.5}}, 200},   // symmetric duplicates
+      {{{330.0, 30.0}, {60.0, 40.0}, {0.6, 0.4}}, 150},  // two modes around 0
       {{{350.0, 100.0, 220.0}, {60.0, 25.0, 15.0}, {0.4, 0.3, 0.3}}, 300},
       {{{0.0, 120.0, 240.0}, {12.0, 12.0, 12.0}, {1 / 3.0, 1 / 3.0, 1 / 3.0}}, 300},
   };
@@ -149,7 +149,8 @@ TEST(MixtureFit, IclMatchesItsDefinition) {
     double terms[2], total = 0, best = 0;
     for (int j = 0; j < 2; ++j) {
       const auto& c = fit.components[j];
-      terms[j] = c.p * std::exp(von_mises_log_density(deg_to_rad(d), deg_to_rad(c.mu_deg), c.kappa));
+      terms[j] =
+          c.p * std::exp(von_mises_log_density(deg_to_rad(d), deg_to_rad(c.mu_deg), c.kappa));
       total += terms[j];
       best = std::max(best, terms[j]);
     }

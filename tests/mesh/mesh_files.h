@@ -3,8 +3,8 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -103,7 +103,8 @@ inline std::string ply_ascii_text(const TriangleMesh& m, int64_t declared_vertic
   std::ostringstream s;
   s.precision(9);
   s << "ply\nformat ascii 1.0\ncomment graspcue test\n";
-  s << "element vertex " << (declared_vertices >= 0 ? declared_vertices : int64_t(m.vertices.size()))
+  s << "element vertex "
+    << (declared_vertices >= 0 ? declared_vertices : int64_t(m.vertices.size()))
     << "\nproperty float x\nproperty float y\nproperty float z\n";
   s << "element face " << m.triangles.size() << "\nproperty list uchar int vertex_indices\n";
   s << "end_header\n";

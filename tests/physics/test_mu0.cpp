@@ -61,7 +61,8 @@ double reference_mu0_3(const std::vector<ContactPoint>& c) {
       for (int i = 0; i < 3; ++i) m += (c[i].position - centroid).cross(u[i]);
       return m.dot(k);
     };
-    const int n = 20000;
+    // a sin + b cos has two simple roots per order: a dense scan brackets both.
+    const int n = 4000;
     for (int s = 0; s < n; ++s) {
       double lo = 2.0 * kPi * s / n, hi = 2.0 * kPi * (s + 1) / n;
       double m_lo = moment(lo), m_hi = moment(hi);
@@ -268,12 +269,13 @@ TEST(Mu0, InvariantUnderRotationTranslationAndScale) {
     const auto c = random_contacts(rng, count, trial % 3 == 0 ? 2.0 : 0.6);
     const Mu0Result base = compute_mu0(c);
     for (int k = 0; k < 3; ++k) {
-      const Eigen::Quaterniond q(Eigen::Vector4d(rng.normal(), rng.normal(), rng.normal(),
-                                                 rng.normal()).normalized());
+      const Eigen::Quaterniond q(
+          Eigen::Vector4d(rng.normal(), rng.normal(), rng.normal(), rng.normal()).normalized());
       const Eigen::Vector3d t(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-2, 2));
       const double scale = std::exp(rng.uniform(-3.0, 3.0));
       std::vector<ContactPoint> moved;
-      for (const auto& ci : c) moved.push_back(contact(scale * (q * ci.position) + t, q * ci.normal));
+      for (const auto& ci : c)
+        moved.push_back(contact(scale * (q * ci.position) + t, q * ci.normal));
       const Mu0Result r = compute_mu0(moved);
       ASSERT_EQ(r.feasible, base.feasible) << trial;
       if (base.feasible) {

@@ -38,17 +38,17 @@ std::string slurp(const fs::path& p) {
   return s.str();
 }
 
-struct Run {
+struct CliRun {
   int exit_code = -1;
   std::string out, err;
 };
 
-Run run(const std::string& args) {
+CliRun run(const std::string& args) {
   const fs::path out = scratch() / "stdout.txt", err = scratch() / "stderr.txt";
-  const std::string cmd = std::string("'") + GRASPCUE_BINARY + "' " + args + " >'" +
-                          out.string() + "' 2>'" + err.string() + "'";
+  const std::string cmd = std::string("'") + GRASPCUE_BINARY + "' " + args + " >'" + out.string() +
+                          "' 2>'" + err.string() + "'";
   const int status = std::system(cmd.c_str());
-  Run r;
+  CliRun r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   r.out = slurp(out);
   r.err = slurp(err);
@@ -56,7 +56,7 @@ Run run(const std::string& args) {
 }
 
 nlohmann::json run_json(const std::string& file) {
-  const Run r = run("mu0 --contacts '" + file + "' --json");
+  const CliRun r = run("mu0 --contacts '" + file + "' --json");
   EXPECT_EQ(r.exit_code, 0) << r.err;
   // Exactly one JSON object on one line.
   EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
@@ -93,21 +93,21 @@ TEST(Mu0Cli, KnownAnswers) {
 
 TEST(Mu0Cli, RepeatsAreByteIdenticalAndTextModeWorks) {
   const std::string file = write("repeat.json", kBoxThumb);
-  const Run a = run("mu0 --contacts '" + file + "' --json");
-  const Run b = run("mu0 --contacts '" + file + "' --json");
+  const CliRun a = run("mu0 --contacts '" + file + "' --json");
+  const CliRun b = run("mu0 --contacts '" + file + "' --json");
   EXPECT_EQ(a.exit_code, 0);
   EXPECT_EQ(a.out, b.out);
-  const Run text = run("mu0 --contacts '" + file + "'");
+  const CliRun text = run("mu0 --contacts '" + file + "'");
   EXPECT_EQ(text.exit_code, 0) << text.err;
   EXPECT_NE(text.out.find("mu0: 0.577"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("feasible: true"), std::string::npos) << text.out;
-  const Run help = run("mu0 --help");
+  const CliRun help = run("mu0 --help");
   EXPECT_EQ(help.exit_code, 0);
   EXPECT_NE(help.out.find("--contacts"), std::string::npos);
 }
 
 void expect_bad(const std::string& file, const std::string& problem) {
-  const Run r = run("mu0 --contacts '" + file + "' --json");
+  const CliRun r = run("mu0 --contacts '" + file + "' --json");
   EXPECT_EQ(r.exit_code, 2) << file << ": " << r.err;
   EXPECT_TRUE(r.out.empty()) << r.out;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
@@ -133,18 +133,19 @@ TEST(Mu0Cli, BadInputIsExit2NamingTheFile) {
   expect_bad(write("short_position.json",
                    "{\"contacts\": [" + c + R"(, {"position": [1, 2], "normal": [1, 0, 0]}]})"),
              "contacts[1].position must be an array of 3 numbers");
-  expect_bad(write("string_number.json",
-                   "{\"contacts\": [" + c + R"(, {"position": [1, "2", 3], "normal": [1, 0, 0]}]})"),
-             "contacts[1].position");
-  expect_bad(write("overflow.json",
-                   "{\"contacts\": [" + c + R"(, {"position": [1e400, 0, 0], "normal": [1, 0, 0]}]})"),
+  expect_bad(
+      write("string_number.json",
+            "{\"contacts\": [" + c + R"(, {"position": [1, "2", 3], "normal": [1, 0, 0]}]})"),
+      "contacts[1].position");
+  expect_bad(write("overflow.json", "{\"contacts\": [" + c +
+                                        R"(, {"position": [1e400, 0, 0], "normal": [1, 0, 0]}]})"),
              "overflow.json");
   expect_bad(write("zero_normal.json",
                    "{\"contacts\": [" + c + R"(, {"position": [1, 0, 0], "normal": [0, 0, 0]}]})"),
              "contacts[1].normal has zero length");
   expect_bad(write("contact_not_object.json", R"({"contacts": [1, 2]})"), "contacts[0]");
 
-  const Run no_flag = run("mu0 --json");
+  const CliRun no_flag = run("mu0 --json");
   EXPECT_EQ(no_flag.exit_code, 2);
   EXPECT_NE(no_flag.err.find("--contacts"), std::string::npos) << no_flag.err;
   EXPECT_TRUE(no_flag.out.empty());

@@ -45,9 +45,10 @@ inline Image8 rotate_mask(const Image8& in, double deg, double cu, double cv) {
   const double a = deg * 3.14159265358979323846 / 180.0, c = std::cos(a), s = std::sin(a);
   for (int y = 0; y < in.height; ++y) {
     for (int x = 0; x < in.width; ++x) {
-      const double X = x + 0.5 - cu, Y = -(y + 0.5 - cv);  // y up
+      const double X = x + 0.5 - cu, Y = -(y + 0.5 - cv);    // y up
       const double sx = c * X + s * Y, sy = -s * X + c * Y;  // rotate back by -deg
-      const int ix = static_cast<int>(std::floor(cu + sx)), iy = static_cast<int>(std::floor(cv - sy));
+      const int ix = static_cast<int>(std::floor(cu + sx)),
+                iy = static_cast<int>(std::floor(cv - sy));
       if (ix >= 0 && iy >= 0 && ix < in.width && iy < in.height) out.at(x, y) = in.at(ix, iy);
     }
   }

@@ -26,7 +26,8 @@ struct Proc {
 Proc run(const std::string& args) {
   const fs::path err_file =
       fs::temp_directory_path() / ("graspcue_render_cli_err_" + std::to_string(::getpid()));
-  const std::string cmd = std::string(GRASPCUE_BINARY) + " render " + args + " 2>" + err_file.string();
+  const std::string cmd =
+      std::string(GRASPCUE_BINARY) + " render " + args + " 2>" + err_file.string();
   Proc r;
   FILE* p = ::popen(cmd.c_str(), "r");
   std::array<char, 4096> buf;
@@ -52,9 +53,10 @@ class RenderCli : public ::testing::Test {
 };
 
 TEST_F(RenderCli, WritesImageDepthMaskAndContractJson) {
-  const Proc r = run("--object triangle --pose 0.01,-0.02,15 --spp 2 --width 160 --height 120 "
-                     "--noise 3 --seed 9 --threads 2 --out " + path("i.png") + " --depth " +
-                     path("d.png") + " --mask " + path("m.png") + " --json");
+  const Proc r =
+      run("--object triangle --pose 0.01,-0.02,15 --spp 2 --width 160 --height 120 "
+          "--noise 3 --seed 9 --threads 2 --out " +
+          path("i.png") + " --depth " + path("d.png") + " --mask " + path("m.png") + " --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   for (const char* k : {"width", "height", "spp", "noise", "seed", "sha256", "seconds"}) {
@@ -79,44 +81,53 @@ TEST_F(RenderCli, WritesImageDepthMaskAndContractJson) {
   }
   EXPECT_GT(on, 0);
   // One thread: the same bytes.
-  const Proc r1 = run("--object triangle --pose 0.01,-0.02,15 --spp 2 --width 160 --height 120 "
-                      "--noise 3 --seed 9 --threads 1 --out " + path("i1.png") + " --json");
+  const Proc r1 =
+      run("--object triangle --pose 0.01,-0.02,15 --spp 2 --width 160 --height 120 "
+          "--noise 3 --seed 9 --threads 1 --out " +
+          path("i1.png") + " --json");
   ASSERT_EQ(r1.code, 0) << r1.err;
   EXPECT_EQ(nlohmann::json::parse(r1.out)["sha256"], j["sha256"]);
 }
 
 TEST_F(RenderCli, BadInputExitsTwoWithOneLineAndNoFile) {
-  const std::string ok = "--object box --spp 1 --width 32 --height 24 ";
+  // Each case is complete (CLI11 would reject a repeated option for the wrong reason).
+  const std::string small = " --spp 1 --width 32 --height 24";
+  const std::string ok = "--object box" + small + " ";
   const std::string missing_dir = path("no/such/folder/x.png");
   const std::string cases[] = {
-      "--object box --width 0",
-      "--object box --width 100000",
-      "--object box --height 0",
-      "--object box --height -5",
-      "--object box --spp 0",
-      "--object box --spp 100000",
+      "--object box --width 0 --height 24 --spp 1",
+      "--object box --width 100000 --height 24 --spp 1",
+      "--object box --width 32 --height 0 --spp 1",
+      "--object box --width 32 --height -5 --spp 1",
+      "--object box --width 32 --height 24 --spp 0",
+      "--object box --width 32 --height 24 --spp 100000",
       "--object box --width 4096 --height 4096 --spp 4096",
-      "--object box --noise -1",
-      "--object box --noise nan",
-      "--object box --threads -1",
-      "--object nosuchthing",
-      "--object " + path("missing.obj"),
-      "--object box --pose 1,2",
-      "--object box --pose a,b,c",
-      "--object box --pose 0,0,inf",
-      "--object box --pose 5,0,0",
-      "--object box --up x",
-      "--object box --scale 2",
-      "--object box --seed -3",
+      "--object box" + small + " --noise -1",
+      "--object box" + small + " --noise nan",
+      "--object box" + small + " --noise 1e9",
+      "--object box" + small + " --threads -1",
+      "--object nosuchthing" + small,
+      "--object " + path("missing.obj") + small,
+      "--object box" + small + " --pose 1,2",
+      "--object box" + small + " --pose a,b,c",
+      "--object box" + small + " --pose 0,0,inf",
+      "--object box" + small + " --pose 5,0,0",
+      "--object box" + small + " --up x",
+      "--object box" + small + " --scale 0",
+      "--object box" + small + " --scale -1",
+      "--object box" + small + " --seed -3",
+      "--object box" + small + " --seed 12abc",
   };
   for (const auto& c : cases) {
     const std::string out = path("out.png");
-    const Proc r = run(ok + c + " --out " + out + " --depth " + path("d.png"));
+    const Proc r = run(c + " --out " + out + " --depth " + path("d.png"));
     EXPECT_EQ(r.code, 2) << c << ": " << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << c << ": " << r.err;
     EXPECT_TRUE(r.out.empty()) << c;
     EXPECT_FALSE(fs::exists(out)) << c;
     EXPECT_FALSE(fs::exists(path("d.png"))) << c;
+    fs::remove(out);  // so one failure does not cascade into the next cases
+    fs::remove(path("d.png"));
   }
   // Unwritable outputs: no output of any kind is written (the image is not written either).
   const std::string outs[] = {
@@ -131,10 +142,11 @@ TEST_F(RenderCli, BadInputExitsTwoWithOneLineAndNoFile) {
     EXPECT_EQ(r.code, 2) << c << ": " << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << c << ": " << r.err;
     EXPECT_FALSE(fs::exists(path("i.png"))) << c;
+    fs::remove(path("i.png"));
   }
-  EXPECT_EQ(run(ok).code, 2);  // --out is required
+  EXPECT_EQ(run(ok).code, 2);                        // --out is required
   EXPECT_EQ(run("--out " + path("i.png")).code, 2);  // --object is required
-  EXPECT_TRUE(fs::is_empty(dir));  // not even temporary files were left behind
+  EXPECT_TRUE(fs::is_empty(dir));                    // not even temporary files were left behind
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
-// Same (seed, trial) -> same bytes on any thread count; another seed -> other noise; the empty table
-// shares the object image's noise wherever the object does not reach.
+// Same (seed, trial) -> same bytes on any thread count; another seed -> other noise; the empty
+// table shares the object image's noise wherever the object does not reach.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -70,10 +70,11 @@ TEST(Determinism, EmptyTableSharesTheNoiseAwayFromTheObject) {
   const auto img = r.render({box, {0, 0, 0}}, 9, 4);
   const auto empty = r.render({nullptr, {0, 0, 0}}, 9, 4);
   const auto other = r.render({nullptr, {0, 0, 0}}, 9, 5);  // independent noise, for comparison
-  // Far from the object (> 40 px from its silhouette's bounding box) a pixel can differ only through
-  // the few bounce rays that reach the object (light reflected off it): the sensor noise is the
-  // same draw, so most pixels are byte-identical and the rest differ by little. With independent
-  // noise (4 grey levels, one draw for the three channels) only ~7% of pixels would match.
+  // Far from the object (> 40 px from its silhouette's bounding box) a pixel can differ only
+  // through the few bounce rays that reach the object (light reflected off it): the sensor noise is
+  // the same draw, so most pixels are byte-identical and the rest differ by little. With
+  // independent noise (4 grey levels, one draw for the three channels) only ~7% of pixels would
+  // match.
   size_t far = 0, same = 0, same_other = 0;
   int max_diff = 0;
   double sum_diff = 0;

@@ -15,10 +15,12 @@ using testing::mask_centroid;
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Area of the silhouette in pixels at the default camera (1 mm pixels at z = 0, camera 1 m up): for a
-// prism whose top face (at height h) projects over its bottom face, the silhouette is the top face
-// scaled by 1 / (1 - h).
-double silhouette_px(double footprint_m2, double h) { return footprint_m2 / std::pow(1.0 - h, 2) / 1e-6; }
+// Area of the silhouette in pixels at the default camera (1 mm pixels at z = 0, camera 1 m up): for
+// a prism whose top face (at height h) projects over its bottom face, the silhouette is the top
+// face scaled by 1 / (1 - h).
+double silhouette_px(double footprint_m2, double h) {
+  return footprint_m2 / std::pow(1.0 - h, 2) / 1e-6;
+}
 
 class Geometry : public ::testing::Test {
  protected:
@@ -120,8 +122,8 @@ TEST_F(Geometry, MaskAreaMatchesProjectedFootprint) {
       const auto out = renderer.render({make_builtin_object(c.name), {0, 0, yaw}}, 1, 0);
       const double expected = silhouette_px(c.footprint_m2, 0.04);
       const double area = mask_centroid(out.mask).pixels;
-      EXPECT_NEAR(area / expected, 1.0, 0.015) << c.name << " yaw " << yaw << ": " << area
-                                               << " px, expected " << expected;
+      EXPECT_NEAR(area / expected, 1.0, 0.015)
+          << c.name << " yaw " << yaw << ": " << area << " px, expected " << expected;
     }
   }
 }

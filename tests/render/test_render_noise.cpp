@@ -34,7 +34,8 @@ TEST(Noise, Noise8AddsZeroMeanNoiseWithStd8) {
     EXPECT_NEAR(st.stddev, 8.0, 0.35) << "channel " << c;
   }
   const ImageF ga = to_grey(a.rgb), gb = to_grey(b.rgb);
-  const auto st = stats_of(ga.data.size(), [&](size_t i) { return double(ga.data[i]) - gb.data[i]; });
+  const auto st =
+      stats_of(ga.data.size(), [&](size_t i) { return double(ga.data[i]) - gb.data[i]; });
   EXPECT_NEAR(st.mean, 0.0, 0.15);
   EXPECT_NEAR(st.stddev, 8.0, 0.35);
 }

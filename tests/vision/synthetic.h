@@ -11,7 +11,8 @@
 namespace graspcue::vision::testing {
 
 // Smooth value noise: random lattice values every `cell` pixels, bicubic-smooth interpolation.
-inline float value_noise(const std::vector<float>& lattice, int lw, double x, double y, double cell) {
+inline float value_noise(const std::vector<float>& lattice, int lw, double x, double y,
+                         double cell) {
   const double gx = x / cell, gy = y / cell;
   const int ix = static_cast<int>(std::floor(gx)), iy = static_cast<int>(std::floor(gy));
   const double fx = gx - ix, fy = gy - iy;
@@ -36,7 +37,8 @@ inline ImageF photo_like(int w, int h, uint64_t seed) {
     std::vector<float> lattice(static_cast<size_t>(lw) * lh);
     for (auto& v : lattice) v = static_cast<float>(rng.uniform(-1, 1));
     for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) img.at(x, y) += static_cast<float>(amp) * value_noise(lattice, lw, x, y, cell);
+      for (int x = 0; x < w; ++x)
+        img.at(x, y) += static_cast<float>(amp) * value_noise(lattice, lw, x, y, cell);
   }
   for (int b = 0; b < 12; ++b) {
     const double cx = rng.uniform(0, w), cy = rng.uniform(0, h), r = rng.uniform(4, 14);
@@ -58,8 +60,10 @@ inline ImageF photo_like(int w, int h, uint64_t seed) {
       poly.push_back({cx + r * std::cos(a), cy + r * std::sin(a)});
     }
     const float level = static_cast<float>(rng.uniform(20, 235));
-    for (int y = std::max(0, static_cast<int>(cy - r - 2)); y < std::min(h, static_cast<int>(cy + r + 2)); ++y)
-      for (int x = std::max(0, static_cast<int>(cx - r - 2)); x < std::min(w, static_cast<int>(cx + r + 2)); ++x) {
+    for (int y = std::max(0, static_cast<int>(cy - r - 2));
+         y < std::min(h, static_cast<int>(cy + r + 2)); ++y)
+      for (int x = std::max(0, static_cast<int>(cx - r - 2));
+           x < std::min(w, static_cast<int>(cx + r + 2)); ++x) {
         const float cov = polygon_coverage(poly, x, y);
         img.at(x, y) = img.at(x, y) * (1 - cov) + level * cov;
       }
@@ -86,7 +90,9 @@ inline float polygon_coverage(const std::vector<std::pair<double, double>>& poly
       for (size_t i = 0; i < poly.size() && in; ++i) {
         const auto& a = poly[i];
         const auto& b = poly[(i + 1) % poly.size()];
-        in = orient * ((b.first - a.first) * (py - a.second) - (b.second - a.second) * (px - a.first)) >= 0;
+        in = orient *
+                 ((b.first - a.first) * (py - a.second) - (b.second - a.second) * (px - a.first)) >=
+             0;
       }
       inside += in;
     }
@@ -111,7 +117,8 @@ inline ImageF rendered_like(int w, int h, uint64_t seed) {
     return p;
   };
   const auto box = rect(w * 0.38, h * 0.45, 22, 14, 20);
-  std::vector<std::pair<double, double>> tri = {{w * 0.62, h * 0.30}, {w * 0.58, h * 0.62}, {w * 0.80, h * 0.55}};
+  std::vector<std::pair<double, double>> tri = {
+      {w * 0.62, h * 0.30}, {w * 0.58, h * 0.62}, {w * 0.80, h * 0.55}};
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const float cb = polygon_coverage(box, x, y), ct = polygon_coverage(tri, x, y);

@@ -50,7 +50,8 @@ TEST(VisionFeatures, ExpandedCompoundMatchesItsSourceAndStopsAtMaxOrder) {
   for (uint64_t i = 0; i < 10; ++i) {
     Rng rng(9, i, Purpose::kTest, 0);
     int sx, sy;
-    Feature f = sample_primitive(p, i % 2 ? PrimitiveKind::kEdgel : PrimitiveKind::kTexel, rng, o, &sx, &sy);
+    Feature f = sample_primitive(p, i % 2 ? PrimitiveKind::kEdgel : PrimitiveKind::kTexel, rng, o,
+                                 &sx, &sy);
     const Match anchor = evaluate_at(f, p, sx, sy, o);
     for (int order = 2; order <= o.max_order; ++order) {
       std::optional<Feature> g = expand(f, anchor, p, rng, o);
@@ -90,7 +91,8 @@ ImageF edge_image(double theta_deg) {
 Feature edgel_pair(double psi_deg, double psi2_deg = -1) {
   Feature f = Feature::primitive(PrimitiveKind::kEdgel, {5.f, 0.f});
   f.parts.push_back({Primitive{PrimitiveKind::kEdgel, {3.f, 0.f}}, 12.0, 90.0, psi_deg});
-  if (psi2_deg >= 0) f.parts.push_back({Primitive{PrimitiveKind::kEdgel, {1.f, 0.f}}, 9.0, 270.0, psi2_deg});
+  if (psi2_deg >= 0)
+    f.parts.push_back({Primitive{PrimitiveKind::kEdgel, {1.f, 0.f}}, 9.0, 270.0, psi2_deg});
   return f;
 }
 
@@ -100,10 +102,12 @@ TEST(VisionFeatures, EdgelCompoundStrengthIsCosineOfOrientationDeviation) {
     const ImagePlanes p = compute_planes(edge_image(theta), o);
     for (double psi : {0.0, 20.0, 45.0, 80.0, 300.0}) {
       const Match m = evaluate_at(edgel_pair(psi), p, 50, 50, o);
-      EXPECT_NEAR(m.strength, std::max(0.0, std::cos(deg_to_rad(psi))), 2e-3) << theta << " " << psi;
+      EXPECT_NEAR(m.strength, std::max(0.0, std::cos(deg_to_rad(psi))), 2e-3)
+          << theta << " " << psi;
       EXPECT_LT(dist_deg(m.orientation_deg, theta), 1.0);
     }
-    EXPECT_EQ(evaluate_at(edgel_pair(120), p, 50, 50, o).strength, 0.0) << "opposite sides clamp to 0";
+    EXPECT_EQ(evaluate_at(edgel_pair(120), p, 50, 50, o).strength, 0.0)
+        << "opposite sides clamp to 0";
     if (theta == 0.0) {
       // An axis-aligned edge stays straight through the mirrored border, so every salient pixel
       // sees the same thing: the best match has the edge's orientation and strength cos 30.
@@ -116,7 +120,8 @@ TEST(VisionFeatures, EdgelCompoundStrengthIsCosineOfOrientationDeviation) {
     prod.compound_rule = "product";
     EXPECT_NEAR(evaluate_at(edgel_pair(20, 40), p, 50, 50, prod).strength,
                 std::cos(deg_to_rad(20)) * std::cos(deg_to_rad(40)), 3e-3);
-    EXPECT_NEAR(evaluate_at(edgel_pair(20, 40), p, 50, 50, o).strength, std::cos(deg_to_rad(40)), 2e-3);
+    EXPECT_NEAR(evaluate_at(edgel_pair(20, 40), p, 50, 50, o).strength, std::cos(deg_to_rad(40)),
+                2e-3);
   }
 }
 
@@ -142,7 +147,8 @@ TEST(VisionFeatures, JsonRoundTripAndAtOutputIsAPrimitive) {
     ASSERT_EQ(y.order(), x.order());
     for (int i = 0; i < x.order(); ++i) {
       EXPECT_EQ(y.parts[i].prim.kind, x.parts[i].prim.kind);
-      EXPECT_EQ(y.parts[i].prim.pattern, x.parts[i].prim.pattern);  // float -> double -> float exact
+      EXPECT_EQ(y.parts[i].prim.pattern,
+                x.parts[i].prim.pattern);  // float -> double -> float exact
       EXPECT_EQ(y.parts[i].d_px, x.parts[i].d_px);
       EXPECT_EQ(y.parts[i].phi_deg, x.parts[i].phi_deg);
       EXPECT_EQ(y.parts[i].psi_deg, x.parts[i].psi_deg);
@@ -179,7 +185,8 @@ TEST(VisionFeatures, MalformedJsonIsBadInput) {
   // A zero vector is well-formed: it matches nowhere.
   VisionOptions o;
   const ImagePlanes p = compute_planes(testing::rendered_like(80, 60, 1), o);
-  const Feature zero = Feature::from_json(nlohmann::json::parse(R"({"kind": "texel", "vector": [0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0]})"));
+  const Feature zero = Feature::from_json(nlohmann::json::parse(
+      R"({"kind": "texel", "vector": [0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0]})"));
   EXPECT_EQ(evaluate(zero, p, o).strength, 0.0);
 }
 
@@ -188,7 +195,8 @@ std::vector<Feature> model(const ImagePlanes& p, const VisionOptions& o, int n) 
   for (int i = 0; i < n; ++i) {
     Rng rng(21, static_cast<uint64_t>(i), Purpose::kFeatureSample, 0);
     int sx, sy;
-    Feature f = sample_primitive(p, i % 3 ? PrimitiveKind::kTexel : PrimitiveKind::kEdgel, rng, o, &sx, &sy);
+    Feature f = sample_primitive(p, i % 3 ? PrimitiveKind::kTexel : PrimitiveKind::kEdgel, rng, o,
+                                 &sx, &sy);
     const Match anchor = evaluate_at(f, p, sx, sy, o);
     for (int k = 0; k < i % 4; ++k) {
       if (auto g = expand(f, anchor, p, rng, o)) f = *g;

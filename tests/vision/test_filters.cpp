@@ -51,7 +51,8 @@ TEST(VisionFilters, SignConventionsOfThePartials) {
     }
   }
   {
-    ImagePlanes p = compute_planes(make_image(80, 80, [](double x, double y) { return x * x / 2 + x * y; }), o);
+    ImagePlanes p =
+        compute_planes(make_image(80, 80, [](double x, double y) { return x * x / 2 + x * y; }), o);
     for (int s = 0; s < 2; ++s) {
       EXPECT_NEAR(partial(p, s, 2, 2, sig[s]), 1.0, 2e-2) << "L_xx";
       EXPECT_NEAR(partial(p, s, 3, 2, sig[s]), 1.0, 5e-3) << "L_xy";
@@ -60,7 +61,10 @@ TEST(VisionFilters, SignConventionsOfThePartials) {
   }
   {
     ImagePlanes p = compute_planes(
-        make_image(80, 80, [](double x, double y) { return (x * x * x + 2 * y * y * y) / 6 + x * x * y / 2; }), o);
+        make_image(
+            80, 80,
+            [](double x, double y) { return (x * x * x + 2 * y * y * y) / 6 + x * x * y / 2; }),
+        o);
     for (int s = 0; s < 2; ++s) {
       EXPECT_NEAR(partial(p, s, 5, 3, sig[s]), 1.0, 8e-2) << "L_xxx";
       EXPECT_NEAR(partial(p, s, 6, 3, sig[s]), 1.0, 3e-2) << "L_xxy";
@@ -81,8 +85,8 @@ TEST(VisionFilters, FusedBankEqualsOpenCvSeparableFilters) {
     for (int b = 0; b < 9; ++b) {
       const std::vector<float> kx = kernel_x(ij[b][0], sig[s]), ky = kernel_y(ij[b][1], sig[s]);
       cv::Mat dst;
-      cv::sepFilter2D(src, dst, CV_32F, cv::Mat(kx).clone(), cv::Mat(ky).clone(), cv::Point(-1, -1), 0,
-                      cv::BORDER_REFLECT_101);
+      cv::sepFilter2D(src, dst, CV_32F, cv::Mat(kx).clone(), cv::Mat(ky).clone(), cv::Point(-1, -1),
+                      0, cv::BORDER_REFLECT_101);
       double maxabs = 0;
       cv::minMaxLoc(cv::abs(dst), nullptr, &maxabs);
       for (int r = 0; r < img.height; ++r)
@@ -98,7 +102,8 @@ TEST(VisionFilters, ClosedFormSteeringEqualsBinomialExpansion) {
   for (int t = 0; t < 50; ++t) {
     const double a = rng.uniform(0, 2 * M_PI);
     const SteerMatrix ref = steer_matrix(std::cos(a), std::sin(a));
-    const SteerMatrix fast = steer_matrix_fast(static_cast<float>(std::cos(a)), static_cast<float>(std::sin(a)));
+    const SteerMatrix fast =
+        steer_matrix_fast(static_cast<float>(std::cos(a)), static_cast<float>(std::sin(a)));
     for (int i = 0; i < 29; ++i) EXPECT_NEAR(fast.m[i], ref.m[i], 1e-6) << i;
   }
   // Angle 0 is the identity; angle 90 degrees maps (L_x, L_y) to (L_y, -L_x).
@@ -112,7 +117,8 @@ TEST(VisionFilters, ClosedFormSteeringEqualsBinomialExpansion) {
 }
 
 // Response of sigma^n d^(n-k)/du^(n-k) d^k/dv^k G, sampled directly on the rotated axes, at (c, r).
-double rotated_kernel_response(const ImageF& img, int c, int r, double sigma, int n, int k, double t) {
+double rotated_kernel_response(const ImageF& img, int c, int r, double sigma, int n, int k,
+                               double t) {
   const int rad = kernel_radius(sigma);
   const double ct = std::cos(t), st = std::sin(t);
   double acc = 0;
@@ -121,7 +127,8 @@ double rotated_kernel_response(const ImageF& img, int c, int r, double sigma, in
       // Convolution: kernel at p - q, in image axes (x right, y up): (-dc, +dr).
       const double x = -dc, y = dr;
       const double u = x * ct + y * st, v = -x * st + y * ct;
-      acc += img.at(c + dc, r + dr) * gaussian_derivative(n - k, u, sigma) * gaussian_derivative(k, v, sigma);
+      acc += img.at(c + dc, r + dr) * gaussian_derivative(n - k, u, sigma) *
+             gaussian_derivative(k, v, sigma);
     }
   return acc * std::pow(sigma, n);
 }

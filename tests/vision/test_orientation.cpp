@@ -28,7 +28,8 @@ ImageF step_edge(int w, int h, double theta_deg, double cx, double cy) {
 
 TEST(VisionOrientation, StepEdgeGivesItsNormalInAllQuadrants) {
   VisionOptions o;
-  const double angles[] = {0, 5, 30, 44, 60, 89, 90, 100, 135, 170, 181, 200, 250, 269, 270, 290, 315, 355};
+  const double angles[] = {0,   5,   30,  44,  60,  89,  90,  100, 135,
+                           170, 181, 200, 250, 269, 270, 290, 315, 355};
   for (double a : angles) {
     // An off-grid edge through (40.3, 39.7) so that sampling does not line up with it.
     const ImagePlanes p = compute_planes(step_edge(81, 81, a, 40.3, 39.7), o);
@@ -75,8 +76,9 @@ void steered_at(const ImagePlanes& p, double x, double y, float out[18], double*
   const double fx = x - x0, fy = y - y0;
   float b[18];
   for (int k = 0; k < 18; ++k) {
-    b[k] = static_cast<float>((1 - fy) * ((1 - fx) * p.basis(x0, y0)[k] + fx * p.basis(x0 + 1, y0)[k]) +
-                              fy * ((1 - fx) * p.basis(x0, y0 + 1)[k] + fx * p.basis(x0 + 1, y0 + 1)[k]));
+    b[k] = static_cast<float>(
+        (1 - fy) * ((1 - fx) * p.basis(x0, y0)[k] + fx * p.basis(x0 + 1, y0)[k]) +
+        fy * ((1 - fx) * p.basis(x0, y0 + 1)[k] + fx * p.basis(x0 + 1, y0 + 1)[k]));
   }
   const double m = std::hypot(b[0], b[1]);
   steer(steer_matrix(b[0] / m, b[1] / m), b, out, 2);
@@ -175,25 +177,31 @@ void check_compound_rotation(const ImageF& img, uint64_t seed) {
       cv::Mat fwd;
       const ImagePlanes p1 = compute_planes(rotate(img, alpha, &fwd), o);
       const Match m1 = evaluate(*g, p1, o);
-      const double ex = fwd.at<double>(0, 0) * sx + fwd.at<double>(0, 1) * sy + fwd.at<double>(0, 2);
-      const double ey = fwd.at<double>(1, 0) * sx + fwd.at<double>(1, 1) * sy + fwd.at<double>(1, 2);
+      const double ex =
+          fwd.at<double>(0, 0) * sx + fwd.at<double>(0, 1) * sy + fwd.at<double>(0, 2);
+      const double ey =
+          fwd.at<double>(1, 0) * sx + fwd.at<double>(1, 1) * sy + fwd.at<double>(1, 2);
       // At a salient pixel next to the rotated source the compound is found as strongly, turned
       // by alpha; the best match over the image is at least as strong (a compound on a straight
       // edge also matches further along it).
       Match at_source;
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
-          const int x = static_cast<int>(std::lround(ex)) + dx, y = static_cast<int>(std::lround(ey)) + dy;
+          const int x = static_cast<int>(std::lround(ex)) + dx,
+                    y = static_cast<int>(std::lround(ey)) + dy;
           if (!p1.is_salient(y * p1.width() + x)) continue;
           const Match m = evaluate_at(*g, p1, x, y, o);
           if (m.strength > at_source.strength) at_source = m;
         }
-      EXPECT_GT(at_source.strength, 0.9) << "alpha " << alpha << " compound from " << sx << "," << sy;
+      EXPECT_GT(at_source.strength, 0.9)
+          << "alpha " << alpha << " compound from " << sx << "," << sy;
       // Its orientation is the original's at the corresponding point, turned by alpha.
       cv::Mat inv;
       cv::invertAffineTransform(fwd, inv);
-      const double bx = inv.at<double>(0, 0) * at_source.x + inv.at<double>(0, 1) * at_source.y + inv.at<double>(0, 2);
-      const double by = inv.at<double>(1, 0) * at_source.x + inv.at<double>(1, 1) * at_source.y + inv.at<double>(1, 2);
+      const double bx = inv.at<double>(0, 0) * at_source.x + inv.at<double>(0, 1) * at_source.y +
+                        inv.at<double>(0, 2);
+      const double by = inv.at<double>(1, 0) * at_source.x + inv.at<double>(1, 1) * at_source.y +
+                        inv.at<double>(1, 2);
       float v[18];
       double theta_src;
       steered_at(p0, bx, by, v, &theta_src);

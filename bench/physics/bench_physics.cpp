@@ -1,0 +1,86 @@
+// Physics benchmarks (docs/performance.md, physics section):
+//  - BM_GraspTrial: one complete grasp trial (world build, probes, squeeze, lift, hold) per
+//    built-in object and finger count, from a fixed start 41 deg away from the object's frame.
+//    Counters: sim_steps and probes per trial, steps_per_s.
+//  - BM_RawStep: Bullet's stepSimulation alone on the same bodies (hand, arm, table, object) with
+//    the fingers squeezing the object, no controller and no queries: the cost of a loaded step.
+//  - BM_GraspOverhead: the trial again, timing the calls to stepSimulation inside it; the
+//    counter overhead = trial time / time inside Bullet (1.0 = no controller cost at all).
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+
+#include "core/object.h"
+#include "physics/grasp.h"
+#include "physics/hand_sim.h"
+#include "physics/object_surface.h"
+
+namespace graspcue::physics {
+namespace {
+
+const char* kObjects[] = {"box", "cube", "triangle", "cylinder"};
+
+void BM_GraspTrial(benchmark::State& state) {
+  const std::string name = kObjects[state.range(0)];
+  GraspRequest req;
+  req.object = make_builtin_object(name);
+  req.fingers = static_cast<int>(state.range(1));
+  req.initial_orientation_deg = 41.0;
+  const GraspOptions options;
+  GraspResult r;
+  for (auto _ : state) {
+    r = run_grasp(req, options);
+    benchmark::DoNotOptimize(r.sim_steps);
+  }
+  state.counters["sim_steps"] = static_cast<double>(r.sim_steps);
+  state.counters["probes"] = r.probes;
+  state.counters["steps_per_s"] = benchmark::Counter(
+      static_cast<double>(r.sim_steps) * state.iterations(), benchmark::Counter::kIsRate);
+  state.SetLabel(name + "/" + std::to_string(req.fingers) + (r.stable ? " stable" : " unstable"));
+}
+
+void BM_RawStep(benchmark::State& state) {
+  const std::string name = kObjects[state.range(0)];
+  const ObjectPtr object = make_builtin_object(name);
+  const ObjectSurface surface(*object);
+  const GraspOptions options;
+  const HandSimSetup setup = grasp_setup(*object, surface, {}, Eigen::Vector2d::Zero(), 41.0,
+                                         static_cast<int>(state.range(1)), options);
+  constexpr int64_t kSteps = 1000;  // the world build (~0.1 ms) is then negligible
+  for (auto _ : state) benchmark::DoNotOptimize(raw_step_world(setup, options, kSteps, true));
+  state.counters["steps_per_s"] = benchmark::Counter(
+      static_cast<double>(kSteps) * state.iterations(), benchmark::Counter::kIsRate);
+  state.SetLabel(name + "/" + std::to_string(state.range(1)));
+}
+
+void BM_GraspOverhead(benchmark::State& state) {
+  const std::string name = kObjects[state.range(0)];
+  GraspRequest req;
+  req.object = make_builtin_object(name);
+  req.fingers = static_cast<int>(state.range(1));
+  req.initial_orientation_deg = 41.0;
+  const GraspOptions options;
+  double total = 0, inside = 0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    double bullet = 0;
+    benchmark::DoNotOptimize(run_grasp_profiled(req, options, &bullet).sim_steps);
+    total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    inside += bullet;
+  }
+  state.counters["overhead"] = inside > 0 ? total / inside : 0.0;
+  state.SetLabel(name + "/" + std::to_string(req.fingers));
+}
+
+void ObjectsAndFingers(benchmark::internal::Benchmark* b) {
+  for (int o = 0; o < 4; ++o) {
+    for (int f : {2, 3}) b->Args({o, f});
+  }
+}
+
+BENCHMARK(BM_GraspTrial)->Apply(ObjectsAndFingers)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RawStep)->Apply(ObjectsAndFingers)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GraspOverhead)->Apply(ObjectsAndFingers)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace graspcue::physics

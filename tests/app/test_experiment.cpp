@@ -1,0 +1,263 @@
+// The event loop end to end on small configurations: outputs, cross-validation separation,
+// learning, determinism across --jobs, resume after interruption, shards and merge.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <chrono>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "../support/run_binary.h"
+#include "core/sha256.h"
+
+namespace {
+namespace fs = std::filesystem;
+using graspcue::testing::ProcessResult;
+using graspcue::testing::run_binary;
+using graspcue::testing::slurp;
+
+fs::path fresh_dir(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("graspcue_exp_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+std::vector<std::map<std::string, std::string>> read_csv(const fs::path& p) {
+  std::istringstream in(slurp(p));
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  {
+    std::stringstream ss(line);
+    std::string h;
+    while (std::getline(ss, h, ',')) header.push_back(h);
+  }
+  std::vector<std::map<std::string, std::string>> rows;
+  while (std::getline(in, line)) {
+    std::map<std::string, std::string> row;
+    std::stringstream ss(line);
+    std::string v;
+    size_t i = 0;
+    while (i < header.size()) {
+      if (!std::getline(ss, v, ',')) v.clear();
+      row[header[i++]] = v;
+    }
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+// One object, fingers fixed to 2: training and test of both folds.
+const std::vector<std::string> kLearnSet = {
+    "--set", "scene.objects=[\"box\"]", "--set", "scene.trials_per_object=16", "--set",
+    "render.spp=2",   "--set", "grasp.fingers=2", "--set", "compare.controllers=[\"vision\",\"native2\"]"};
+
+std::vector<std::string> with(std::vector<std::string> base, const std::vector<std::string>& more) {
+  base.insert(base.end(), more.begin(), more.end());
+  return base;
+}
+
+TEST(Experiment, CrossValidationWritesEveryOutputSeparatesFoldsAndLearns) {
+  const fs::path out = fresh_dir("learn");
+  ProcessResult r = run_binary(with({"experiment", "--out", out.string(), "--json", "--jobs", "2"},
+                                    kLearnSet));
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"config.toml", "manifest.json", "trials.csv", "results.json", "report.html",
+                        "progress.json"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  // The manifest's hashes match the files.
+  const auto manifest = nlohmann::json::parse(slurp(out / "manifest.json"));
+  ASSERT_TRUE(manifest["files"].contains("trials.csv"));
+  for (auto it = manifest["files"].begin(); it != manifest["files"].end(); ++it) {
+    EXPECT_EQ(graspcue::sha256_hex(slurp(out / it.key())), it->get<std::string>()) << it.key();
+  }
+  const auto rows = read_csv(out / "trials.csv");
+  // 2 folds x 16 scenes: each fold trains on the other fold's 16 scenes; every scene is tested
+  // once by vision and once by native2.
+  int train = 0, test_vision = 0, test_native = 0;
+  std::map<int, std::set<std::string>> train_scenes, test_scenes;
+  for (const auto& row : rows) {
+    const int fold = std::stoi(row.at("fold"));
+    if (row.at("phase") == "train") {
+      ++train;
+      train_scenes[fold].insert(row.at("trial"));
+    } else if (row.at("controller") == "vision") {
+      ++test_vision;
+      test_scenes[fold].insert(row.at("trial"));
+    } else {
+      ++test_native;
+    }
+  }
+  EXPECT_EQ(train, 32);
+  EXPECT_EQ(test_vision, 32);
+  EXPECT_EQ(test_native, 32);
+  for (int fold : {0, 1}) {
+    ASSERT_EQ(test_scenes[fold].size(), 16u);
+    for (const std::string& s : test_scenes[fold]) {
+      EXPECT_EQ(train_scenes[fold].count(s), 0u) << "fold " << fold << " learned from test scene " << s;
+    }
+  }
+  // The learner of each fold holds exactly its training grasps, none of the test grasps.
+  for (int fold : {0, 1}) {
+    const auto state = nlohmann::json::parse(slurp(out / ".state" / ("train-fold" + std::to_string(fold) + ".json")));
+    for (const auto& model : state["learner"]["models"]) {
+      if (model["fingers"] == 2) {
+        EXPECT_EQ(model["instances"]["theta_hand_deg"].size(), 16u) << "fold " << fold;
+      }
+    }
+  }
+  // It learns: most test predictions on the box are within t_e (15 deg) of the final grasp. By
+  // chance (random start) a box grasp is within 15 deg of one of its four stable orientations
+  // (every 90 deg) a third of the time.
+  const auto results = nlohmann::json::parse(slurp(out / "results.json"));
+  const double rate = results["summary"]["test_correct_rate"].get<double>();
+  EXPECT_GT(rate, 0.6) << results["summary"].dump();
+  EXPECT_LT(results["summary"]["test_median_error_deg"].get<double>(), 15.0);
+  EXPECT_EQ(results["schema"], 1);
+  EXPECT_EQ(results["kind"], "crossval");
+  ASSERT_EQ(results["folds"].size(), 2u);
+  for (const char* k : {"mu0_median", "mu0_p90", "probes_median", "single_probe_fraction",
+                        "over20_fraction", "trials", "per_object"}) {
+    EXPECT_TRUE(results["controllers"]["vision"].contains(k)) << k;
+  }
+  fs::remove_all(out);
+}
+
+const std::vector<std::string> kSmall = {
+    "--set", "scene.objects=[\"box\",\"triangle\"]", "--set", "scene.trials_per_object=3", "--set",
+    "render.spp=2", "--set", "render.width=160", "--set", "render.height=120", "--set",
+    "render.view_width_m=0.16"};
+
+TEST(Experiment, JobsDoNotChangeResultsAndRerunsAreIdentical) {
+  const fs::path a = fresh_dir("jobs1"), b = fresh_dir("jobs2");
+  ASSERT_EQ(run_binary(with({"experiment", "--out", a.string(), "--jobs", "1"}, kSmall)).code, 0);
+  ASSERT_EQ(run_binary(with({"experiment", "--out", b.string(), "--jobs", "2"}, kSmall)).code, 0);
+  for (const char* f : {"trials.csv", "results.json", "config.toml", "report.html"}) {
+    EXPECT_EQ(slurp(a / f), slurp(b / f)) << f;
+  }
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+TEST(Experiment, RefusesAnotherConfigurationOrALiveRunAndResumes) {
+  const fs::path out = fresh_dir("refuse");
+  ASSERT_EQ(run_binary(with({"experiment", "--out", out.string()}, kSmall)).code, 0);
+  const std::string trials = slurp(out / "trials.csv"), results = slurp(out / "results.json");
+  // Same folder, other configuration: refused, nothing changed.
+  ProcessResult other = run_binary(with(with({"experiment", "--out", out.string(), "--resume"}, kSmall),
+                                        {"--set", "seed=2"}));
+  EXPECT_EQ(other.code, 2);
+  EXPECT_NE(other.err.find("different configuration"), std::string::npos) << other.err;
+  // Same configuration without --resume: refused.
+  EXPECT_EQ(run_binary(with({"experiment", "--out", out.string()}, kSmall)).code, 2);
+  // Lose some committed units and the final files; --resume redoes exactly those.
+  int removed = 0;
+  for (const auto& e : fs::directory_iterator(out / ".state")) {
+    if (e.path().extension() == ".csv" && removed++ % 2 == 0) fs::remove(e.path());
+  }
+  fs::remove(out / "trials.csv");
+  fs::remove(out / "results.json");
+  ProcessResult resumed = run_binary(with({"experiment", "--out", out.string(), "--resume", "--json"}, kSmall));
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  EXPECT_EQ(slurp(out / "trials.csv"), trials);
+  EXPECT_EQ(slurp(out / "results.json"), results);
+  const auto j = nlohmann::json::parse(resumed.out);
+  EXPECT_GT(j["grasps_run"].get<int>(), 0);
+  EXPECT_LT(j["grasps_run"].get<int>(), j["grasps"].get<int>());
+  fs::remove_all(out);
+}
+
+TEST(Experiment, SurvivesSigkillAtRandomMomentsAndResumesByteIdentical) {
+  const fs::path ref = fresh_dir("killref"), out = fresh_dir("kill");
+  ASSERT_EQ(run_binary(with({"experiment", "--out", ref.string()}, kSmall)).code, 0);
+  const fs::path log = fs::temp_directory_path() / ("graspcue_kill_log_" + std::to_string(::getpid()));
+  // Kill after increasing delays; each restart resumes what the previous one committed.
+  int finished_code = -1;
+  for (int attempt = 0; attempt < 12 && finished_code != 0; ++attempt) {
+    std::vector<std::string> args = with({"experiment", "--out", out.string()}, kSmall);
+    if (fs::exists(out / "config.toml")) args.push_back("--resume");
+    const pid_t pid = graspcue::testing::spawn_binary(args, log, log.string() + ".err");
+    std::this_thread::sleep_for(std::chrono::milliseconds(300 + 250 * attempt));
+    if (::kill(pid, SIGKILL) == 0) {
+      const int code = graspcue::testing::wait_code(pid);
+      if (code != 128 + SIGKILL) finished_code = code;
+    } else {
+      finished_code = graspcue::testing::wait_code(pid);
+    }
+  }
+  if (finished_code != 0) {
+    ProcessResult last = run_binary(with({"experiment", "--out", out.string(), "--resume"}, kSmall));
+    ASSERT_EQ(last.code, 0) << last.err;
+  }
+  for (const char* f : {"trials.csv", "results.json", "config.toml"}) {
+    EXPECT_EQ(slurp(out / f), slurp(ref / f)) << f;
+  }
+  // Every JSON file in the folder parses (nothing half-written).
+  for (const auto& e : fs::recursive_directory_iterator(out)) {
+    if (e.path().extension() == ".json") {
+      EXPECT_NO_THROW(nlohmann::json::parse(slurp(e.path()))) << e.path();
+    }
+  }
+  fs::remove_all(ref);
+  fs::remove_all(out);
+  fs::remove(log);
+  fs::remove(log.string() + ".err");
+}
+
+TEST(Experiment, ShardsMergeToTheUnshardedRun) {
+  const fs::path whole = fresh_dir("whole");
+  ASSERT_EQ(run_binary(with({"experiment", "--out", whole.string()}, kSmall)).code, 0);
+  std::vector<std::string> merge = {"merge", "--out", fresh_dir("merged").string()};
+  std::vector<fs::path> parts;
+  for (int i = 1; i <= 3; ++i) {
+    const fs::path p = fresh_dir("part" + std::to_string(i));
+    ProcessResult r = run_binary(
+        with({"experiment", "--out", p.string(), "--shard", std::to_string(i) + "/3"}, kSmall));
+    ASSERT_EQ(r.code, 0) << r.err;
+    parts.push_back(p);
+  }
+  // Incomplete or mismatched sets of parts are refused.
+  EXPECT_EQ(run_binary({"merge", "--out", fresh_dir("bad1").string(), parts[0].string(), parts[1].string()}).code, 2);
+  const fs::path other = fresh_dir("other");
+  ASSERT_EQ(run_binary(with(with({"experiment", "--out", other.string(), "--shard", "3/3"}, kSmall),
+                            {"--set", "seed=5"}))
+                .code,
+            0);
+  ProcessResult mixed = run_binary({"merge", "--out", fresh_dir("bad2").string(), parts[0].string(),
+                                    parts[1].string(), other.string()});
+  EXPECT_EQ(mixed.code, 2);
+  EXPECT_NE(mixed.err.find("different configuration"), std::string::npos) << mixed.err;
+  for (const auto& p : parts) merge.push_back(p.string());
+  ProcessResult m = run_binary(merge);
+  ASSERT_EQ(m.code, 0) << m.err;
+  for (const char* f : {"trials.csv", "results.json", "config.toml"}) {
+    EXPECT_EQ(slurp(fs::path(merge[2]) / f), slurp(whole / f)) << f;
+  }
+  for (const auto& p : parts) fs::remove_all(p);
+  fs::remove_all(whole);
+  fs::remove_all(other);
+  fs::remove_all(merge[2]);
+}
+
+TEST(Experiment, BadInputIsRefusedBeforeAnyOutput) {
+  const fs::path out = fresh_dir("bad");
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {"--set", "no.such.key=1"},
+           {"--set", "scene.objects=[\"boxx\"]"},
+           {"--set", "scene.objects=[\"/no/such/mesh.obj\"]"},
+           {"--shard", "4/3"},
+           {"--shard", "x"},
+           {"--jobs", "0"}}) {
+    ProcessResult r = run_binary(with({"experiment", "--out", out.string()}, args));
+    EXPECT_EQ(r.code, 2) << args[1] << ": " << r.err;
+    EXPECT_EQ(graspcue::testing::count_lines(r.err), 1) << r.err;
+    EXPECT_FALSE(fs::exists(out)) << args[1] << ": no output folder for bad input";
+  }
+}
+
+}  // namespace

@@ -1,0 +1,333 @@
+// The recommender and finger choice on synthetic instance lists (plain data, no images): a
+// consistent feature beats noisy ones; a threshold keeps another object's weak responses out; a
+// multi-modal mixture gives the most concentrated supported mode; diffuse modes are not used;
+// Eq. 5 on a hand-worked example; the versioned model file round-trips.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <vector>
+
+#include "core/angles.h"
+#include "core/errors.h"
+#include "core/rng.h"
+#include "learning/learner.h"
+
+namespace graspcue::learning {
+namespace {
+
+// One grasp of the synthetic world: theta_H and every feature's response.
+struct Trial {
+  double theta_hand_deg;
+  double mu0;
+  std::vector<FeatureResponse> responses;
+};
+
+// Feeds trials as correctly predicted grasps (no re-estimation inside learn), then re-estimates
+// once: the instance list is exactly the trials given.
+LearnerOptions no_pruning() {
+  LearnerOptions o;
+  o.prune_unused_after = 10000000;  // the synthetic "exact" recommendations use no feature
+  return o;
+}
+
+FingerModel build(int n_features, int n_trials, const std::function<Trial(Rng&, int)>& make) {
+  FingerModel m(2, no_pruning());
+  for (int f = 0; f < n_features; ++f) m.add_feature({{"synthetic", f}});
+  for (int t = 0; t < n_trials; ++t) {
+    Rng rng(21, t, Purpose::kTest, 0);
+    const Trial tr = make(rng, t);
+    Recommendation exact;
+    exact.has_value = true;
+    exact.theta_hand_deg = tr.theta_hand_deg;
+    const LearnOutcome out = m.learn(tr.responses, tr.theta_hand_deg, tr.mu0, exact, rng);
+    EXPECT_TRUE(out.was_correct);
+    EXPECT_FALSE(out.reestimated);
+  }
+  m.reestimate_all();
+  return m;
+}
+
+FeatureResponse noise(Rng& rng) { return {rng.uniform(), 360 * rng.uniform()}; }
+
+TEST(Recommender, ConsistentFeatureBeatsNoisyOnes) {
+  // Features 0-4 are noise; feature 5 responds strongly and consistently (theta_f = theta_H - 40)
+  // in 60% of the trials and weakly with a random orientation otherwise.
+  FingerModel m = build(6, 150, [](Rng& rng, int) {
+    Trial t{360 * rng.uniform(), 0.1, {}};
+    for (int f = 0; f < 5; ++f) t.responses.push_back(noise(rng));
+    if (rng.uniform() < 0.6) {
+      t.responses.push_back({0.7 + 0.3 * rng.uniform(), t.theta_hand_deg - 40 + 2 * rng.normal()});
+    } else {
+      t.responses.push_back({0.5 * rng.uniform(), 360 * rng.uniform()});
+    }
+    return t;
+  });
+  const FeatureSummary good = m.feature_summary(5);
+  ASSERT_TRUE(good.has_threshold);
+  EXPECT_GE(good.threshold, 0.45);
+  EXPECT_LT(good.threshold, 0.7);
+  EXPECT_GT(good.ksd, 0.8);
+  EXPECT_TRUE(good.correct_above);
+  ASSERT_GE(good.best_mode, 0);
+  EXPECT_LT(dist_deg(good.mixture.components[good.best_mode].mu_deg, 40.0), 1.5);
+  for (int f = 0; f < 5; ++f) EXPECT_LT(m.feature_summary(f).ksd, good.ksd) << f;
+  // Every feature responds strongly: the consistent one is consulted.
+  std::vector<FeatureResponse> r(6, {0.95, 100.0});
+  r[5] = {0.95, 200.0};
+  const Recommendation rec = m.recommend(r);
+  ASSERT_TRUE(rec.has_value);
+  EXPECT_EQ(rec.feature_id, 5);
+  EXPECT_LT(dist_deg(rec.theta_hand_deg, 240.0), 1.5);
+  EXPECT_NEAR(rec.delta_theta_deg, good.mixture.components[good.best_mode].mu_deg, 1e-12);
+  EXPECT_GE(rec.mode_points, 3);
+  // Below its threshold it is not consulted.
+  r[5] = {0.2, 200.0};
+  const Recommendation none = m.recommend(r);
+  EXPECT_TRUE(!none.has_value || none.feature_id != 5);
+}
+
+TEST(Recommender, ThresholdKeepsAnotherObjectsWeakResponsesOut) {
+  // Object A: theta_H = yaw + 30; object B: theta_H = yaw - 70. Feature 0 responds strongly to A
+  // (theta_f = yaw) and weakly but *consistently* to B (theta_f = yaw + 45: offset -115, wrong for
+  // A's mode); feature 1 responds strongly to B (theta_f = yaw + 10) and weakly at random to A.
+  auto make = [](Rng& rng, int t) {
+    const bool is_a = t % 2 == 0;
+    const double yaw = 360 * rng.uniform();
+    Trial tr{wrap_deg(yaw + (is_a ? 30 : -70)), 0.1, {}};
+    if (is_a) {
+      tr.responses.push_back({0.85 + 0.15 * rng.uniform(), yaw + 1.5 * rng.normal()});
+      tr.responses.push_back({0.3 + 0.4 * rng.uniform(), 360 * rng.uniform()});
+    } else {
+      tr.responses.push_back({0.4 + 0.35 * rng.uniform(), yaw + 45 + 1.5 * rng.normal()});
+      tr.responses.push_back({0.85 + 0.15 * rng.uniform(), yaw + 10 + 1.5 * rng.normal()});
+    }
+    return tr;
+  };
+  FingerModel m = build(2, 120, make);
+  const FeatureSummary fa = m.feature_summary(0), fb = m.feature_summary(1);
+  ASSERT_TRUE(fa.has_threshold);
+  ASSERT_TRUE(fb.has_threshold);
+  EXPECT_GE(fa.threshold, 0.74);
+  EXPECT_LT(fa.threshold, 0.86);
+  EXPECT_GE(fb.threshold, 0.69);
+  EXPECT_LT(fb.threshold, 0.86);
+  // Feature 0's mixture holds only A's offset: B's weak responses were left out.
+  ASSERT_GE(fa.best_mode, 0);
+  EXPECT_LT(dist_deg(fa.mixture.components[fa.best_mode].mu_deg, 30.0), 1.5);
+  for (const auto& c : fa.mixture.components) EXPECT_GT(dist_deg(c.mu_deg, -115.0), 30.0);
+  // Fresh trials of each object get the right feature and a correct orientation.
+  int right = 0;
+  for (int t = 1000; t < 1100; ++t) {
+    Rng rng(99, t, Purpose::kTest, 1);
+    const Trial tr = make(rng, t);
+    const Recommendation rec = m.recommend(tr.responses);
+    ASSERT_TRUE(rec.has_value);
+    EXPECT_EQ(rec.feature_id, t % 2 == 0 ? 0 : 1);
+    if (dist_deg(rec.theta_hand_deg, tr.theta_hand_deg) < 15) ++right;
+  }
+  EXPECT_EQ(right, 100);
+}
+
+TEST(Recommender, MultiModalMixturePicksTheMostConcentratedSupportedMode) {
+  // Like a symmetric object: half the grasps end at theta_f + 30 (spread 1.5 deg), half at
+  // theta_f + 210 (spread 6 deg). Another object's trials give weak random responses (so the
+  // feature sees false predictions and gets a threshold).
+  FingerModel m = build(1, 160, [](Rng& rng, int t) {
+    const double yaw = 360 * rng.uniform();
+    if (t % 4 == 3) return Trial{360 * rng.uniform(), 0.3, {{0.4 * rng.uniform(), yaw}}};
+    const bool first = rng.uniform() < 0.5;
+    const double off = first ? 30 + 1.5 * rng.normal() : 210 + 6 * rng.normal();
+    return Trial{wrap_deg(yaw + off), 0.1, {{0.8 + 0.2 * rng.uniform(), yaw}}};
+  });
+  const FeatureSummary f = m.feature_summary(0);
+  ASSERT_TRUE(f.has_threshold);
+  int supported = 0;
+  for (const auto& c : f.mixture.components) {
+    if (c.n_points >= 3 && c.kappa >= 15) ++supported;
+  }
+  EXPECT_GE(supported, 2);
+  ASSERT_GE(f.best_mode, 0);
+  const VonMisesComponent& best = f.mixture.components[f.best_mode];
+  EXPECT_LT(dist_deg(best.mu_deg, 30.0), 1.5);
+  for (const auto& c : f.mixture.components) {
+    if (c.n_points >= 3 && c.kappa >= 15) {
+      EXPECT_LE(c.kappa, best.kappa);
+    }
+  }
+  const Recommendation rec = m.recommend({{0.95, 100.0}});
+  ASSERT_TRUE(rec.has_value);
+  EXPECT_LT(dist_deg(rec.theta_hand_deg, 130.0), 1.5);
+}
+
+TEST(Recommender, DiffuseModesAreNotUsed) {
+  // Offsets spread by 25 degrees (kappa ~ 5 < kappa_min = 15): a threshold exists but no mode is
+  // usable, so the feature is never consulted.
+  FingerModel m = build(1, 120, [](Rng& rng, int t) {
+    const double yaw = 360 * rng.uniform();
+    if (t % 3 == 2) return Trial{360 * rng.uniform(), 0.3, {{0.3 * rng.uniform(), yaw}}};
+    return Trial{wrap_deg(yaw + 50 + 25 * rng.normal()), 0.1, {{0.9, yaw}}};
+  });
+  const FeatureSummary f = m.feature_summary(0);
+  EXPECT_EQ(f.best_mode, -1);
+  EXPECT_FALSE(m.recommend({{0.95, 0.0}}).has_value);
+}
+
+TEST(Recommender, NoFeaturesOrNoDataRecommendNothing) {
+  FingerModel m(3, LearnerOptions{});
+  EXPECT_FALSE(m.recommend({}).has_value);
+  const int id = m.add_feature({{"x", 1}});
+  EXPECT_EQ(id, 0);
+  EXPECT_FALSE(m.recommend({{1.0, 0.0}}).has_value);
+  EXPECT_THROW(m.recommend({}), std::invalid_argument);  // misaligned responses
+}
+
+TEST(Eq5, HandWorkedExample) {
+  // Offsets 0, 90, 180 with mu0 0.1, 0.5, 0.9; mode at 0 with kappa 1: weights e, 1, 1/e, so
+  // E = (0.1 e + 0.5 + 0.9/e) / (e + 1 + 1/e) = 0.2699158469582235.
+  EXPECT_NEAR(expected_mu0({0, 90, 180}, {0.1, 0.5, 0.9}, 0.0, 1.0), 0.2699158469582235, 1e-14);
+  // kappa = 0: the plain mean; a NaN mu0 is skipped; nothing left: NaN.
+  EXPECT_NEAR(expected_mu0({0, 90, 180}, {0.1, 0.5, 0.9}, 0.0, 0.0), 0.5, 1e-15);
+  EXPECT_NEAR(expected_mu0({0, 90, 180}, {0.1, NAN, 0.9}, 0.0, 0.0), 0.5, 1e-15);
+  EXPECT_TRUE(std::isnan(expected_mu0({0}, {NAN}, 0.0, 1.0)));
+  // Huge kappa: the weight concentrates on the instance at the mode, without overflow.
+  EXPECT_NEAR(expected_mu0({0, 90, 180}, {0.1, 0.5, 0.9}, 90.0, 1e5), 0.5, 1e-12);
+}
+
+TEST(Eq5, FingerChoiceTakesTheLowerExpectedMu0) {
+  Recommendation two, three;
+  EXPECT_EQ(choose_fingers(two, three), 0);
+  two.has_value = true;
+  two.expected_mu0 = 0.3;
+  EXPECT_EQ(choose_fingers(two, three), 2);
+  three.has_value = true;
+  three.expected_mu0 = 0.05;
+  EXPECT_EQ(choose_fingers(two, three), 3);
+  three.expected_mu0 = 0.3;
+  EXPECT_EQ(choose_fingers(two, three), 2);  // tie: two fingers
+  three.expected_mu0 = NAN;
+  EXPECT_EQ(choose_fingers(two, three), 2);  // no estimate counts as worse
+  two.has_value = false;
+  EXPECT_EQ(choose_fingers(two, three), 3);
+}
+
+TEST(Eq5, LearnerChoosesFingersFromTheInstanceLists) {
+  // The same visual feature in both models; two-finger grasps achieved mu0 ~ 0.6 near the mode,
+  // three-finger grasps ~ 0.05 (a triangle). Eq. 5 must pick 3.
+  Learner learner(no_pruning());
+  for (int fingers : {2, 3}) {
+    FingerModel& m = learner.model(fingers);
+    m.add_feature({{"synthetic", 0}});
+    for (int t = 0; t < 80; ++t) {
+      Rng rng(5, t, Purpose::kTest, fingers);
+      const double yaw = 360 * rng.uniform();
+      const bool object = t % 4 != 3;
+      const double theta_hand =
+          object ? wrap_deg(yaw + 60 + 2 * rng.normal()) : 360 * rng.uniform();
+      const double mu0 = fingers == 2 ? 0.6 + 0.05 * rng.uniform() : 0.05 + 0.02 * rng.uniform();
+      Recommendation exact;
+      exact.has_value = true;
+      exact.theta_hand_deg = theta_hand;
+      m.learn({{object ? 0.9 : 0.2 * rng.uniform(), yaw}}, theta_hand, mu0, exact, rng);
+    }
+    m.reestimate_all();
+  }
+  const FingerChoice c = learner.choose({{0.95, 10.0}}, {{0.95, 10.0}});
+  ASSERT_TRUE(c.two.has_value);
+  ASSERT_TRUE(c.three.has_value);
+  EXPECT_NEAR(c.two.expected_mu0, 0.625, 0.03);
+  EXPECT_NEAR(c.three.expected_mu0, 0.06, 0.01);
+  EXPECT_EQ(c.fingers, 3);
+  EXPECT_LT(dist_deg(c.recommendation.theta_hand_deg, 70.0), 2.0);
+}
+
+TEST(ModelFile, RoundTripsAndRejectsForeignFiles) {
+  Learner learner;
+  FingerModel& m = learner.model(2);
+  m.add_feature({{"kind", "edgel"}, {"vector", {1.0, 0.0}}});
+  m.add_feature({{"kind", "texel"}});
+  for (int t = 0; t < 40; ++t) {
+    Rng rng(8, t, Purpose::kTest, 0);
+    const double yaw = 360 * rng.uniform();
+    const bool object = t % 3 != 0;
+    const double theta_hand = object ? wrap_deg(yaw + 10) : 360 * rng.uniform();
+    Recommendation used = m.recommend({{object ? 0.9 : 0.1, yaw}, noise(rng)});
+    m.learn({{object ? 0.9 : 0.1, yaw}, noise(rng)}, theta_hand, t % 5 == 0 ? NAN : 0.2, used, rng);
+  }
+  const nlohmann::json j = learner.to_json();
+  EXPECT_EQ(j["schema"], "graspcue-learner");
+  EXPECT_EQ(j["version"], 1);
+  const Learner back = Learner::from_json(j, LearnerOptions{});
+  EXPECT_EQ(back.to_json(), j);
+  EXPECT_EQ(back.model(2).feature_definition(0), m.feature_definition(0));
+  const std::vector<FeatureResponse> probe = {{0.95, 33.0}, {0.5, 1.0}};
+  const Recommendation a = m.recommend(probe), b = back.model(2).recommend(probe);
+  EXPECT_EQ(a.has_value, b.has_value);
+  EXPECT_EQ(a.theta_hand_deg, b.theta_hand_deg);
+  // Through a file.
+  const auto path = std::filesystem::temp_directory_path() / "graspcue-learning-model-test.json";
+  learner.save(path);
+  EXPECT_EQ(Learner::load(path, LearnerOptions{}).to_json(), j);
+  std::filesystem::remove(path);
+  // Foreign or damaged content.
+  nlohmann::json wrong = j;
+  wrong["schema"] = "something-else";
+  EXPECT_THROW(Learner::from_json(wrong, LearnerOptions{}), BadInput);
+  wrong = j;
+  wrong["version"] = 2;
+  EXPECT_THROW(Learner::from_json(wrong, LearnerOptions{}), BadInput);
+  wrong = j;
+  wrong["models"][0]["features"][0]["observations"]["instance"][0] = 100000;
+  EXPECT_THROW(Learner::from_json(wrong, LearnerOptions{}), BadInput);
+  wrong = j;
+  wrong["models"][0].erase("instances");
+  EXPECT_THROW(Learner::from_json(wrong, LearnerOptions{}), BadInput);
+  EXPECT_THROW(Learner::load("/nonexistent/model.json", LearnerOptions{}), BadInput);
+}
+
+TEST(Pruning, DropsFeaturesUnusedForAWhile) {
+  LearnerOptions o;
+  o.prune_every = 10;
+  o.prune_unused_after = 30;
+  FingerModel m(2, o);
+  m.add_feature({{"f", 0}});
+  m.add_feature({{"f", 1}});
+  for (int t = 0; t < 60; ++t) {
+    Rng rng(6, t, Purpose::kTest, 0);
+    if (t == 25) m.add_feature({{"f", 2}}, FeatureResponse{0.5, 0.0});
+    std::vector<FeatureResponse> r(m.feature_ids().size(), FeatureResponse{0.5, 10.0});
+    Recommendation used;  // pretend feature 0 made every recommendation, and it was right
+    used.has_value = true;
+    used.feature_id = 0;
+    used.theta_hand_deg = 40;
+    const LearnOutcome out = m.learn(r, 40, 0.1, used, rng);
+    if (t == 29) {  // 30 grasps: feature 1, never used, goes; feature 2 is too young
+      EXPECT_EQ(out.pruned, std::vector<int>{1});
+    }
+  }
+  // Feature 2 was created after grasp 25 and never used: gone at grasp 60 (35 >= 30).
+  EXPECT_EQ(m.feature_ids(), std::vector<int>{0});
+  EXPECT_EQ(m.feature_summary(0).uses, 60);
+}
+
+TEST(Reestimation, DoesNotDependOnTheThreadCount) {
+  auto make = [](int threads) {
+    FingerModel m(2, LearnerOptions{});
+    m.set_max_threads(threads);
+    for (int f = 0; f < 12; ++f) m.add_feature({{"f", f}});
+    for (int t = 0; t < 40; ++t) {
+      Rng rng(4, t, Purpose::kTest, 0);
+      const double yaw = 360 * rng.uniform();
+      std::vector<FeatureResponse> r;
+      for (int f = 0; f < 12; ++f) {
+        r.push_back(f % 3 == 0 ? FeatureResponse{0.9, yaw + 7.0 * f} : noise(rng));
+      }
+      m.learn(r, wrap_deg(yaw + 20), 0.1, m.recommend(r), rng);
+    }
+    return m.to_json();
+  };
+  EXPECT_EQ(make(1), make(2));
+}
+
+}  // namespace
+}  // namespace graspcue::learning

@@ -1,0 +1,264 @@
+// The probe-based grasp in Bullet (DESIGN.md section 3, docs/physics.md): known outcomes that
+// follow from the objects' geometry and the contract's definitions, never snapshots.
+//  - Box, 2 fingers: antipodal face grasps exist (mu0 = 0), so the controller must reach a low
+//    mu0 and end with theta_H perpendicular to a pair of faces (a multiple of 90 deg from the yaw).
+//  - Triangle, 3 fingers: one finger per face at the face centres is mu0 = 0; 2 fingers can do no
+//    better than tan 30 = 0.577 (two faces 120 deg apart). Box, 3 equal forces: the best is 0.577.
+//  - Cylinder: every contact normal passes through the axis, any start is converged.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <thread>
+#include <vector>
+
+#include "core/angles.h"
+#include "core/object.h"
+#include "physics/grasp.h"
+
+namespace graspcue::physics {
+namespace {
+
+GraspResult grasp(const std::string& name, int fingers, double orientation_deg, Pose2D pose = {},
+                  const GraspOptions& options = {}, uint64_t seed = 1) {
+  GraspRequest req;
+  req.object = make_builtin_object(name);
+  req.object_pose = pose;
+  req.fingers = fingers;
+  req.initial_orientation_deg = orientation_deg;
+  req.hand_center_xy = {pose.x, pose.y};
+  req.seed = seed;
+  return run_grasp(req, options);
+}
+
+std::string describe(const GraspResult& r) {
+  return "start " + std::to_string(r.initial_orientation_deg) + " final " +
+         std::to_string(r.final_orientation_deg) + " mu0 " +
+         (r.mu0 ? std::to_string(*r.mu0) : std::string("infeasible")) + " probes " +
+         std::to_string(r.probes) + " stable " + std::to_string(r.stable) + " displacement " +
+         std::to_string(r.object_displacement_m);
+}
+
+// Starts away from every converged orientation of the object (none within 10 deg).
+const std::vector<double> kBoxStarts = {17, 38, 61, 118, 146, 205};
+const std::vector<double> kTriangleStarts = {5, 23, 41, 95, 130, 250};
+
+TEST(GraspBox, TwoFingersStableLowMu0AndSquareToTheFaces) {
+  std::vector<int> probes;
+  for (double start : kBoxStarts) {
+    const GraspResult r = grasp("box", 2, start);
+    SCOPED_TRACE(describe(r));
+    EXPECT_TRUE(r.stable);
+    ASSERT_TRUE(r.mu0.has_value());
+    EXPECT_LT(*r.mu0, 0.1);
+    // Square to the faces: the thumb-finger line is a face normal, within atan(0.1) = 5.7 deg.
+    EXPECT_LT(dist_deg(r.final_orientation_deg, 0.0, 90.0), 5.0);
+    ASSERT_EQ(r.contacts.size(), 2u);
+    EXPECT_FALSE(r.hit_probe_limit);
+    probes.push_back(r.probes);
+  }
+  // Random starts need several probes (a converged start needs 1 or 2: see below).
+  std::sort(probes.begin(), probes.end());
+  EXPECT_GT(probes[probes.size() / 2], 2);
+}
+
+TEST(GraspTriangle, ThreeFingersStableLowMu0) {
+  for (double start : kTriangleStarts) {
+    const GraspResult r = grasp("triangle", 3, start);
+    SCOPED_TRACE(describe(r));
+    EXPECT_TRUE(r.stable);
+    ASSERT_TRUE(r.mu0.has_value());
+    EXPECT_LT(*r.mu0, 0.15);
+    EXPECT_EQ(r.contacts.size(), 3u);
+  }
+}
+
+// The paper's contrast: the wrong finger count cannot reach a low mu0 (best possible 0.577).
+TEST(GraspContrast, TwoFingersOnTheTriangleAndThreeOnTheBoxAreClearlyWorse) {
+  for (double start : {5.0, 41.0, 95.0, 130.0, 200.0, 250.0}) {
+    const GraspResult tri = grasp("triangle", 2, start);
+    SCOPED_TRACE("triangle/2 " + describe(tri));
+    if (tri.mu0) {
+      EXPECT_GT(*tri.mu0, 0.4);
+    }
+    const GraspResult box = grasp("box", 3, start);
+    SCOPED_TRACE("box/3 " + describe(box));
+    if (box.mu0) {
+      EXPECT_GT(*box.mu0, 0.4);
+    }
+  }
+}
+
+TEST(GraspCylinder, GraspedWithTwoOrThreeFingers) {
+  for (int fingers : {2, 3}) {
+    for (double start : {0.0, 29.0, 77.0, 151.0, 222.0, 313.0}) {
+      const GraspResult r = grasp("cylinder", fingers, start);
+      SCOPED_TRACE(std::to_string(fingers) + " fingers: " + describe(r));
+      EXPECT_TRUE(r.stable);
+      ASSERT_TRUE(r.mu0.has_value());
+      EXPECT_LT(*r.mu0, 0.1);
+      // Every start is converged: the first probe (all fingers at once) suffices.
+      EXPECT_LE(r.probes, 2);
+    }
+  }
+}
+
+TEST(GraspProbes, ConvergedStartNeedsOneOrTwoProbes) {
+  // Box: thumb towards a face normal (0, 90, 180, 270). Triangle: thumb towards a face normal
+  // (60, 180, 300), so every finger faces a face centre.
+  for (double start : {0.0, 90.0, 180.0, 270.0}) {
+    const GraspResult r = grasp("box", 2, start);
+    SCOPED_TRACE(describe(r));
+    EXPECT_GE(r.probes, 1);
+    EXPECT_LE(r.probes, 2);
+    EXPECT_TRUE(r.stable);
+  }
+  for (double start : {60.0, 180.0, 300.0}) {
+    const GraspResult r = grasp("triangle", 3, start);
+    SCOPED_TRACE(describe(r));
+    EXPECT_LE(r.probes, 2);
+    EXPECT_TRUE(r.stable);
+  }
+}
+
+TEST(GraspPose, MovedAndTurnedObjectIsGraspedRelativeToItsPose) {
+  const Pose2D box_pose{0.06, -0.04, 35.0};
+  for (double start : {70.0, 150.0}) {
+    const GraspResult r = grasp("box", 2, start, box_pose);
+    SCOPED_TRACE(describe(r));
+    EXPECT_TRUE(r.stable);
+    ASSERT_TRUE(r.mu0.has_value());
+    EXPECT_LT(*r.mu0, 0.1);
+    EXPECT_LT(dist_deg(r.final_orientation_deg, box_pose.yaw_deg, 90.0), 5.0);
+    for (const auto& c : r.contacts) {
+      // Contacts lie on the moved box, about its centre, not about the origin.
+      const double dx = c.position.x() - box_pose.x, dy = c.position.y() - box_pose.y;
+      EXPECT_LT(std::hypot(dx, dy), 0.048);
+      EXPECT_GT(std::hypot(dx, dy), 0.024);
+    }
+  }
+  const Pose2D tri_pose{-0.05, 0.03, 20.0};
+  const GraspResult r = grasp("triangle", 3, 140.0, tri_pose);
+  SCOPED_TRACE(describe(r));
+  EXPECT_TRUE(r.stable);
+  ASSERT_TRUE(r.mu0.has_value());
+  EXPECT_LT(*r.mu0, 0.15);
+}
+
+// DESIGN.md section 2: a closed two-finger grasp of the box at friction 0.5 must hold it lifted
+// for 2 s. The negative control (friction 0.05: 2 x 0.05 x 4 N < its weight 0.94 N) must drop it,
+// which shows the check can fail.
+TEST(GraspHold, TwoFingerBoxHoldsTwoSecondsAndSlipsWithoutFriction) {
+  GraspOptions options;
+  options.hold_s = 2.0;
+  auto box = make_builtin_object("box");
+  ASSERT_DOUBLE_EQ(box->friction, 0.5);
+  GraspRequest req;
+  req.object = box;
+  req.fingers = 2;
+  req.initial_orientation_deg = 0;
+  const GraspResult held = run_grasp(req, options);
+  SCOPED_TRACE(describe(held));
+  EXPECT_TRUE(held.stable);
+  EXPECT_LT(held.object_displacement_m, 0.001);
+  EXPECT_LT(held.object_rotation_deg, 1.0);
+  // 1 s more hold means 480 more steps than the default trial.
+  EXPECT_GE(held.sim_steps,
+            static_cast<int64_t>((options.lift_s + options.hold_s) / options.time_step_s));
+
+  auto slippery = std::make_shared<ObjectModel>(*box);
+  slippery->friction = 0.05;
+  req.object = slippery;
+  const GraspResult dropped = run_grasp(req, options);
+  SCOPED_TRACE(describe(dropped));
+  EXPECT_FALSE(dropped.stable);
+  EXPECT_GT(dropped.object_displacement_m, 0.005);
+}
+
+TEST(GraspLimits, ProbeLimitEndsUnstable) {
+  GraspOptions options;
+  options.max_probes = 2;
+  const GraspResult r = grasp("box", 2, 38.0, {}, options);
+  SCOPED_TRACE(describe(r));
+  EXPECT_TRUE(r.hit_probe_limit);
+  EXPECT_FALSE(r.stable);
+  EXPECT_LE(r.probes, 2);
+}
+
+TEST(GraspDeterminism, SameRequestSameResultAlsoOnThreads) {
+  const GraspResult a = grasp("triangle", 3, 41.0, {0.01, 0.02, 10.0});
+  GraspResult on_thread[2];
+  std::thread t0([&] { on_thread[0] = grasp("triangle", 3, 41.0, {0.01, 0.02, 10.0}); });
+  std::thread t1([&] { on_thread[1] = grasp("triangle", 3, 41.0, {0.01, 0.02, 10.0}); });
+  t0.join();
+  t1.join();
+  for (const GraspResult& b : on_thread) {
+    EXPECT_EQ(a.probes, b.probes);
+    EXPECT_EQ(a.sim_steps, b.sim_steps);
+    EXPECT_EQ(a.final_orientation_deg, b.final_orientation_deg);
+    ASSERT_EQ(a.mu0.has_value(), b.mu0.has_value());
+    if (a.mu0) {
+      EXPECT_EQ(*a.mu0, *b.mu0);
+    }
+    ASSERT_EQ(a.contacts.size(), b.contacts.size());
+    for (size_t i = 0; i < a.contacts.size(); ++i) {
+      EXPECT_EQ(a.contacts[i].position, b.contacts[i].position);
+      EXPECT_EQ(a.contacts[i].normal, b.contacts[i].normal);
+    }
+  }
+  // The tactile noise depends on the seed: another seed reads other contacts.
+  const GraspResult other = grasp("triangle", 3, 41.0, {0.01, 0.02, 10.0}, {}, 2);
+  EXPECT_NE(a.contacts[0].normal, other.contacts[0].normal);
+}
+
+TEST(GraspContacts, NormalsAreUnitHorizontalAndPointIntoTheObject) {
+  const GraspResult r = grasp("box", 2, 61.0, {0.02, 0.01, 0.0});
+  ASSERT_EQ(r.contacts.size(), 2u);
+  for (const auto& c : r.contacts) {
+    EXPECT_NEAR(c.normal.norm(), 1.0, 1e-9);
+    EXPECT_NEAR(c.normal.z(), 0.0, 1e-6);
+    // Into the object: from the contact towards the box centre.
+    const Eigen::Vector2d to_centre(0.02 - c.position.x(), 0.01 - c.position.y());
+    EXPECT_GT(c.normal.head<2>().dot(to_centre), 0.0);
+    EXPECT_NEAR(c.position.z(), 0.02, 1e-6);  // mid-height of the 4 cm box
+  }
+}
+
+TEST(GraspRequestChecks, RejectsBadFingerCountsAndMissingObject) {
+  GraspRequest req;
+  req.object = make_builtin_object("box");
+  req.fingers = 4;
+  EXPECT_THROW(run_grasp(req, {}), std::invalid_argument);
+  req.fingers = 2;
+  req.object = nullptr;
+  EXPECT_THROW(run_grasp(req, {}), std::invalid_argument);
+}
+
+FingerContact at(int finger, double x, double y) {
+  FingerContact c;
+  c.finger = finger;
+  c.position = Eigen::Vector3d(x, y, 0.02);
+  c.normal = Eigen::Vector3d::UnitX();
+  return c;
+}
+
+TEST(HandOrientation, ContractDefinition) {
+  // Two fingers: from the finger-1 contact to the thumb contact.
+  std::vector<FingerContact> two = {at(0, 0.0, 0.03), at(1, 0.0, -0.03)};
+  EXPECT_NEAR(hand_orientation_deg(two, 2), 90.0, 1e-9);
+  std::swap(two[0].finger, two[1].finger);
+  EXPECT_NEAR(hand_orientation_deg(two, 2), 270.0, 1e-9);
+  // Three fingers: from the contacts' centroid to the thumb; always in [0, 360).
+  std::vector<FingerContact> three = {at(0, 1.0, -1.0), at(1, -1.0, 2.0), at(2, 3.0, -4.0)};
+  // centroid (1, -1): the thumb sits on it -> undefined.
+  EXPECT_TRUE(std::isnan(hand_orientation_deg(three, 3)));
+  three[0].position = {2.0, -2.0, 5.0};  // centroid (4/3, -4/3): direction -45 deg
+  EXPECT_NEAR(hand_orientation_deg(three, 3), 315.0, 1e-9);
+  // Order in the vector does not matter, the finger index does.
+  std::reverse(three.begin(), three.end());
+  EXPECT_NEAR(hand_orientation_deg(three, 3), 315.0, 1e-9);
+  EXPECT_TRUE(std::isnan(hand_orientation_deg({three[0]}, 3)));
+}
+
+}  // namespace
+}  // namespace graspcue::physics

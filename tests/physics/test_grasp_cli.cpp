@@ -1,0 +1,139 @@
+// `graspcue grasp` end to end: the contract's fields, byte-identical repeats, and the bad-input
+// rule (exit 2, one line on stderr naming the flag and the problem, nothing on stdout).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path scratch() {
+  static const fs::path dir = [] {
+    std::string tmpl = (fs::temp_directory_path() / "graspcue_grasp_cli_XXXXXX").string();
+    if (::mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
+    return fs::path(tmpl);
+  }();
+  return dir;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+struct CliRun {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+CliRun run(const std::string& args) {
+  const fs::path out = scratch() / "stdout.txt", err = scratch() / "stderr.txt";
+  const std::string cmd = std::string("'") + GRASPCUE_BINARY + "' " + args + " >'" + out.string() +
+                          "' 2>'" + err.string() + "'";
+  const int status = std::system(cmd.c_str());
+  CliRun r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+TEST(GraspCli, ContractFieldsAndByteIdenticalRepeats) {
+  const std::string args =
+      "grasp --object box --fingers 2 --orientation 37 --pose 0.03,-0.02,10 "
+      "--seed 5 --json";
+  const CliRun a = run(args);
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  EXPECT_EQ(std::count(a.out.begin(), a.out.end(), '\n'), 1) << a.out;
+  const nlohmann::json j = nlohmann::json::parse(a.out);
+  for (const char* key :
+       {"object", "fingers", "initial_orientation_deg", "final_orientation_deg", "mu0", "probes",
+        "stable", "object_displacement_m", "sim_steps", "contacts"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_EQ(j.at("object"), "box");
+  EXPECT_EQ(j.at("fingers"), 2);
+  EXPECT_DOUBLE_EQ(j.at("initial_orientation_deg").get<double>(), 37.0);
+  EXPECT_GE(j.at("probes").get<int>(), 1);
+  EXPECT_TRUE(j.at("stable").get<bool>());
+  EXPECT_LT(j.at("mu0").get<double>(), 0.1);
+  const double final_deg = j.at("final_orientation_deg").get<double>();
+  EXPECT_GE(final_deg, 0.0);
+  EXPECT_LT(final_deg, 360.0);
+  ASSERT_EQ(j.at("contacts").size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    const auto& c = j.at("contacts")[i];
+    EXPECT_EQ(c.at("finger"), static_cast<int>(i));
+    EXPECT_EQ(c.at("position").size(), 3u);
+    EXPECT_EQ(c.at("normal").size(), 3u);
+  }
+  const CliRun b = run(args);
+  EXPECT_EQ(b.exit_code, 0);
+  EXPECT_EQ(a.out, b.out);  // the same command twice prints the same bytes
+}
+
+TEST(GraspCli, ThreeFingersOnTheTriangle) {
+  const CliRun r = run("grasp --object triangle --fingers 3 --orientation 100 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("contacts").size(), 3u);
+  EXPECT_LT(j.at("mu0").get<double>(), 0.15);
+}
+
+// A mesh file goes through the convex-hull path: an OBJ of the 8 x 5 x 4 cm box (in mm, scaled)
+// must grasp like the built-in box, square to its faces.
+TEST(GraspCli, MeshBoxIsGraspedLikeTheBuiltInBox) {
+  {
+    std::ofstream obj(scratch() / "box_mm.obj");
+    obj << "v -40 -25 0\nv 40 -25 0\nv 40 25 0\nv -40 25 0\n"
+           "v -40 -25 40\nv 40 -25 40\nv 40 25 40\nv -40 25 40\n"
+           "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\n"
+           "f 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
+  }
+  const CliRun r = run("grasp --object '" + (scratch() / "box_mm.obj").string() +
+                       "' --scale 0.001 --fingers 2 --orientation 61 --pose 0.01,0.02,0 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j.at("stable").get<bool>()) << r.out;
+  EXPECT_LT(j.at("mu0").get<double>(), 0.1) << r.out;
+  const double theta = j.at("final_orientation_deg").get<double>();
+  EXPECT_LT(std::min(std::fmod(theta, 90.0), 90.0 - std::fmod(theta, 90.0)), 5.0) << r.out;
+}
+
+TEST(GraspCli, BadInputExitsTwoWithOneLineNamingTheFlag) {
+  { std::ofstream(scratch() / "garbage.obj") << "v 1 2\nf 1 2 3 4 5\n\x01\x02 garbage\n"; }
+  const std::string garbage = (scratch() / "garbage.obj").string();
+  const std::pair<std::string, std::string> cases[] = {
+      {"grasp --object sphere --fingers 2 --orientation 0", "--object"},
+      {"grasp --object box --fingers 4 --orientation 0", "--fingers"},
+      {"grasp --object box --fingers 1 --orientation 0", "--fingers"},
+      {"grasp --object box --fingers 2 --orientation nan", "--orientation"},
+      {"grasp --object box --fingers 2 --orientation inf", "--orientation"},
+      {"grasp --object box --fingers 2 --orientation 0 --pose 1,2", "--pose"},
+      {"grasp --object box --fingers 2 --orientation 0 --pose a,b,c", "--pose"},
+      {"grasp --object box --fingers 2 --orientation 0 --pose 0,0,nan", "--pose"},
+      {"grasp --object '" + garbage + "' --fingers 2 --orientation 0", "--object"},
+      {"grasp --object /no/such/file.stl --fingers 2 --orientation 0", "--object"},
+      {"grasp --object box --orientation 0", "--fingers"},
+  };
+  for (const auto& [args, flag] : cases) {
+    const CliRun r = run(args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
+    EXPECT_TRUE(r.out.empty()) << args;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find(flag), std::string::npos) << args << "\n" << r.err;
+  }
+}
+
+}  // namespace
