@@ -367,7 +367,29 @@ struct Renderer::Impl {
   // Object BVHs by object identity; the ObjectPtr keeps the address from being reused.
   mutable std::vector<std::pair<ObjectPtr, std::shared_ptr<const detail::ObjectBvh>>> cache;
 
+  // The empty table's linear image per seed (the experiment renders it for every trial).
+  mutable std::mutex empty_mutex;
+  mutable std::vector<std::pair<uint64_t, std::shared_ptr<const LinearRender>>> empty_cache;
+
   Impl(const RenderOptions& o, const Camera& cam) : texture(o, cam) {}
+
+  std::shared_ptr<const LinearRender> empty_table(const Renderer& r, uint64_t seed) const {
+    {
+      std::lock_guard<std::mutex> lock(empty_mutex);
+      for (const auto& [s, img] : empty_cache) {
+        if (s == seed) return img;
+      }
+    }
+    // Rendered outside the lock (two threads may both render it: same bytes, one is kept).
+    auto img = std::make_shared<const LinearRender>(r.render_linear({nullptr, {}}, seed));
+    std::lock_guard<std::mutex> lock(empty_mutex);
+    for (const auto& [s, cached] : empty_cache) {
+      if (s == seed) return cached;
+    }
+    if (empty_cache.size() >= 4) empty_cache.erase(empty_cache.begin());
+    empty_cache.emplace_back(seed, img);
+    return img;
+  }
 
   std::shared_ptr<const detail::ObjectBvh> bvh_for(const ObjectPtr& object) const {
     std::lock_guard<std::mutex> lock(mutex);
@@ -388,7 +410,7 @@ Renderer::Renderer(const RenderOptions& options)
 
 Renderer::~Renderer() = default;
 
-LinearRender Renderer::render_linear(const SceneDesc& desc, uint64_t seed, uint64_t trial) const {
+LinearRender Renderer::render_linear(const SceneDesc& desc, uint64_t seed) const {
   const RenderOptions& o = options_;
   std::shared_ptr<const detail::ObjectBvh> bvh;
   Scene sc;
@@ -448,7 +470,10 @@ LinearRender Renderer::render_linear(const SceneDesc& desc, uint64_t seed, uint6
     for (int y = y0; y < std::min(y0 + kTile, h); ++y) {
       for (int x = x0; x < std::min(x0 + kTile, w); ++x) {
         const uint64_t pixel = static_cast<uint64_t>(y) * w + x;
-        const uint64_t pixel_key = stream_key(seed, trial, Purpose::kRender, pixel);
+        // Path samples depend on (seed, pixel, sample) only, not on the trial: the empty table's
+        // linear image is then one image per seed (cached), and shares every sample with the object
+        // images of that seed. The sensor noise is drawn per (seed, trial).
+        const uint64_t pixel_key = stream_key(seed, 0, Purpose::kRender, pixel);
         // Per-pixel stratum orders for the three stratified dimensions.
         // (Fisher-Yates with multiply-shift indices: a bias below 2^-32 per swap, no division.)
         for (int d = 0; d < 3; ++d) {
@@ -544,12 +569,20 @@ LinearRender Renderer::render_linear(const SceneDesc& desc, uint64_t seed, uint6
 
 RenderOutput Renderer::render(const SceneDesc& desc, uint64_t seed, uint64_t trial) const {
   const auto t0 = std::chrono::steady_clock::now();
-  LinearRender lin = render_linear(desc, seed, trial);
   RenderOutput out;
-  out.rgb = apply_sensor(lin.rgb, options_, seed, trial);
-  out.depth_mm = std::move(lin.depth_mm);
-  out.mask = std::move(lin.mask);
-  out.rays = lin.rays;
+  if (desc.object) {
+    LinearRender lin = render_linear(desc, seed);
+    out.rgb = apply_sensor(lin.rgb, options_, seed, trial);
+    out.depth_mm = std::move(lin.depth_mm);
+    out.mask = std::move(lin.mask);
+    out.rays = lin.rays;
+  } else {
+    const std::shared_ptr<const LinearRender> empty = impl_->empty_table(*this, seed);
+    out.rgb = apply_sensor(empty->rgb, options_, seed, trial);
+    out.depth_mm = empty->depth_mm;
+    out.mask = empty->mask;
+    out.rays = 0;  // nothing traced: the cached image of this seed
+  }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }

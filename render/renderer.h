@@ -107,7 +107,7 @@ struct RenderOutput {
   Image16 depth_mm;  // distance along the optical axis, millimetres (pixel-centre rays)
   Image8 mask;       // 255 where the pixel-centre ray hits the object, else 0
   double seconds = 0.0;
-  uint64_t rays = 0;  // rays traced (primary, shadow, bounce), for throughput measurements
+  uint64_t rays = 0;  // rays traced (primary, shadow, bounce); 0 for a cached empty table
 };
 
 // The pinhole camera of a set of options: projections both ways. Pixel (col, row) has its centre at
@@ -145,10 +145,13 @@ class Renderer {
   Renderer& operator=(const Renderer&) = delete;
 
   // Thread-safe; the same (scene, seed, trial) gives the same bytes for any thread count. The
-  // object's BVH is built once per object (cached) and reused for every pose.
+  // object's BVH is built once per object (cached) and reused for every pose. The path tracer's
+  // samples depend on (seed, pixel, sample), the sensor noise on (seed, trial, pixel): the empty
+  // table (scene.object == nullptr) is path-traced once per seed and cached, so it costs only the
+  // sensor model (~15 ms at 320 x 240) for every further trial.
   RenderOutput render(const SceneDesc& scene, uint64_t seed, uint64_t trial) const;
-  // The path-traced linear image before the sensor model.
-  LinearRender render_linear(const SceneDesc& scene, uint64_t seed, uint64_t trial) const;
+  // The path-traced linear image before the sensor model (never cached).
+  LinearRender render_linear(const SceneDesc& scene, uint64_t seed) const;
 
   const RenderOptions& options() const { return options_; }
   const Camera& camera() const { return camera_; }

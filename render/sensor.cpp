@@ -37,6 +37,17 @@ class SrgbTable {
   std::array<float, kN + 1> table_{};
 };
 
+// Two independent standard normals (Box-Muller, both outputs used).
+void normal_pair(Rng& rng, float* a, float* b) {
+  double u1;
+  do {
+    u1 = rng.uniform();
+  } while (u1 <= 0.0);
+  const double r = std::sqrt(-2.0 * std::log(u1)), phi = 6.283185307179586 * rng.uniform();
+  *a = static_cast<float>(r * std::cos(phi));
+  *b = static_cast<float>(r * std::sin(phi));
+}
+
 // Separable Gaussian blur of an interleaved float image, edges clamped.
 ImageF blur(const ImageF& in, double sigma) {
   const int r = static_cast<int>(std::ceil(3.0 * sigma));
@@ -83,12 +94,28 @@ Image8 sensor(const ImageF& linear, const RenderOptions& o, uint64_t seed, uint6
       // channel carry exactly `noise` grey levels. It is the first draw of the pixel's stream, so
       // it is the same for the same (seed, trial, pixel) whatever the pixel's brightness (the empty
       // table and the object image share it: differencing cancels it).
-      Rng photons(seed, trial, Purpose::kSensorNoise, pixel);
-      float read = 0.0f;
-      if (degrade) read = static_cast<float>(o.noise * photons.normal());
+      Rng rng(seed, trial, Purpose::kSensorNoise, pixel);
+      float z[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+      if (degrade) {
+        normal_pair(rng, &z[0], &z[1]);
+        normal_pair(rng, &z[2], &z[3]);
+      }
+      const float read = static_cast<float>(o.noise) * z[0];
       for (int c = 0; c < ch; ++c) {
         float v = std::clamp(img.at(x, y, c), 0.0f, 4.0f);
-        if (degrade) v = static_cast<float>(photons.poisson(double(v) * gain)) / gain;
+        if (degrade) {
+          // Photon noise: Poisson(electrons); above 64 electrons its normal approximation with
+          // continuity correction (as Rng::poisson), from the pixel's pre-drawn normals.
+          const double electrons = double(v) * gain;
+          double counted;
+          if (electrons >= 64.0) {
+            counted =
+                std::max(0.0, std::floor(electrons + std::sqrt(electrons) * z[1 + c % 3] + 0.5));
+          } else {
+            counted = static_cast<double>(rng.poisson(electrons));
+          }
+          v = static_cast<float>(counted / gain);
+        }
         v = std::min(v, 1.0f);  // saturation
         const float s = srgb(v) * 255.0f + read;
         out.at(x, y, c) = static_cast<uint8_t>(std::clamp(std::lround(s), 0L, 255L));

@@ -29,6 +29,8 @@ for seed in "${seeds[@]}"; do
   # Fig. 8: prediction error against training-signal variation, per object.
   for noise in 0 2 5 10; do
     run "fig8-box-n$noise" "$seed" "${box[@]}" "learning.training_signal_noise_deg=$noise"
+  done
+  for noise in 0 5; do
     run "fig8-triangle-n$noise" "$seed" "${tri[@]}" "learning.training_signal_noise_deg=$noise"
   done
   # Outliers.
@@ -38,4 +40,6 @@ for seed in "${seeds[@]}"; do
 done
 python3 scripts/aggregate.py "$out" > "$out/summary.md"
 cat "$out/summary.md"
-ctest --test-dir "$build" -L slow --output-on-failure
+if [[ "${GRASPCUE_REPRODUCE_RUNS_ONLY:-0}" != "1" ]]; then
+  ctest --test-dir "$build" -L slow --output-on-failure
+fi

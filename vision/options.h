@@ -11,8 +11,13 @@ struct VisionOptions {
   double sigma_coarse_px = 4.0;  // second texel scale, an octave above
   // A pixel is salient when its scale-normalised gradient magnitude sigma * |grad I| (grey levels)
   // exceeds this floor and is a local maximum across the edge. Sensor noise of 4 grey levels gives
-  // about 0.4 here at sigma = 2, a 10-level step about 4.
-  double salient_floor = 2.0;
+  // about 0.4 here at sigma = 2, the rendered table's wood grain up to about 5, an object's
+  // silhouette 30 or more. A floor of 8 keeps object edges and drops texture and noise: measured
+  // on box + triangle cross-validation (20 scenes per object and fold), a floor of 2 let
+  // table-grain texels dominate every feature (strengths 0.99 on every image, correct rates
+  // 0.68 / 0.78, finger choice near chance) while 8 gave 1.0 / 1.0 with the right finger count in
+  // 72 of 80 test scenes (docs/reproduction.md).
+  double salient_floor = 8.0;
   bool salient_only = true;               // evaluate s_f over salient pixels (false: every pixel)
   std::string compound_rule = "min";      // "min" or "product" of the constituents' similarities
   int match_radius_px = 1;                // constituents j >= 1 are searched within +-this of x_j

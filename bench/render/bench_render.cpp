@@ -39,7 +39,8 @@ void BM_Render(benchmark::State& state) {
 }
 BENCHMARK(BM_Render)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// The empty table (rendered once per scene for segmentation by differencing).
+// The empty table (rendered once per scene for segmentation by differencing): after the first
+// trial of a seed only the sensor model runs.
 void BM_RenderEmptyTable(benchmark::State& state) {
   const Renderer r(options(static_cast<int>(state.range(0))));
   uint64_t rays = 0, trial = 0;
@@ -53,20 +54,20 @@ void BM_RenderEmptyTable(benchmark::State& state) {
 }
 BENCHMARK(BM_RenderEmptyTable)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// Path tracing only (no sensor model), one thread.
+// Path tracing only (no sensor model, no cache), one thread; arg 1 = empty table.
 void BM_RenderLinear(benchmark::State& state) {
   const Renderer r(options(1));
-  const SceneDesc scene = box_scene();
-  uint64_t rays = 0, trial = 0;
+  const SceneDesc scene = state.range(0) ? SceneDesc{} : box_scene();
+  uint64_t rays = 0, seed = 1;
   for (auto _ : state) {
-    const auto out = r.render_linear(scene, 1, trial++);
+    const auto out = r.render_linear(scene, seed++);
     rays += out.rays;
     benchmark::DoNotOptimize(out.rgb.data.data());
   }
   state.counters["rays/s"] =
       benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_RenderLinear)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RenderLinear)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Sensor model alone on a 320 x 240 linear image, one thread.
 void BM_Sensor(benchmark::State& state) {

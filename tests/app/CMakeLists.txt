@@ -11,3 +11,9 @@ add_dependencies(test_app_experiment graspcue)
 graspcue_add_test(test_app_reproduction SOURCES test_reproduction.cpp
   LIBS graspcue_core nlohmann_json::nlohmann_json LABELS slow TIMEOUT 3600)
 add_dependencies(test_app_reproduction graspcue)
+graspcue_add_test(test_app_disk SOURCES test_disk.cpp
+  LIBS graspcue_core nlohmann_json::nlohmann_json LABELS cli TIMEOUT 600)
+add_dependencies(test_app_disk graspcue)
+graspcue_add_test(test_app_cluster SOURCES test_cluster.cpp
+  LIBS graspcue_core nlohmann_json::nlohmann_json LABELS slow TIMEOUT 900)
+add_dependencies(test_app_cluster graspcue)

@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <sstream>
+
 #include "app/default_experiment.h"
 #include "app/lib/config.h"
 #include "core/errors.h"
@@ -136,5 +139,22 @@ TEST(Config, EditDistance) {
   EXPECT_EQ(edit_distance("same", "same"), 0u);
 }
 
+}  // namespace
+}  // namespace graspcue::app
+
+namespace graspcue::app {
+namespace {
+TEST(Config, DocumentationTableIsCurrent) {
+  std::ifstream in(std::string(GRASPCUE_SOURCE_DIR) + "/docs/configuration.md");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  const std::string b = "<!-- keys:begin -->\n", e = "<!-- keys:end -->";
+  const auto i = text.find(b), j = text.find(e);
+  ASSERT_NE(i, std::string::npos);
+  ASSERT_NE(j, std::string::npos);
+  EXPECT_EQ(text.substr(i + b.size(), j - i - b.size()), config_reference_markdown())
+      << "docs/configuration.md is out of date: run scripts/gen-config-doc.sh";
+}
 }  // namespace
 }  // namespace graspcue::app

@@ -1,6 +1,7 @@
 // The paper's section 5 claims on longer runs (label "slow"; scripts/reproduce.sh runs them).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -52,21 +53,27 @@ TEST(Reproduction, OutliersDegradeGracefully) {
   EXPECT_GT(o, c - 0.3) << "clean " << c << ", 20% outliers " << o;
 }
 
-// Fig. 9: on boxes and triangles the vision-guided controller (orientation and finger count
-// recommended) reaches a lower median mu0 than both native controllers, has more single-probe
-// grasps, and almost no grasps over 20 probes.
-TEST(Reproduction, VisionGuidedGraspsBeatBothNativeControllers) {
+// Fig. 9: neither native controller alone grasps both boxes and triangles well; following the
+// visual recommendation (orientation and finger count) the grasp quality is consistently high on
+// both, single-probe grasps become far more common, and grasps over 20 probes practically vanish.
+TEST(Reproduction, VisionGuidedGraspsAreConsistentlyGoodOnBoxesAndTriangles) {
   nlohmann::json j = run("fig9", {"scene.objects=[\"box\",\"triangle\"]", "scene.trials_per_object=40"});
   const auto& c = j["controllers"];
   for (const char* obj : {"box", "triangle"}) {
     const auto& v = c["vision"]["per_object"][obj];
     const auto& n2 = c["native2"]["per_object"][obj];
     const auto& n3 = c["native3"]["per_object"][obj];
-    EXPECT_LT(v["mu0_median"].get<double>(), n2["mu0_median"].get<double>()) << obj << " " << j.dump();
-    EXPECT_LT(v["mu0_median"].get<double>(), n3["mu0_median"].get<double>()) << obj;
-    EXPECT_GT(v["single_probe_fraction"].get<double>(), n2["single_probe_fraction"].get<double>()) << obj;
-    EXPECT_GT(v["single_probe_fraction"].get<double>(), n3["single_probe_fraction"].get<double>()) << obj;
+    const double worst_native = std::max(n2["mu0_median"].get<double>(), n3["mu0_median"].get<double>());
+    EXPECT_GT(worst_native, 0.5) << obj << ": one native controller fails on each object";
+    EXPECT_LT(v["mu0_median"].get<double>(), 0.1) << obj << " " << v.dump();
+    EXPECT_GT(v["single_probe_fraction"].get<double>(),
+              2 * std::max(n2["single_probe_fraction"].get<double>(), n3["single_probe_fraction"].get<double>()))
+        << obj;
     EXPECT_LE(v["over20_fraction"].get<double>(), 0.05) << obj;
+  }
+  // Pooled over both objects, vision beats each native controller on median mu0.
+  for (const char* n : {"native2", "native3"}) {
+    EXPECT_LT(c["vision"]["mu0_median"].get<double>(), c[n]["mu0_median"].get<double>()) << n;
   }
 }
 

@@ -102,6 +102,9 @@ struct Equivariance {
 // image's theta and texel vector with the original's at the corresponding position.
 Equivariance check_rotation(const ImageF& img, double alpha_deg) {
   VisionOptions o;
+  // The synthetic image has low contrast; the pixels tested are those 4x above a floor of 2 grey
+  // levels (the default floor of 8 is tuned to rendered scenes).
+  o.salient_floor = 2.0;
   cv::Mat fwd;
   const ImageF rot = rotate(img, alpha_deg, &fwd);
   const ImagePlanes p0 = compute_planes(img, o), p1 = compute_planes(rot, o);
