@@ -7,7 +7,7 @@ function(graspcue_add_bench name)
   target_compile_definitions(${name} PRIVATE GRASPCUE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endfunction()
 
-foreach(f physics render vision learning app)
+foreach(f mesh physics render vision learning app)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${f}/CMakeLists.txt)
     add_subdirectory(${f})
   endif()

@@ -2,10 +2,9 @@
 // app/cmd_ks.cpp, file-local: included here so the command's own function is fuzzed), then the
 // KS threshold on what it accepts. Accepted failure: BadInput. Properties: one label per strength,
 // finite strengths, a distance in [0, 1] and counts that add up.
-#include "app/cmd_ks.cpp"  // NOLINT(bugprone-suspicious-include): see above
-
 #include <cmath>
 
+#include "app/cmd_ks.cpp"  // NOLINT(bugprone-suspicious-include): see above
 #include "fuzz/fuzz_common.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -44,15 +44,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   // In-process: measure_mesh on any soup with valid indices (its documented precondition).
   const mesh::MeshProperties props = mesh::measure_mesh(soup);
-  fuzz::require(props.boundary_edges + props.misoriented_edges + props.nonmanifold_edges <=
-                    props.edges,
-                "edge classes add up");
+  fuzz::require(
+      props.boundary_edges + props.misoriented_edges + props.nonmanifold_edges <= props.edges,
+      "edge classes add up");
   fuzz::require(props.open_edge_fraction() >= 0.0 && props.open_edge_fraction() <= 1.0,
                 "open edge fraction in [0, 1]");
 
   static fuzz::InputFile file(".obj");
-  const std::string& path =
-      file.write(reinterpret_cast<const uint8_t*>(obj.data()), obj.size());
+  const std::string& path = file.write(reinterpret_cast<const uint8_t*>(obj.data()), obj.size());
   mesh::MeshLimits limits;
   limits.timeout_s = 3;
   fuzz::only_bad_input([&] {

@@ -2,10 +2,9 @@
 // is file-local: the file is included here so the very function the command runs is fuzzed), then
 // compute_mu0 on what it accepts. Accepted failure: BadInput. Properties: compute_mu0 never throws
 // on a validated contact set, and mu0 is >= 0 (and not NaN) when feasible.
-#include "app/cmd_mu0.cpp"  // NOLINT(bugprone-suspicious-include): see above
-
 #include <cmath>
 
+#include "app/cmd_mu0.cpp"  // NOLINT(bugprone-suspicious-include): see above
 #include "fuzz/fuzz_common.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

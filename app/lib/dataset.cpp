@@ -81,11 +81,11 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 // ---- The output folder: checks, lock, configuration identity ----------------------------------
 
-// The configuration a dataset's bytes depend on: the resolved configuration without the render
-// thread count (which never changes an image).
+// What a dataset's bytes depend on: the program version and the resolved configuration without
+// the render thread count (which never changes an image).
 std::string identity_of(ExperimentConfig config) {
   config.render.threads = 0;
-  return sha256_hex(config_to_toml(std::move(config)));
+  return sha256_hex(std::string("graspcue ") + kVersion + "\n" + config_to_toml(std::move(config)));
 }
 
 void prepare_out_dir(const fs::path& out) {
@@ -171,8 +171,8 @@ void check_identity(const fs::path& out, const std::string& identity) {
 // Temporary files of write_file_atomic (".NAME.tmp.XXXXXX") that a killed run left behind; safe to
 // remove while we hold the lock.
 void remove_stale_temporaries(const fs::path& out) {
-  for (const fs::path& dir : {out, out / "images", out / "depth", out / "masks",
-                              out / kStateDir, out / kStateDir / "done"}) {
+  for (const fs::path& dir : {out, out / "images", out / "depth", out / "masks", out / kStateDir,
+                              out / kStateDir / "done"}) {
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(dir, ec)) {
       const std::string name = e.path().filename().string();
@@ -189,7 +189,7 @@ struct ImageRecord {
   bool done = false;
   bool resumed = false;
   std::string label_row;
-  json annotation;                                 // null when the object is out of view
+  std::string annotation;  // COCO annotation as JSON text; empty when the object is out of view
   std::vector<std::pair<std::string, std::string>> files;  // relative path, sha256
   int grasps = 0;
   double render_seconds = 0, grasp_seconds = 0;
@@ -199,9 +199,9 @@ struct Context {
   const DatasetRequest* request = nullptr;
   std::string identity;
   std::unique_ptr<render::Renderer> renderer;
-  std::vector<ObjectPtr> objects;   // by scene.object_index
-  std::vector<int> category_ids;    // by scene.object_index
-  std::vector<int> finger_counts;   // 2, 3 or both
+  std::vector<ObjectPtr> objects;  // by scene.object_index
+  std::vector<int> category_ids;   // by scene.object_index
+  std::vector<int> finger_counts;  // 2, 3 or both
 };
 
 std::string record_path(const fs::path& out, int index) {
@@ -215,10 +215,11 @@ std::optional<ImageRecord> load_record(const fs::path& out, int index,
   const auto text = read_if_exists(record_path(out, index));
   if (!text) return std::nullopt;
   const json j = json::parse(*text, nullptr, false);
-  if (!j.is_object() || j.value("schema", 0) != kDatasetSchema || j.value("image_id", -1) != index ||
-      j.value("config_identity_sha256", "") != identity || !j.contains("label_row") ||
-      !j["label_row"].is_string() || !j.contains("files") || !j["files"].is_object() ||
-      !j.contains("annotation")) {
+  if (!j.is_object() || j.value("schema", 0) != kDatasetSchema ||
+      j.value("image_id", -1) != index || j.value("config_identity_sha256", "") != identity ||
+      !j.contains("label_row") || !j["label_row"].is_string() || !j.contains("files") ||
+      !j["files"].is_object() || !j.contains("annotation") ||
+      !(j["annotation"].is_null() || j["annotation"].is_object())) {
     return std::nullopt;
   }
   ImageRecord r;
@@ -230,7 +231,7 @@ std::optional<ImageRecord> load_record(const fs::path& out, int index,
   }
   if (r.files.size() != 3) return std::nullopt;
   r.label_row = j["label_row"].get<std::string>();
-  r.annotation = j["annotation"];
+  r.annotation = j["annotation"].is_null() ? std::string() : j["annotation"].dump();
   r.done = true;
   r.resumed = true;
   return r;
@@ -323,7 +324,7 @@ ImageRecord make_image(const Context& ctx, const Scene& scene) {
     a["iscrowd"] = 0;
     a["segmentation"] = {{"size", {img.mask.height, img.mask.width}},
                          {"counts", mask_to_rle_counts(img.mask)}};
-    rec.annotation = std::move(a);
+    rec.annotation = a.dump();
   }
 
   // labels.csv row.
@@ -381,7 +382,7 @@ ImageRecord make_image(const Context& ctx, const Scene& scene) {
   r["image_id"] = scene.index;
   r["config_identity_sha256"] = ctx.identity;
   r["label_row"] = rec.label_row;
-  r["annotation"] = rec.annotation;
+  r["annotation"] = rec.annotation.empty() ? json() : json::parse(rec.annotation);
   json files = json::object();
   for (const auto& [rel, sha] : rec.files) files[rel] = sha;
   r["files"] = files;
@@ -436,13 +437,40 @@ bool mask_bbox(const Image8& mask, int bbox[4], int64_t* area) {
 }
 
 const std::vector<std::string>& dataset_label_columns() {
-  static const std::vector<std::string> columns = {
-      "image_id", "file_name", "fold", "object", "category_id", "pose_x_m", "pose_y_m",
-      "pose_yaw_deg", "fingers", "initial_orientation_deg", "theta_H_deg", "mu0", "probes",
-      "stable", "noise", "seed", "hand_center_x_m", "hand_center_y_m", "segmented",
-      "mask_pixels", "bbox_x", "bbox_y", "bbox_w", "bbox_h",
-      "g2_initial_orientation_deg", "g2_theta_H_deg", "g2_mu0", "g2_probes", "g2_stable",
-      "g3_initial_orientation_deg", "g3_theta_H_deg", "g3_mu0", "g3_probes", "g3_stable"};
+  static const std::vector<std::string> columns = {"image_id",
+                                                   "file_name",
+                                                   "fold",
+                                                   "object",
+                                                   "category_id",
+                                                   "pose_x_m",
+                                                   "pose_y_m",
+                                                   "pose_yaw_deg",
+                                                   "fingers",
+                                                   "initial_orientation_deg",
+                                                   "theta_H_deg",
+                                                   "mu0",
+                                                   "probes",
+                                                   "stable",
+                                                   "noise",
+                                                   "seed",
+                                                   "hand_center_x_m",
+                                                   "hand_center_y_m",
+                                                   "segmented",
+                                                   "mask_pixels",
+                                                   "bbox_x",
+                                                   "bbox_y",
+                                                   "bbox_w",
+                                                   "bbox_h",
+                                                   "g2_initial_orientation_deg",
+                                                   "g2_theta_H_deg",
+                                                   "g2_mu0",
+                                                   "g2_probes",
+                                                   "g2_stable",
+                                                   "g3_initial_orientation_deg",
+                                                   "g3_theta_H_deg",
+                                                   "g3_mu0",
+                                                   "g3_probes",
+                                                   "g3_stable"};
   return columns;
 }
 
@@ -550,8 +578,8 @@ DatasetSummary write_dataset(const DatasetRequest& request) {
     im["depth_file"] = "depth/" + dataset_image_stem(i) + ".png";
     im["mask_file"] = "masks/" + dataset_image_stem(i) + ".png";
     images.push_back(std::move(im));
-    if (!r.annotation.is_null()) {
-      annotations.push_back(r.annotation);
+    if (!r.annotation.empty()) {
+      annotations.push_back(json::parse(r.annotation));
       ++summary.annotations;
     }
     for (const auto& [rel, sha] : r.files) files[rel] = sha;
@@ -565,8 +593,9 @@ DatasetSummary write_dataset(const DatasetRequest& request) {
     summary.grasp_seconds += r.grasp_seconds;
   }
   for (size_t c = 0; c < category_names.size(); ++c) {
-    categories.push_back(
-        {{"id", static_cast<int>(c) + 1}, {"name", category_names[c]}, {"supercategory", "object"}});
+    categories.push_back({{"id", static_cast<int>(c) + 1},
+                          {"name", category_names[c]},
+                          {"supercategory", "object"}});
   }
   json coco;
   coco["info"] = {{"description", "graspcue dataset"},

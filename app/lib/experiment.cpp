@@ -5,6 +5,9 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <functional>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -51,11 +54,11 @@ enum class UnitKind { kTrain, kVisionTest, kNative };
 struct Unit {
   UnitKind kind = UnitKind::kNative;
   int fold = 0;
-  int scene = -1;      // test / native units
-  int fingers = 0;     // native: 2 or 3; vision test: 0 (choose) or fixed
+  int scene = -1;   // test / native units
+  int fingers = 0;  // native: 2 or 3; vision test: 0 (choose) or fixed
   std::string controller;
-  std::string id;      // file name in .state/
-  int group = -1;      // train unit and the vision tests of its fold share a group (same shard)
+  std::string id;  // file name in .state/
+  int group = -1;  // train unit and the vision tests of its fold share a group (same shard)
 };
 
 std::vector<int> finger_counts(const ExperimentConfig& c) {
@@ -161,10 +164,9 @@ class RunModel {
     Slot& slot = slots_[scene];
     std::call_once(slot.once, [&] {
       const Scene& s = scenes_[scene];
-      slot.obs = std::make_shared<Observation>(
-          observe_scene(renderer_, objects_[s.object_index], s.pose,
-                        static_cast<uint64_t>(config_.seed), static_cast<uint64_t>(scene),
-                        config_.servo));
+      slot.obs = std::make_shared<Observation>(observe_scene(
+          renderer_, objects_[s.object_index], s.pose, static_cast<uint64_t>(config_.seed),
+          static_cast<uint64_t>(scene), config_.servo));
     });
     return slot.obs;
   }
@@ -245,8 +247,8 @@ TrialRecord grasp_scene(const RunModel& model, const Scene& s, const Observation
   r.probes = g.probes;
   r.stable = g.stable;
   r.sim_steps = g.sim_steps;
-  r.hand_center_error_m = std::hypot(obs.hand_center_xy.x() - s.pose.x,
-                                     obs.hand_center_xy.y() - s.pose.y);
+  r.hand_center_error_m =
+      std::hypot(obs.hand_center_xy.x() - s.pose.x, obs.hand_center_xy.y() - s.pose.y);
   return r;
 }
 
@@ -296,18 +298,127 @@ bool load_train_state(const fs::path& file, const ExperimentConfig& c, TrainStat
   return true;
 }
 
-std::optional<TrialRecord> load_unit_record(const fs::path& file) {
-  std::error_code ec;
-  if (!fs::exists(file, ec)) return std::nullopt;
-  const std::string text = read_file(file, "--resume");
-  // The file is written atomically; a row that does not parse means tampering: redo the unit.
-  try {
-    return parse_trials_csv_row(text, file.string());
-  } catch (const BadInput&) {
-    log_warn("redoing unit with unreadable record ", file.string());
-    return std::nullopt;
+// The journal of single-grasp units: DIR/.state/journal, append-only, one line per unit:
+//   UNIT_ID <tab> CHECK <tab> CSV_ROW
+// with CHECK the first 16 hex digits of SHA-256(UNIT_ID <tab> CSV_ROW). A record is written with one
+// write(2) before the next unit starts, so a killed process (SIGKILL) loses nothing it finished;
+// fdatasync runs at most once per `sync_interval_s` (group commit), so a power loss can lose at
+// most that window, which --resume redoes. Loading stops at the first torn or corrupt line and
+// truncates the file there: a damaged record is redone, never trusted.
+class Journal {
+ public:
+  Journal(fs::path path, double sync_interval_s, bool writable)
+      : path_(std::move(path)), sync_interval_s_(sync_interval_s) {
+    std::error_code ec;
+    if (fs::exists(path_, ec)) load();
+    if (writable) {
+      fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+      if (fd_ < 0) throw RunFailure("cannot write " + path_.string() + ": " + std::strerror(errno));
+      last_sync_ = Clock::now();
+    }
   }
-}
+  ~Journal() {
+    if (fd_ >= 0) {
+      ::fdatasync(fd_);
+      ::close(fd_);
+    }
+  }
+  Journal(const Journal&) = delete;
+  Journal& operator=(const Journal&) = delete;
+
+  std::optional<TrialRecord> find(const std::string& id) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = records_.find(id);
+    if (it == records_.end()) return std::nullopt;
+    return it->second;
+  }
+
+  void append(const std::string& id, const TrialRecord& r) {
+    std::string row = trials_csv_row(r);
+    row.pop_back();  // newline
+    const std::string line = id + "\t" + check(id, row) + "\t" + row + "\n";
+    std::lock_guard<std::mutex> lock(mutex_);
+    const char* p = line.data();
+    size_t left = line.size();
+    while (left > 0) {
+      const ssize_t n = ::write(fd_, p, left);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        throw RunFailure("cannot write " + path_.string() + ": " + std::strerror(errno));
+      }
+      p += n;
+      left -= static_cast<size_t>(n);
+    }
+    // Keep what a resumed run would read back, so results never depend on whether a unit was
+    // run by this process or loaded from the journal.
+    records_[id] = parse_trials_csv_row(row, path_.string());
+    if (std::chrono::duration<double>(Clock::now() - last_sync_).count() >= sync_interval_s_) {
+      sync_locked();
+    }
+  }
+
+  void sync() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    sync_locked();
+  }
+
+ private:
+  static std::string check(const std::string& id, const std::string& row) {
+    return sha256_hex(id + "\t" + row).substr(0, 16);
+  }
+
+  void sync_locked() {
+    if (fd_ < 0) return;
+    if (::fdatasync(fd_) != 0) {
+      throw RunFailure("cannot write " + path_.string() + ": " + std::strerror(errno));
+    }
+    last_sync_ = Clock::now();
+  }
+
+  void load() {
+    const std::string text = read_file(path_, "--resume");
+    size_t pos = 0;
+    while (pos < text.size()) {
+      const size_t nl = text.find('\n', pos);
+      bool ok = nl != std::string::npos;
+      if (ok) {
+        const std::string line = text.substr(pos, nl - pos);
+        const size_t t1 = line.find('\t');
+        const size_t t2 = t1 == std::string::npos ? t1 : line.find('\t', t1 + 1);
+        ok = t2 != std::string::npos;
+        if (ok) {
+          const std::string id = line.substr(0, t1);
+          const std::string sum = line.substr(t1 + 1, t2 - t1 - 1);
+          const std::string row = line.substr(t2 + 1);
+          ok = sum == check(id, row);
+          if (ok) {
+            try {
+              records_[id] = parse_trials_csv_row(row, path_.string());
+            } catch (const BadInput&) {
+              ok = false;
+            }
+          }
+        }
+      }
+      if (!ok) {
+        log_warn(path_.string(), ": dropping a torn or damaged record at byte ", pos,
+                 " (the unit is redone)");
+        if (::truncate(path_.c_str(), static_cast<off_t>(pos)) != 0) {
+          throw RunFailure("cannot repair " + path_.string() + ": " + std::strerror(errno));
+        }
+        return;
+      }
+      pos = nl + 1;
+    }
+  }
+
+  fs::path path_;
+  double sync_interval_s_;
+  int fd_ = -1;
+  mutable std::mutex mutex_;
+  std::map<std::string, TrialRecord> records_;
+  Clock::time_point last_sync_;
+};
 
 // ---------------------------------------------------------------------------------------------
 // The event loop of one training stream (the train fold(s) of fold k, or the online stream).
@@ -349,7 +460,8 @@ class TrainLoop {
       const std::vector<vision::Match> matches = vision::evaluate_all(features, planes, c_.vision);
       const std::vector<learning::FeatureResponse> responses = to_responses(matches);
       const learning::Recommendation rec = fm.recommend(responses);
-      const double start = rec.has_value ? rec.theta_hand_deg : random_start_deg(c_, s.index, fingers);
+      const double start =
+          rec.has_value ? rec.theta_hand_deg : random_start_deg(c_, s.index, fingers);
       TrialRecord r = grasp_scene(model_, s, *obs, fingers, start);
       r.fold = fold_;
       r.phase = "train";
@@ -402,9 +514,9 @@ class TrainLoop {
     }
     const int index = candidates[rng.below(candidates.size())];
     double orientation = 0;
-    std::vector<float> pattern = vision::response_at(planes, index % planes.width(),
-                                                     index / planes.width(),
-                                                     vision::PrimitiveKind::kTexel, &orientation);
+    std::vector<float> pattern =
+        vision::response_at(planes, index % planes.width(), index / planes.width(),
+                            vision::PrimitiveKind::kTexel, &orientation);
     return vision::Feature::primitive(vision::PrimitiveKind::kTexel, std::move(pattern));
   }
 
@@ -588,22 +700,19 @@ struct Collected {
 
 // Reads the committed state of `units` from a run folder; returns false if any is missing.
 bool collect_state(const fs::path& dir, const ExperimentConfig& c, const std::vector<Unit>& units,
-                   Collected* out) {
+                   const Journal& journal, Collected* out) {
   bool complete = true;
-  const int total_train = static_cast<int>(c.fingers.choose() ? 2 : 1);
   for (const Unit& u : units) {
-    const fs::path file = state_dir(dir) / (u.id + (u.kind == UnitKind::kTrain ? ".json" : ".csv"));
     if (u.kind == UnitKind::kTrain) {
       TrainState st;
-      if (!load_train_state(file, c, &st)) {
+      if (!load_train_state(state_dir(dir) / (u.id + ".json"), c, &st)) {
         complete = false;
         continue;
       }
-      (void)total_train;
       out->records.insert(out->records.end(), st.records.begin(), st.records.end());
       out->models[u.fold] = st.learner->to_json();
     } else {
-      std::optional<TrialRecord> r = load_unit_record(file);
+      std::optional<TrialRecord> r = journal.find(u.id);
       if (!r) {
         complete = false;
         continue;
@@ -651,17 +760,43 @@ RunSummary run_experiment(const ExperimentConfig& config, const std::string& con
 
   prepare_folder(options.out_dir, config_toml, options.resume);
   FolderLock lock(options.out_dir);
+  // A folder holds one part of one split (or the whole run): resuming it as another part would
+  // mix units of different shards.
+  {
+    const fs::path part_file = options.out_dir / "part.json";
+    std::error_code ec;
+    const bool has_part = fs::exists(part_file, ec);
+    nlohmann::json want = part_json(config_toml, options.shard_index, options.shard_count);
+    if (has_part) {
+      nlohmann::json have;
+      try {
+        have = nlohmann::json::parse(read_file(part_file, "--out"));
+      } catch (const nlohmann::json::exception&) {
+        throw BadInput("--out: " + part_file.string() + " is damaged");
+      }
+      if (have.value("shard", 0) != want["shard"] || have.value("of", 0) != want["of"]) {
+        throw BadInput("--shard: " + options.out_dir.string() + " holds shard " +
+                       std::to_string(have.value("shard", 0)) + "/" +
+                       std::to_string(have.value("of", 0)) + ", not " +
+                       std::to_string(options.shard_index + 1) + "/" +
+                       std::to_string(options.shard_count));
+      }
+    } else if (options.shard_count > 1 && options.resume) {
+      throw BadInput("--shard: " + options.out_dir.string() + " holds an unsharded run");
+    }
+  }
   if (options.shard_count > 1) {
-    write_file_atomic(options.out_dir / "part.json",
-                      part_json(config_toml, options.shard_index, options.shard_count).dump(2) +
-                          "\n");
+    write_file_atomic(
+        options.out_dir / "part.json",
+        part_json(config_toml, options.shard_index, options.shard_count).dump(2) + "\n");
   }
 
   const int per_scene = static_cast<int>(finger_counts(config).size());
   int total = 0;
   for (const Unit& u : mine) {
     total += u.kind == UnitKind::kTrain
-                 ? per_scene * static_cast<int>(training_scene_ids(config, model.scenes(), u.fold).size())
+                 ? per_scene *
+                       static_cast<int>(training_scene_ids(config, model.scenes(), u.fold).size())
                  : 1;
   }
   Progress progress(options.out_dir / "progress.json", total, options.progress_line);
@@ -672,9 +807,9 @@ RunSummary run_experiment(const ExperimentConfig& config, const std::string& con
   for (const Unit& u : mine) (u.kind == UnitKind::kVisionTest ? stage2 : stage1).push_back(&u);
   FoldModels folds;
   std::mutex folds_mutex;
+  Journal journal(state_dir(options.out_dir) / "journal", options.sync_interval_s, true);
   auto run_unit = [&](const Unit& u) {
-    const fs::path file =
-        state_dir(options.out_dir) / (u.id + (u.kind == UnitKind::kTrain ? ".json" : ".csv"));
+    const fs::path file = state_dir(options.out_dir) / (u.id + ".json");
     if (u.kind == UnitKind::kTrain) {
       TrainState st;
       load_train_state(file, config, &st);
@@ -686,23 +821,24 @@ RunSummary run_experiment(const ExperimentConfig& config, const std::string& con
       folds.learners[u.fold] = std::move(st.learner);
       return;
     }
-    if (load_unit_record(file)) {
+    if (journal.find(u.id)) {
       progress.add_done(1);
       return;
     }
     const TrialRecord r = run_test_unit(model, u, folds);
-    write_file_atomic(file, trials_csv_row(r));
+    journal.append(u.id, r);
     ++ran;
     progress.add_done(1);
   };
   parallel_for(options.jobs, stage1.size(), [&](size_t i) { run_unit(*stage1[i]); });
   parallel_for(options.jobs, stage2.size(), [&](size_t i) { run_unit(*stage2[i]); });
+  journal.sync();
   progress.finish();
 
   RunSummary summary;
   summary.grasps_run = ran.load();
   Collected collected;
-  summary.complete = collect_state(options.out_dir, config, mine, &collected);
+  summary.complete = collect_state(options.out_dir, config, mine, journal, &collected);
   summary.grasps = static_cast<int>(collected.records.size());
   if (!summary.complete) throw RunFailure("run incomplete: a unit's state is missing");
   if (options.shard_count == 1) {
@@ -763,15 +899,16 @@ RunSummary merge_parts(const std::vector<fs::path>& parts, const fs::path& out_d
   bool complete = true;
   for (const fs::path& p : parts) {
     Collected part;
-    collect_state(p, config, units, &part);  // each part holds only its own units
+    const Journal journal(state_dir(p) / "journal", 0, false);
+    collect_state(p, config, units, journal, &part);  // each part holds only its own units
     collected.records.insert(collected.records.end(), part.records.begin(), part.records.end());
     for (auto& [fold, m] : part.models) collected.models[fold] = m;
   }
   // Every unit exactly once.
   std::set<std::string> keys;
   for (const auto& r : collected.records) {
-    const std::string key = std::to_string(r.fold) + r.phase + r.controller + std::to_string(r.trial) +
-                            "/" + std::to_string(r.fingers);
+    const std::string key = std::to_string(r.fold) + r.phase + r.controller +
+                            std::to_string(r.trial) + "/" + std::to_string(r.fingers);
     if (!keys.insert(key).second) throw BadInput("merge: parts overlap (" + key + " twice)");
   }
   int expected = 0;
@@ -785,6 +922,21 @@ RunSummary merge_parts(const std::vector<fs::path>& parts, const fs::path& out_d
   if (!complete) {
     throw BadInput("merge: the parts hold " + std::to_string(collected.records.size()) + " of " +
                    std::to_string(expected) + " grasps; finish every shard first");
+  }
+  // The target is a new folder, or a previous merge of the same parts (merging again is
+  // idempotent); never a folder holding another run.
+  {
+    std::error_code ec;
+    const fs::path cfg = out_dir / "config.toml";
+    if (fs::exists(cfg, ec) && read_file(cfg, "--out") != config_toml) {
+      throw BadInput("--out: " + out_dir.string() + " holds a run of a different configuration");
+    }
+    if (fs::exists(out_dir / "part.json", ec)) {
+      throw BadInput("--out: " + out_dir.string() + " is a shard's folder, not a merge target");
+    }
+    if (!fs::exists(cfg, ec) && fs::is_directory(out_dir, ec) && !fs::is_empty(out_dir, ec)) {
+      throw BadInput("--out: " + out_dir.string() + " is not empty");
+    }
   }
   make_dirs(out_dir);
   make_dirs(state_dir(out_dir));

@@ -23,6 +23,7 @@ struct RunOptions {
   int shard_count = 1;
   bool progress_line = false;  // one updating line on stderr (a terminal)
   int checkpoint_every = 5;    // training trials between learner checkpoints
+  double sync_interval_s = 1.0;  // journal fdatasync at most this often (group commit)
 };
 
 struct RunSummary {

@@ -85,7 +85,8 @@ struct ExperimentConfig {
   void visit(V& v) {
     v.section("");
     v.field("name", name, "experiment name (used in the default output folder)");
-    v.field("seed", seed, "master seed of every random stream", 0, INT64_MAX);
+    // 2^53 - 1: every seed is exactly representable in JSON readers that use doubles.
+    v.field("seed", seed, "master seed of every random stream", 0, 9007199254740991);
     v.field("kind", kind, "experiment kind", {"online", "crossval", "native"});
     v.section("scene");
     scene.visit(v);

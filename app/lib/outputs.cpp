@@ -56,9 +56,8 @@ nlohmann::json make_results(const ExperimentConfig& c, const std::vector<TrialRe
     f["train"] = error_stats(select(records, [&](const TrialRecord& r) {
       return r.controller == "vision" && r.phase == "train" && r.fold == k;
     }));
-    f["test"] = error_stats(select(records, [&](const TrialRecord& r) {
-      return is_vision_eval(c, r) && r.fold == k;
-    }));
+    f["test"] = error_stats(
+        select(records, [&](const TrialRecord& r) { return is_vision_eval(c, r) && r.fold == k; }));
     j["folds"].push_back(f);
   }
   const auto eval = select(records, [&](const TrialRecord& r) { return is_vision_eval(c, r); });
@@ -75,9 +74,8 @@ nlohmann::json make_results(const ExperimentConfig& c, const std::vector<TrialRe
   summary["per_object"] = nlohmann::json::object();
   summary["finger_choice"] = nlohmann::json::object();
   for (const std::string& obj : c.scene.objects) {
-    const auto rows = select(records, [&](const TrialRecord& r) {
-      return is_vision_eval(c, r) && r.object == obj;
-    });
+    const auto rows = select(
+        records, [&](const TrialRecord& r) { return is_vision_eval(c, r) && r.object == obj; });
     nlohmann::json st = error_stats(rows);
     int rec = 0, two = 0, three = 0;
     for (const TrialRecord* r : rows) {

@@ -14,7 +14,8 @@
 namespace graspcue::app {
 
 // results.json (CONTRACT.md). `symmetry` maps object names to their symmetry periods.
-nlohmann::json make_results(const ExperimentConfig& config, const std::vector<TrialRecord>& records);
+nlohmann::json make_results(const ExperimentConfig& config,
+                            const std::vector<TrialRecord>& records);
 
 std::string trials_csv(const std::vector<TrialRecord>& records);
 

@@ -29,8 +29,11 @@ void Progress::report(bool force) {
   const int done = done_.load();
   const double rate = elapsed > 0 ? done / elapsed : 0.0;
   const double eta = rate > 0 ? (total_ - done) / rate : -1.0;
-  nlohmann::json j = {{"done", done},       {"total", total_},  {"elapsed_s", elapsed},
-                      {"rate_per_s", rate}, {"finished", false}};
+  nlohmann::json j = {{"done", done},
+                      {"total", total_},
+                      {"elapsed_s", elapsed},
+                      {"rate_per_s", rate},
+                      {"finished", false}};
   j["eta_s"] = eta >= 0 ? nlohmann::json(eta) : nlohmann::json(nullptr);
   try {
     write_file_atomic(path_, j.dump() + "\n");

@@ -1,6 +1,7 @@
 #include "app/lib/records.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -12,16 +13,35 @@
 namespace graspcue::app {
 namespace {
 
-const char* kColumns[] = {"fold", "phase", "trial", "controller", "object", "object_x_m",
-                          "object_y_m", "object_yaw_deg", "fingers", "initial_orientation_deg",
-                          "recommended_orientation_deg", "final_orientation_deg", "error_deg",
-                          "correct", "mu0", "probes", "stable", "outlier",
-                          "recorded_orientation_deg", "feature_id", "model_features",
-                          "hand_center_error_m", "sim_steps", "new_features"};
+const char* kColumns[] = {"fold",
+                          "phase",
+                          "trial",
+                          "controller",
+                          "object",
+                          "object_x_m",
+                          "object_y_m",
+                          "object_yaw_deg",
+                          "fingers",
+                          "initial_orientation_deg",
+                          "recommended_orientation_deg",
+                          "final_orientation_deg",
+                          "error_deg",
+                          "correct",
+                          "mu0",
+                          "probes",
+                          "stable",
+                          "outlier",
+                          "recorded_orientation_deg",
+                          "feature_id",
+                          "model_features",
+                          "hand_center_error_m",
+                          "sim_steps",
+                          "new_features"};
 constexpr int kNumColumns = sizeof(kColumns) / sizeof(kColumns[0]);
 
 std::string num(double x, int decimals) {
-  char buf[64];
+  // Large enough for any finite double in %f (309 integer digits) plus the decimals.
+  char buf[400];
   std::snprintf(buf, sizeof buf, "%.*f", decimals, x);
   std::string s = buf;
   if (s == "-0" || s.find_first_not_of("-0.") == std::string::npos) {
@@ -82,14 +102,14 @@ std::string trials_csv_header() {
 std::string trials_csv_row(const TrialRecord& r) {
   std::ostringstream o;
   o << r.fold << ',' << r.phase << ',' << r.trial << ',' << r.controller << ',' << field(r.object)
-    << ',' << num(r.object_x_m, 6) << ',' << num(r.object_y_m, 6) << ','
-    << num(r.object_yaw_deg, 4) << ',' << r.fingers << ',' << num(r.initial_orientation_deg, 4)
-    << ',' << opt(r.recommended_orientation_deg, 4) << ',' << num(r.final_orientation_deg, 4)
-    << ',' << opt(r.error_deg, 4) << ',' << (r.correct ? (*r.correct ? "1" : "0") : "") << ','
-    << opt(r.mu0, 6) << ',' << r.probes << ',' << (r.stable ? 1 : 0) << ','
-    << (r.outlier ? 1 : 0) << ',' << opt(r.recorded_orientation_deg, 4) << ',' << r.feature_id
-    << ',' << r.model_features << ',' << num(r.hand_center_error_m, 6) << ',' << r.sim_steps
-    << ',' << (r.new_features ? 1 : 0) << '\n';
+    << ',' << num(r.object_x_m, 6) << ',' << num(r.object_y_m, 6) << ',' << num(r.object_yaw_deg, 4)
+    << ',' << r.fingers << ',' << num(r.initial_orientation_deg, 4) << ','
+    << opt(r.recommended_orientation_deg, 4) << ',' << num(r.final_orientation_deg, 4) << ','
+    << opt(r.error_deg, 4) << ',' << (r.correct ? (*r.correct ? "1" : "0") : "") << ','
+    << opt(r.mu0, 6) << ',' << r.probes << ',' << (r.stable ? 1 : 0) << ',' << (r.outlier ? 1 : 0)
+    << ',' << opt(r.recorded_orientation_deg, 4) << ',' << r.feature_id << ',' << r.model_features
+    << ',' << num(r.hand_center_error_m, 6) << ',' << r.sim_steps << ',' << (r.new_features ? 1 : 0)
+    << '\n';
   return o.str();
 }
 
@@ -101,43 +121,66 @@ TrialRecord parse_trials_csv_row(const std::string& line_in, const std::string& 
     throw BadInput(origin + ": expected " + std::to_string(kNumColumns) + " columns, got " +
                    std::to_string(f.size()));
   }
+  // Every numeric column holds a bounded quantity (metres, degrees, counts); a magnitude above
+  // 1e12 cannot come from trials_csv_row and would not print back identically.
   auto number = [&](int i) {
     char* end = nullptr;
     const double v = std::strtod(f[i].c_str(), &end);
-    if (f[i].empty() || *end != '\0' || !std::isfinite(v)) {
+    if (f[i].empty() || *end != '\0' || !std::isfinite(v) || std::fabs(v) > 1e12) {
       throw BadInput(origin + ": column " + kColumns[i] + ": '" + f[i] + "' is not a number");
     }
     return v;
+  };
+  auto integer = [&](int i) {
+    char* end = nullptr;
+    errno = 0;
+    const long long v = std::strtoll(f[i].c_str(), &end, 10);
+    if (f[i].empty() || *end != '\0' || errno == ERANGE || v < -1000000000LL || v > 1000000000000LL) {
+      throw BadInput(origin + ": column " + kColumns[i] + ": '" + f[i] + "' is not an integer");
+    }
+    return v;
+  };
+  auto flag = [&](int i) {
+    if (f[i] != "0" && f[i] != "1") {
+      throw BadInput(origin + ": column " + kColumns[i] + ": '" + f[i] + "' is not 0 or 1");
+    }
+    return f[i] == "1";
   };
   auto optional = [&](int i) -> std::optional<double> {
     if (f[i].empty()) return std::nullopt;
     return number(i);
   };
+  if (f[1] != "train" && f[1] != "test") {
+    throw BadInput(origin + ": column phase: '" + f[1] + "' is not train or test");
+  }
+  if (f[3] != "native2" && f[3] != "native3" && f[3] != "vision") {
+    throw BadInput(origin + ": column controller: '" + f[3] + "' is not native2, native3 or vision");
+  }
   TrialRecord r;
-  r.fold = static_cast<int>(number(0));
+  r.fold = static_cast<int>(integer(0));
   r.phase = f[1];
-  r.trial = static_cast<int>(number(2));
+  r.trial = static_cast<int>(integer(2));
   r.controller = f[3];
   r.object = f[4];
   r.object_x_m = number(5);
   r.object_y_m = number(6);
   r.object_yaw_deg = number(7);
-  r.fingers = static_cast<int>(number(8));
+  r.fingers = static_cast<int>(integer(8));
   r.initial_orientation_deg = number(9);
   r.recommended_orientation_deg = optional(10);
   r.final_orientation_deg = number(11);
   r.error_deg = optional(12);
-  if (!f[13].empty()) r.correct = number(13) != 0;
+  if (!f[13].empty()) r.correct = flag(13);
   r.mu0 = optional(14);
-  r.probes = static_cast<int>(number(15));
-  r.stable = number(16) != 0;
-  r.outlier = number(17) != 0;
+  r.probes = static_cast<int>(integer(15));
+  r.stable = flag(16);
+  r.outlier = flag(17);
   r.recorded_orientation_deg = optional(18);
-  r.feature_id = static_cast<int>(number(19));
-  r.model_features = static_cast<int>(number(20));
+  r.feature_id = static_cast<int>(integer(19));
+  r.model_features = static_cast<int>(integer(20));
   r.hand_center_error_m = number(21);
-  r.sim_steps = static_cast<long long>(number(22));
-  r.new_features = number(23) != 0;
+  r.sim_steps = integer(22);
+  r.new_features = flag(23);
   return r;
 }
 

@@ -28,11 +28,20 @@ std::string html_escape(const std::string& s) {
   std::string o;
   for (char c : s) {
     switch (c) {
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '&': o += "&amp;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '&':
+        o += "&amp;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      default:
+        o += c;
     }
   }
   return o;
@@ -50,12 +59,13 @@ struct FeaturePlotData {
   int fingers = 0;
   double ksd = 0, threshold = 0;
   bool has_threshold = false;
-  std::vector<double> theta_f, theta_h;                     // super-threshold observations
-  std::vector<double> strength_correct, strength_false;     // every labelled observation
-  std::vector<std::array<double, 3>> components;           // mu_deg, kappa, p
+  std::vector<double> theta_f, theta_h;                  // super-threshold observations
+  std::vector<double> strength_correct, strength_false;  // every labelled observation
+  std::vector<std::array<double, 3>> components;         // mu_deg, kappa, p
 };
 
-std::vector<FeaturePlotData> best_features(const nlohmann::json& learner, double t_e, int per_model) {
+std::vector<FeaturePlotData> best_features(const nlohmann::json& learner, double t_e,
+                                           int per_model) {
   std::vector<FeaturePlotData> out;
   if (!learner.contains("models")) return out;
   for (const auto& m : learner["models"]) {
@@ -82,14 +92,16 @@ std::vector<FeaturePlotData> best_features(const nlohmann::json& learner, double
         }
       }
       for (const auto& c : f["mixture"]["components"]) {
-        d.components.push_back({c["mu_deg"].get<double>(), c["kappa"].get<double>(),
-                                c["p"].get<double>()});
+        d.components.push_back(
+            {c["mu_deg"].get<double>(), c["kappa"].get<double>(), c["p"].get<double>()});
       }
       if (d.has_threshold && !d.theta_f.empty()) feats.push_back(std::move(d));
     }
-    std::stable_sort(feats.begin(), feats.end(),
-                     [](const FeaturePlotData& a, const FeaturePlotData& b) { return a.ksd > b.ksd; });
-    for (int i = 0; i < per_model && i < static_cast<int>(feats.size()); ++i) out.push_back(feats[i]);
+    std::stable_sort(
+        feats.begin(), feats.end(),
+        [](const FeaturePlotData& a, const FeaturePlotData& b) { return a.ksd > b.ksd; });
+    for (int i = 0; i < per_model && i < static_cast<int>(feats.size()); ++i)
+      out.push_back(feats[i]);
   }
   return out;
 }
@@ -121,7 +133,7 @@ bool run_gnuplot(const fs::path& plots_dir, const std::string& script_name) {
 }
 
 struct Plot {
-  std::string file;   // svg name
+  std::string file;  // svg name
   std::string title;
   std::string caption;
 };
@@ -175,16 +187,18 @@ std::vector<std::string> write_report(const fs::path& dir, const ExperimentConfi
          << " fingers): super-threshold instances'\n"
          << "set xlabel 'theta_f (deg)'\nset ylabel 'theta_H (deg)'\nset xrange [0:360]\n"
          << "set yrange [0:360]\nset size square\nunset key\n"
-         << "plot '" << "fig5_" << tag << "_points.csv' using 1:2 with points pt 7 ps 0.5\n"
+         << "plot '"
+         << "fig5_" << tag << "_points.csv' using 1:2 with points pt 7 ps 0.5\n"
          << "set title 'von Mises mixture of Delta theta (r = 1 + density)'\n"
          << "set xrange [-3:3]\nset yrange [-3:3]\nset xlabel ''\nset ylabel ''\n"
          << "set parametric\nset trange [0:2*pi]\n"
-         << "plot cos(t),sin(t) lc rgb 'gray', '" << "fig5_" << tag
-         << "_mixture.csv' using 1:2 with lines lw 2\n"
+         << "plot cos(t),sin(t) lc rgb 'gray', '"
+         << "fig5_" << tag << "_mixture.csv' using 1:2 with lines lw 2\n"
          << "unset parametric\nunset multiplot\nset size nosquare\nset key outside right\n"
          << "unset xrange\nunset yrange\nset autoscale\n";
-      figures.push_back({svg5, "Fig. 5: feature " + std::to_string(f.id) + ", " +
-                                   std::to_string(f.fingers) + " fingers",
+      figures.push_back({svg5,
+                         "Fig. 5: feature " + std::to_string(f.id) + ", " +
+                             std::to_string(f.fingers) + " fingers",
                          "Instances with s_f above the feature's threshold lie on lines of slope "
                          "+1 on the torus (theta_f, theta_H); the fitted von Mises mixture of "
                          "Delta theta = theta_H - theta_f has one mode per line."});
@@ -233,7 +247,8 @@ std::vector<std::string> write_report(const fs::path& dir, const ExperimentConfi
       }
       std::sort(e.begin(), e.end());
       std::ostringstream d;
-      for (size_t i = 0; i < e.size(); ++i) d << fmt(e[i], 3) << ',' << fmt(double(i + 1) / e.size(), 4) << '\n';
+      for (size_t i = 0; i < e.size(); ++i)
+        d << fmt(e[i], 3) << ',' << fmt(double(i + 1) / e.size(), 4) << '\n';
       if (e.empty()) d << "0,0\n";
       data_file("fig8_" + std::to_string(col) + ".csv", d.str());
       o << (col ? ", " : "plot ") << "'fig8_" << col << ".csv' using 1:2 with steps lw 2 title '"
@@ -261,10 +276,11 @@ std::vector<std::string> write_report(const fs::path& dir, const ExperimentConfi
       for (const std::string& ctrl : config.compare.controllers) {
         std::vector<double> m, p;
         for (const auto& r : records) {
-          const bool eval = ctrl == "vision" ? (r.controller == "vision" &&
-                                                (config.kind == "online" ? r.phase == "train"
-                                                                         : r.phase == "test"))
-                                             : r.controller == ctrl;
+          const bool eval =
+              ctrl == "vision"
+                  ? (r.controller == "vision" &&
+                     (config.kind == "online" ? r.phase == "train" : r.phase == "test"))
+                  : r.controller == ctrl;
           if (!eval || r.object != obj) continue;
           if (r.mu0) m.push_back(*r.mu0);
           p.push_back(r.probes);
@@ -282,7 +298,8 @@ std::vector<std::string> write_report(const fs::path& dir, const ExperimentConfi
     data_file("fig9_mu0.csv", mu.str().empty() ? "0,0,0,0,0,0\n" : mu.str());
     data_file("fig9_probes.csv", pr.str().empty() ? "0,0,0,0,0,0\n" : pr.str());
     const std::string xt = "set xtics (" + labels.str() + ") font ',9'\n";
-    gp << "set output 'fig9_mu0.svg.tmp'\nset title 'mu0 per controller and object (10/25/50/75/90 %)'\n"
+    gp << "set output 'fig9_mu0.svg.tmp'\nset title 'mu0 per controller and object (10/25/50/75/90 "
+          "%)'\n"
        << "set xlabel ''\nset ylabel 'mu0'\nset boxwidth 0.5\nset xrange [-0.7:" << x - 0.3 << "]\n"
        << xt << "plot 'fig9_mu0.csv' using 1:3:2:6:5 with candlesticks whiskerbars lw 1.5 notitle, "
        << "'' using 1:4:4:4:4 with candlesticks lt -1 lw 2 notitle\n"
@@ -304,7 +321,8 @@ std::vector<std::string> write_report(const fs::path& dir, const ExperimentConfi
     int series = 0;
     std::map<std::pair<int, int>, std::vector<const TrialRecord*>> streams;
     for (const auto& r : records) {
-      if (r.controller == "vision" && r.phase == "train") streams[{r.fold, r.fingers}].push_back(&r);
+      if (r.controller == "vision" && r.phase == "train")
+        streams[{r.fold, r.fingers}].push_back(&r);
     }
     for (const auto& [key, rows] : streams) {
       std::ostringstream d;
@@ -326,7 +344,8 @@ std::vector<std::string> write_report(const fs::path& dir, const ExperimentConfi
     if (series > 0) {
       gp << "set output 'learning_curve.svg.tmp'\nset title 'learning curve (correct rate over the "
             "last 20 training grasps)'\nset xlabel 'training grasp'\nset ylabel 'correct rate'\n"
-         << "set yrange [0:1.05]\n" << cmd.str() << "\nunset yrange\nset autoscale\n";
+         << "set yrange [0:1.05]\n"
+         << cmd.str() << "\nunset yrange\nset autoscale\n";
       figures.push_back({"learning_curve.svg", "Learning curve",
                          "Share of correct recommendations (start orientation within t_e of the "
                          "final one) over the last 20 grasps of each training stream."});
@@ -336,24 +355,39 @@ std::vector<std::string> write_report(const fs::path& dir, const ExperimentConfi
   gp << "unset output\n";
   write_file_atomic(plots / "report.gp", gp.str());
   written.push_back("plots/report.gp");
+  // gnuplot writes X.svg.tmp; a plot is accepted only when complete (gnuplot exits 0 even when
+  // its writes fail on a full disk), then written atomically and the temporary removed.
   bool have_plots = run_gnuplot(plots, "report.gp");
-  if (have_plots) {
-    for (const Plot& p : figures) {
-      std::error_code ec;
-      fs::rename(plots / (p.file + ".tmp"), plots / p.file, ec);
-      if (ec) {
-        have_plots = false;
-        break;
+  std::string failure;
+  for (const Plot& p : figures) {
+    const fs::path tmp = plots / (p.file + ".tmp");
+    std::error_code ec;
+    if (have_plots && failure.empty()) {
+      std::string svg;
+      if (fs::exists(tmp, ec)) svg = read_file(tmp, "report");
+      const auto end = svg.rfind("</svg>");
+      if (end == std::string::npos || svg.find_first_not_of(" \r\n", end + 6) != std::string::npos) {
+        failure = "cannot write " + (plots / p.file).string() + ": incomplete gnuplot output";
+      } else {
+        try {
+          write_file_atomic(plots / p.file, svg);
+          written.push_back("plots/" + p.file);
+        } catch (const RunFailure& e) {
+          failure = e.what();
+        }
       }
-      written.push_back("plots/" + p.file);
     }
-  } else {
+    fs::remove(tmp, ec);
+  }
+  if (!failure.empty()) throw RunFailure(failure);
+  if (!have_plots) {
     log_warn("gnuplot failed or is not installed: report.html is written without plots");
   }
 
   std::ostringstream h;
   h << "<!DOCTYPE html>\n<html><head><meta charset='utf-8'><title>graspcue: "
-    << html_escape(config.name) << "</title>\n<style>body{font-family:sans-serif;max-width:1100px;"
+    << html_escape(config.name)
+    << "</title>\n<style>body{font-family:sans-serif;max-width:1100px;"
        "margin:2em auto;color:#222}table{border-collapse:collapse;margin:1em 0}td,th{border:1px "
        "solid #bbb;padding:3px 8px;text-align:right}th{background:#eee}figure{margin:2em 0}"
        "figcaption{color:#555;max-width:640px}</style></head><body>\n"

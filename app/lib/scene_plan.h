@@ -11,8 +11,8 @@
 namespace graspcue::app {
 
 struct Scene {
-  int index = 0;  // global, 0-based; the "trial" key of every random stream of this scene
-  int fold = 0;   // cross-validation fold (0 for online and native runs)
+  int index = 0;         // global, 0-based; the "trial" key of every random stream of this scene
+  int fold = 0;          // cross-validation fold (0 for online and native runs)
   int object_index = 0;  // into scene.objects
   std::string object;    // as configured (built-in name or mesh path)
   Pose2D pose;

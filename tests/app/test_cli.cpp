@@ -61,7 +61,8 @@ TEST(Cli, ConfigShowPrintsResolvedToml) {
 }
 
 TEST(Cli, ConfigShowOfAFileRoundTrips) {
-  const fs::path f = fs::temp_directory_path() / ("graspcue_cfg_" + std::to_string(::getpid()) + ".toml");
+  const fs::path f =
+      fs::temp_directory_path() / ("graspcue_cfg_" + std::to_string(::getpid()) + ".toml");
   Proc first = run("config show --set seed=3");
   { std::ofstream(f) << first.out; }
   Proc second = run("config show " + f.string());
@@ -71,18 +72,19 @@ TEST(Cli, ConfigShowOfAFileRoundTrips) {
 }
 
 TEST(Cli, BadInputIsExitTwoWithOneLine) {
-  const fs::path f = fs::temp_directory_path() / ("graspcue_bad_" + std::to_string(::getpid()) + ".toml");
+  const fs::path f =
+      fs::temp_directory_path() / ("graspcue_bad_" + std::to_string(::getpid()) + ".toml");
   { std::ofstream(f) << "seed = 1\n[scene\n"; }
   struct Case {
     std::string args, needle;
   };
-  for (const Case& c : {Case{"config show --set no.such.key=1", "no.such.key"},
-                        Case{"config show --set scene.trials_per_object=-1", "scene.trials_per_object"},
-                        Case{"config show " + f.string(), f.string() + ":2:"},
-                        Case{"config show /no/such/file.toml", "/no/such/file.toml"},
-                        Case{"config show --set seed=x", "--set seed"},
-                        Case{"--no-such-flag", "no-such-flag"},
-                        Case{"no-such-command", "no-such-command"}}) {
+  for (const Case& c :
+       {Case{"config show --set no.such.key=1", "no.such.key"},
+        Case{"config show --set scene.trials_per_object=-1", "scene.trials_per_object"},
+        Case{"config show " + f.string(), f.string() + ":2:"},
+        Case{"config show /no/such/file.toml", "/no/such/file.toml"},
+        Case{"config show --set seed=x", "--set seed"}, Case{"--no-such-flag", "no-such-flag"},
+        Case{"no-such-command", "no-such-command"}}) {
     Proc r = run(c.args);
     EXPECT_EQ(r.code, 2) << c.args << ": " << r.err;
     EXPECT_EQ(lines(r.err), 1) << c.args << ": " << r.err;

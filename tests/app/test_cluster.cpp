@@ -30,10 +30,12 @@ const fs::path kSource = GRASPCUE_SOURCE_DIR;
 
 // One object, three scenes of the default cross-validation (vision + native controllers), tiny
 // images: every shard has work (2 training folds with their tests, plus native grasps).
-const std::vector<std::string> kTinySet = {
-    "--set", "scene.objects=[\"box\"]", "--set", "scene.trials_per_object=3",
-    "--set", "render.spp=2",            "--set", "render.width=160",
-    "--set", "render.height=120",       "--set", "render.view_width_m=0.16"};
+const std::vector<std::string> kTinySet = {"--set", "scene.objects=[\"box\"]",
+                                           "--set", "scene.trials_per_object=3",
+                                           "--set", "render.spp=2",
+                                           "--set", "render.width=160",
+                                           "--set", "render.height=120",
+                                           "--set", "render.view_width_m=0.16"};
 constexpr int kShards = 3;
 
 std::string shell_quote(const std::string& s) {
@@ -47,9 +49,11 @@ struct ShellResult {
   std::string output;  // stdout and stderr
 };
 
-ShellResult sh(const std::string& command) {
+// Runs `command` with /bin/sh; stderr goes to `output` too unless `stderr_too` is false (then it
+// goes to the test's stderr).
+ShellResult sh(const std::string& command, bool stderr_too = true) {
   ShellResult r;
-  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
+  FILE* pipe = ::popen((stderr_too ? command + " 2>&1" : command).c_str(), "r");
   if (pipe == nullptr) return r;
   char buf[4096];
   size_t n = 0;
@@ -77,9 +81,9 @@ class LocalCluster {
                 " start " + shell_quote(dir_.string()));
   }
   ~LocalCluster() {
-    const ShellResult stop = sh("bash " +
-                                shell_quote((kSource / "scripts/slurm-local-cluster.sh").string()) +
-                                " stop " + shell_quote(dir_.string()));
+    const ShellResult stop =
+        sh("bash " + shell_quote((kSource / "scripts/slurm-local-cluster.sh").string()) + " stop " +
+           shell_quote(dir_.string()));
     if (stop.code != 0) ADD_FAILURE() << "stopping the cluster failed: " << stop.output;
   }
   LocalCluster(const LocalCluster&) = delete;
@@ -113,9 +117,9 @@ std::vector<std::string> job_states(const std::string& id) {
 }
 
 bool is_final(const std::string& state) {
-  return state == "COMPLETED" || state == "FAILED" || state == "CANCELLED" ||
-         state == "TIMEOUT" || state == "NODE_FAIL" || state == "OUT_OF_MEMORY" ||
-         state == "BOOT_FAIL" || state == "DEADLINE" || state == "PREEMPTED";
+  return state == "COMPLETED" || state == "FAILED" || state == "CANCELLED" || state == "TIMEOUT" ||
+         state == "NODE_FAIL" || state == "OUT_OF_MEMORY" || state == "BOOT_FAIL" ||
+         state == "DEADLINE" || state == "PREEMPTED";
 }
 
 // Removes a folder when destroyed; declared before the cluster so that it runs after the daemons
@@ -136,14 +140,15 @@ TEST(Cluster, SlurmArrayAndDependentMergeEqualTheUnshardedRun) {
   ASSERT_EQ(::geteuid(), 0u)
       << "this test starts slurmctld, slurmd and munged and must run as root; "
          "set GRASPCUE_NO_SLURM=1 to skip it explicitly";
-  for (const char* tool : {"sbatch", "scontrol", "sinfo", "slurmctld", "slurmd", "munged",
-                           "mungekey", "runuser"}) {
+  for (const char* tool :
+       {"sbatch", "scontrol", "sinfo", "slurmctld", "slurmd", "munged", "mungekey", "runuser"}) {
     ASSERT_TRUE(on_path(tool))
         << tool << " not found: install Debian's slurm-wlm and munge with "
         << "GRASPCUE_WITH_SLURM=1 bash scripts/install-deps.sh, or set GRASPCUE_NO_SLURM=1 to skip";
   }
 
-  const fs::path base = fs::temp_directory_path() / ("graspcue_cluster_" + std::to_string(::getpid()));
+  const fs::path base =
+      fs::temp_directory_path() / ("graspcue_cluster_" + std::to_string(::getpid()));
   fs::remove_all(base);
   fs::create_directories(base);
   const RemoveWhenDone cleanup{base};
@@ -167,7 +172,7 @@ TEST(Cluster, SlurmArrayAndDependentMergeEqualTheUnshardedRun) {
   std::string submit = "bash " + shell_quote((kSource / "scripts/slurm/submit.sh").string()) +
                        " - " + shell_quote(outroot.string()) + " " + std::to_string(kShards);
   for (const std::string& a : kTinySet) submit += " " + shell_quote(a);
-  const ShellResult submitted = sh(submit + " 2>/dev/null");
+  const ShellResult submitted = sh(submit, /*stderr_too=*/false);  // stdout: "ARRAY MERGE"
   ASSERT_EQ(submitted.code, 0) << submitted.output;
   std::string array_job, merge_job;
   std::istringstream(submitted.output) >> array_job >> merge_job;
@@ -180,6 +185,8 @@ TEST(Cluster, SlurmArrayAndDependentMergeEqualTheUnshardedRun) {
     const std::vector<std::string> s = job_states(merge_job);
     merge_state = s.empty() ? "" : s.front();
     if (is_final(merge_state)) break;
+    // MinJobAge (600 s) keeps finished jobs visible, so an unknown job is an error, not "done".
+    ASSERT_FALSE(s.empty()) << "scontrol does not know merge job '" << merge_job << "'";
     std::this_thread::sleep_for(std::chrono::seconds(1));
   }
   std::string logs;

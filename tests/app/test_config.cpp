@@ -43,8 +43,9 @@ TEST(Config, DefaultsMatchTheContract) {
 }
 
 TEST(Config, FileThenSetOverrides) {
-  ExperimentConfig c = resolve_config(text("seed = 5\n[scene]\ntrials_per_object = 3\n",
-                                           {"seed=9", "scene.objects=[\"box\"]", "grasp.fingers=3"}));
+  ExperimentConfig c =
+      resolve_config(text("seed = 5\n[scene]\ntrials_per_object = 3\n",
+                          {"seed=9", "scene.objects=[\"box\"]", "grasp.fingers=3"}));
   EXPECT_EQ(c.seed, 9);
   EXPECT_EQ(c.scene.trials_per_object, 3);
   EXPECT_EQ(c.scene.objects, std::vector<std::string>{"box"});
@@ -115,9 +116,9 @@ TEST(Config, MalformedSetIsNamed) {
 }
 
 TEST(Config, PrintedTomlResolvesToTheSameConfiguration) {
-  ExperimentConfig a = resolve_config(
-      text("", {"seed=42", "scene.pose_jitter_m=0.0123456789", "name=\"q\\\"uote\"",
-                "grasp.fingers=2", "learning.outlier_fraction=0.2"}));
+  ExperimentConfig a =
+      resolve_config(text("", {"seed=42", "scene.pose_jitter_m=0.0123456789", "name=\"q\\\"uote\"",
+                               "grasp.fingers=2", "learning.outlier_fraction=0.2"}));
   const std::string printed = config_to_toml(a);
   ExperimentConfig b = resolve_config(text(printed));
   EXPECT_EQ(config_to_toml(b), printed);

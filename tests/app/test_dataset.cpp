@@ -144,9 +144,9 @@ TEST(Dataset, ReadsBackAndIsDeterministic) {
   const auto& head = rows[0];
   std::map<std::string, size_t> col;
   for (size_t i = 0; i < head.size(); ++i) col[head[i]] = i;
-  for (const char* c : {"image_id", "file_name", "object", "pose_x_m", "pose_y_m",
-                        "pose_yaw_deg", "fingers", "theta_H_deg", "mu0", "probes", "noise", "seed",
-                        "g2_theta_H_deg", "g3_theta_H_deg"}) {
+  for (const char* c :
+       {"image_id", "file_name", "object", "pose_x_m", "pose_y_m", "pose_yaw_deg", "fingers",
+        "theta_H_deg", "mu0", "probes", "noise", "seed", "g2_theta_H_deg", "g3_theta_H_deg"}) {
     ASSERT_TRUE(col.count(c)) << "labels.csv lacks column " << c;
   }
 
@@ -262,8 +262,7 @@ TEST(Dataset, ReadsBackAndIsDeterministic) {
   EXPECT_EQ(manifest["schema"], 1);
   EXPECT_EQ(manifest["seed"], 1);
   EXPECT_EQ(manifest["depth"]["scale_m_per_unit"], 0.001);
-  EXPECT_NE(manifest["config"].get<std::string>().find("trials_per_object = 2"),
-            std::string::npos);
+  EXPECT_NE(manifest["config"].get<std::string>().find("trials_per_object = 2"), std::string::npos);
   const auto files = dataset_files(a);
   EXPECT_EQ(files.size(), 4u * 3u + 2u);
   ASSERT_EQ(manifest["files"].size(), files.size());
@@ -321,10 +320,11 @@ TEST(Dataset, ResumeRestoresLostFilesAndRefusesOtherConfigs) {
 TEST(Dataset, FixedFingerCountAndBadInput) {
   TempDir tmp;
   const fs::path a = tmp.path / "a";
-  Proc r = run("dataset --set 'scene.objects=[\"cube\"]' --set scene.trials_per_object=1 "
-               "--set kind='\"native\"' --set render.spp=1 --set render.width=64 "
-               "--set render.height=48 --set grasp.fingers=3 --out " +
-               a.string() + " --json");
+  Proc r =
+      run("dataset --set 'scene.objects=[\"cube\"]' --set scene.trials_per_object=1 "
+          "--set kind='\"native\"' --set render.spp=1 --set render.width=64 "
+          "--set render.height=48 --set grasp.fingers=3 --out " +
+          a.string() + " --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto rows = read_csv(a / "labels.csv");
   ASSERT_EQ(rows.size(), 2u);

@@ -30,10 +30,12 @@ using graspcue::testing::slurp;
 
 // The small configuration of test_experiment: two objects, 3 scenes each, training state,
 // native grasps, the report with its plots (gnuplot).
-const std::vector<std::string> kSmall = {
-    "--set", "scene.objects=[\"box\",\"triangle\"]", "--set", "scene.trials_per_object=3", "--set",
-    "render.spp=2", "--set", "render.width=160", "--set", "render.height=120", "--set",
-    "render.view_width_m=0.16"};
+const std::vector<std::string> kSmall = {"--set", "scene.objects=[\"box\",\"triangle\"]",
+                                         "--set", "scene.trials_per_object=3",
+                                         "--set", "render.spp=2",
+                                         "--set", "render.width=160",
+                                         "--set", "render.height=120",
+                                         "--set", "render.view_width_m=0.16"};
 
 std::vector<std::string> experiment(const fs::path& out, bool resume) {
   std::vector<std::string> args = {"experiment", "--out", out.string()};
@@ -48,7 +50,8 @@ bool skip_requested() {
 }
 
 fs::path fresh_dir(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("graspcue_disk_" + name + "_" + std::to_string(::getpid()));
+  fs::path d =
+      fs::temp_directory_path() / ("graspcue_disk_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -89,7 +92,9 @@ class Tmpfs {
   std::string error_;
 };
 
-int fields(const std::string& line) { return 1 + static_cast<int>(std::count(line.begin(), line.end(), ',')); }
+int fields(const std::string& line) {
+  return 1 + static_cast<int>(std::count(line.begin(), line.end(), ','));
+}
 
 // Checks that nothing in `dir` is half-written: every JSON file parses, every CSV file consists of
 // complete lines (ends with a newline, every line as many fields as the first, journal rows as many
@@ -104,7 +109,8 @@ std::string check_no_partial_files(const fs::path& dir, int trial_fields) {
     const std::string text = slurp(p);
     if (p.extension() == ".json") {
       try {
-        (void)nlohmann::json::parse(text);
+        const nlohmann::json parsed = nlohmann::json::parse(text);
+        if (parsed.is_discarded()) bad << p << ": does not parse as JSON\n";
       } catch (const std::exception& ex) {
         bad << p << ": does not parse as JSON (" << ex.what() << ")\n";
       }
@@ -120,7 +126,8 @@ std::string check_no_partial_files(const fs::path& dir, int trial_fields) {
       while (std::getline(in, line)) {
         const int n = fields(line);
         if (expected < 0) expected = journal_row ? trial_fields : n;
-        if (n != expected) bad << p << ": a line with " << n << " fields, expected " << expected << "\n";
+        if (n != expected)
+          bad << p << ": a line with " << n << " fields, expected " << expected << "\n";
       }
     } else if (p.extension() == ".svg" || p.extension() == ".html") {
       // Written whole or not at all: a complete document ends with its closing tag.
@@ -141,14 +148,16 @@ size_t tmpfs_bytes(const fs::path& dir) {
 }
 
 TEST(Disk, FullDiskFailsCleanlyAndResumeAfterFreeingSpaceMatchesANormalRun) {
-  if (skip_requested()) GTEST_SKIP() << "GRASPCUE_NO_MOUNT=1: the tmpfs (full disk) test is skipped on request";
+  if (skip_requested())
+    GTEST_SKIP() << "GRASPCUE_NO_MOUNT=1: the tmpfs (full disk) test is skipped on request";
   ASSERT_EQ(::geteuid(), 0u) << "this test mounts a tiny tmpfs and must run as root; "
                                 "set GRASPCUE_NO_MOUNT=1 to skip it explicitly";
   const fs::path ref_root = fresh_dir("ref");
   const fs::path ref = ref_root / "run";
   const ProcessResult whole = run_binary(experiment(ref, false));
   ASSERT_EQ(whole.code, 0) << whole.err;
-  const int trial_fields = fields(slurp(ref / "trials.csv").substr(0, slurp(ref / "trials.csv").find('\n')));
+  const int trial_fields =
+      fields(slurp(ref / "trials.csv").substr(0, slurp(ref / "trials.csv").find('\n')));
   const size_t need = tmpfs_bytes(ref);
   ASSERT_GT(need, 64u * 1024) << "the small run should write more than a few pages";
 
@@ -163,9 +172,22 @@ TEST(Disk, FullDiskFailsCleanlyAndResumeAfterFreeingSpaceMatchesANormalRun) {
 
     const ProcessResult full = run_binary(experiment(out, false));
     EXPECT_EQ(full.code, 1) << full.err;
-    EXPECT_EQ(count_lines(full.err), 1) << "one line on stderr, got:\n" << full.err;
-    EXPECT_NE(full.err.find(out.string()), std::string::npos) << "names the path: " << full.err;
-    EXPECT_NE(full.err.find("No space left on device"), std::string::npos) << full.err;
+    // One error line naming the file and the reason. The only other lines allowed are warnings
+    // that the advisory progress.json could not be updated (when the disk fills up there first).
+    int errors = 0;
+    std::istringstream lines(full.err);
+    for (std::string line; std::getline(lines, line);) {
+      if (line.rfind("graspcue: error: ", 0) == 0 && line.find(out.string()) != std::string::npos &&
+          line.find("No space left on device") != std::string::npos) {
+        ++errors;
+      } else {
+        EXPECT_EQ(
+            line.rfind("graspcue: warning: cannot write " + (out / "progress.json").string(), 0),
+            0u)
+            << "unexpected line: " << line;
+      }
+    }
+    EXPECT_EQ(errors, 1) << full.err;
     ASSERT_TRUE(fs::exists(out / "config.toml")) << "the run started before the disk filled up";
     EXPECT_FALSE(fs::exists(out / "manifest.json")) << "an incomplete run has no manifest";
     EXPECT_EQ(check_no_partial_files(out, trial_fields), "");
@@ -200,7 +222,8 @@ TEST(Disk, AnOutputFolderThatCannotBeCreatedFailsWithOneLine) {
 }
 
 TEST(Disk, AReadOnlyFilesystemFailsWithOneLine) {
-  if (skip_requested()) GTEST_SKIP() << "GRASPCUE_NO_MOUNT=1: the read-only mount test is skipped on request";
+  if (skip_requested())
+    GTEST_SKIP() << "GRASPCUE_NO_MOUNT=1: the read-only mount test is skipped on request";
   ASSERT_EQ(::geteuid(), 0u) << "this test mounts a read-only tmpfs and must run as root; "
                                 "set GRASPCUE_NO_MOUNT=1 to skip it explicitly";
   // Root ignores permission bits, so "unwritable" is a read-only mount.

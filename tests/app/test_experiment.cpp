@@ -21,7 +21,8 @@ using graspcue::testing::run_binary;
 using graspcue::testing::slurp;
 
 fs::path fresh_dir(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("graspcue_exp_" + name + "_" + std::to_string(::getpid()));
+  fs::path d =
+      fs::temp_directory_path() / ("graspcue_exp_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   return d;
 }
@@ -53,8 +54,11 @@ std::vector<std::map<std::string, std::string>> read_csv(const fs::path& p) {
 
 // One object, fingers fixed to 2: training and test of both folds.
 const std::vector<std::string> kLearnSet = {
-    "--set", "scene.objects=[\"box\"]", "--set", "scene.trials_per_object=16", "--set",
-    "render.spp=2",   "--set", "grasp.fingers=2", "--set", "compare.controllers=[\"vision\",\"native2\"]"};
+    "--set", "scene.objects=[\"box\"]",
+    "--set", "scene.trials_per_object=16",
+    "--set", "render.spp=2",
+    "--set", "grasp.fingers=2",
+    "--set", "compare.controllers=[\"vision\",\"native2\"]"};
 
 std::vector<std::string> with(std::vector<std::string> base, const std::vector<std::string>& more) {
   base.insert(base.end(), more.begin(), more.end());
@@ -63,8 +67,8 @@ std::vector<std::string> with(std::vector<std::string> base, const std::vector<s
 
 TEST(Experiment, CrossValidationWritesEveryOutputSeparatesFoldsAndLearns) {
   const fs::path out = fresh_dir("learn");
-  ProcessResult r = run_binary(with({"experiment", "--out", out.string(), "--json", "--jobs", "2"},
-                                    kLearnSet));
+  ProcessResult r =
+      run_binary(with({"experiment", "--out", out.string(), "--json", "--jobs", "2"}, kLearnSet));
   ASSERT_EQ(r.code, 0) << r.err;
   for (const char* f : {"config.toml", "manifest.json", "trials.csv", "results.json", "report.html",
                         "progress.json"}) {
@@ -99,12 +103,14 @@ TEST(Experiment, CrossValidationWritesEveryOutputSeparatesFoldsAndLearns) {
   for (int fold : {0, 1}) {
     ASSERT_EQ(test_scenes[fold].size(), 16u);
     for (const std::string& s : test_scenes[fold]) {
-      EXPECT_EQ(train_scenes[fold].count(s), 0u) << "fold " << fold << " learned from test scene " << s;
+      EXPECT_EQ(train_scenes[fold].count(s), 0u)
+          << "fold " << fold << " learned from test scene " << s;
     }
   }
   // The learner of each fold holds exactly its training grasps, none of the test grasps.
   for (int fold : {0, 1}) {
-    const auto state = nlohmann::json::parse(slurp(out / ".state" / ("train-fold" + std::to_string(fold) + ".json")));
+    const auto state = nlohmann::json::parse(
+        slurp(out / ".state" / ("train-fold" + std::to_string(fold) + ".json")));
     for (const auto& model : state["learner"]["models"]) {
       if (model["fingers"] == 2) {
         EXPECT_EQ(model["instances"]["theta_hand_deg"].size(), 16u) << "fold " << fold;
@@ -128,10 +134,12 @@ TEST(Experiment, CrossValidationWritesEveryOutputSeparatesFoldsAndLearns) {
   fs::remove_all(out);
 }
 
-const std::vector<std::string> kSmall = {
-    "--set", "scene.objects=[\"box\",\"triangle\"]", "--set", "scene.trials_per_object=3", "--set",
-    "render.spp=2", "--set", "render.width=160", "--set", "render.height=120", "--set",
-    "render.view_width_m=0.16"};
+const std::vector<std::string> kSmall = {"--set", "scene.objects=[\"box\",\"triangle\"]",
+                                         "--set", "scene.trials_per_object=3",
+                                         "--set", "render.spp=2",
+                                         "--set", "render.width=160",
+                                         "--set", "render.height=120",
+                                         "--set", "render.view_width_m=0.16"};
 
 TEST(Experiment, JobsDoNotChangeResultsAndRerunsAreIdentical) {
   const fs::path a = fresh_dir("jobs1"), b = fresh_dir("jobs2");
@@ -149,20 +157,24 @@ TEST(Experiment, RefusesAnotherConfigurationOrALiveRunAndResumes) {
   ASSERT_EQ(run_binary(with({"experiment", "--out", out.string()}, kSmall)).code, 0);
   const std::string trials = slurp(out / "trials.csv"), results = slurp(out / "results.json");
   // Same folder, other configuration: refused, nothing changed.
-  ProcessResult other = run_binary(with(with({"experiment", "--out", out.string(), "--resume"}, kSmall),
-                                        {"--set", "seed=2"}));
+  ProcessResult other = run_binary(
+      with(with({"experiment", "--out", out.string(), "--resume"}, kSmall), {"--set", "seed=2"}));
   EXPECT_EQ(other.code, 2);
   EXPECT_NE(other.err.find("different configuration"), std::string::npos) << other.err;
   // Same configuration without --resume: refused.
   EXPECT_EQ(run_binary(with({"experiment", "--out", out.string()}, kSmall)).code, 2);
-  // Lose some committed units and the final files; --resume redoes exactly those.
-  int removed = 0;
-  for (const auto& e : fs::directory_iterator(out / ".state")) {
-    if (e.path().extension() == ".csv" && removed++ % 2 == 0) fs::remove(e.path());
+  // Lose the second half of the journal, cut inside a record (a torn write), and the final files;
+  // --resume drops the torn record and redoes exactly the lost units.
+  {
+    const fs::path journal = out / ".state" / "journal";
+    const std::string text = slurp(journal);
+    ASSERT_GT(text.size(), 100u);
+    fs::resize_file(journal, text.size() / 2 + 7);
   }
   fs::remove(out / "trials.csv");
   fs::remove(out / "results.json");
-  ProcessResult resumed = run_binary(with({"experiment", "--out", out.string(), "--resume", "--json"}, kSmall));
+  ProcessResult resumed =
+      run_binary(with({"experiment", "--out", out.string(), "--resume", "--json"}, kSmall));
   ASSERT_EQ(resumed.code, 0) << resumed.err;
   EXPECT_EQ(slurp(out / "trials.csv"), trials);
   EXPECT_EQ(slurp(out / "results.json"), results);
@@ -175,7 +187,8 @@ TEST(Experiment, RefusesAnotherConfigurationOrALiveRunAndResumes) {
 TEST(Experiment, SurvivesSigkillAtRandomMomentsAndResumesByteIdentical) {
   const fs::path ref = fresh_dir("killref"), out = fresh_dir("kill");
   ASSERT_EQ(run_binary(with({"experiment", "--out", ref.string()}, kSmall)).code, 0);
-  const fs::path log = fs::temp_directory_path() / ("graspcue_kill_log_" + std::to_string(::getpid()));
+  const fs::path log =
+      fs::temp_directory_path() / ("graspcue_kill_log_" + std::to_string(::getpid()));
   // Kill after increasing delays; each restart resumes what the previous one committed.
   int finished_code = -1;
   for (int attempt = 0; attempt < 12 && finished_code != 0; ++attempt) {
@@ -191,7 +204,8 @@ TEST(Experiment, SurvivesSigkillAtRandomMomentsAndResumesByteIdentical) {
     }
   }
   if (finished_code != 0) {
-    ProcessResult last = run_binary(with({"experiment", "--out", out.string(), "--resume"}, kSmall));
+    ProcessResult last =
+        run_binary(with({"experiment", "--out", out.string(), "--resume"}, kSmall));
     ASSERT_EQ(last.code, 0) << last.err;
   }
   for (const char* f : {"trials.csv", "results.json", "config.toml"}) {
@@ -222,7 +236,10 @@ TEST(Experiment, ShardsMergeToTheUnshardedRun) {
     parts.push_back(p);
   }
   // Incomplete or mismatched sets of parts are refused.
-  EXPECT_EQ(run_binary({"merge", "--out", fresh_dir("bad1").string(), parts[0].string(), parts[1].string()}).code, 2);
+  EXPECT_EQ(run_binary({"merge", "--out", fresh_dir("bad1").string(), parts[0].string(),
+                        parts[1].string()})
+                .code,
+            2);
   const fs::path other = fresh_dir("other");
   ASSERT_EQ(run_binary(with(with({"experiment", "--out", other.string(), "--shard", "3/3"}, kSmall),
                             {"--set", "seed=5"}))
@@ -246,13 +263,13 @@ TEST(Experiment, ShardsMergeToTheUnshardedRun) {
 
 TEST(Experiment, BadInputIsRefusedBeforeAnyOutput) {
   const fs::path out = fresh_dir("bad");
-  for (const auto& args : std::vector<std::vector<std::string>>{
-           {"--set", "no.such.key=1"},
-           {"--set", "scene.objects=[\"boxx\"]"},
-           {"--set", "scene.objects=[\"/no/such/mesh.obj\"]"},
-           {"--shard", "4/3"},
-           {"--shard", "x"},
-           {"--jobs", "0"}}) {
+  for (const auto& args :
+       std::vector<std::vector<std::string>>{{"--set", "no.such.key=1"},
+                                             {"--set", "scene.objects=[\"boxx\"]"},
+                                             {"--set", "scene.objects=[\"/no/such/mesh.obj\"]"},
+                                             {"--shard", "4/3"},
+                                             {"--shard", "x"},
+                                             {"--jobs", "0"}}) {
     ProcessResult r = run_binary(with({"experiment", "--out", out.string()}, args));
     EXPECT_EQ(r.code, 2) << args[1] << ": " << r.err;
     EXPECT_EQ(graspcue::testing::count_lines(r.err), 1) << r.err;

@@ -13,7 +13,8 @@ using graspcue::testing::run_binary;
 using graspcue::testing::slurp;
 
 nlohmann::json run(const std::string& name, const std::vector<std::string>& sets) {
-  const fs::path out = fs::temp_directory_path() / ("graspcue_repro_" + name + "_" + std::to_string(::getpid()));
+  const fs::path out =
+      fs::temp_directory_path() / ("graspcue_repro_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(out);
   std::vector<std::string> args = {"experiment", "--out", out.string(), "--jobs", "2"};
   for (const auto& s : sets) {
@@ -44,9 +45,9 @@ TEST(Reproduction, OneObjectLittleNoiseErrorIsOnTheOrderOfTheTrainingSpread) {
 TEST(Reproduction, OutliersDegradeGracefully) {
   nlohmann::json clean = run("clean", {"scene.objects=[\"box\"]", "scene.trials_per_object=40",
                                        "grasp.fingers=2", "compare.controllers=[\"vision\"]"});
-  nlohmann::json noisy = run("outliers", {"scene.objects=[\"box\"]", "scene.trials_per_object=40",
-                                          "grasp.fingers=2", "compare.controllers=[\"vision\"]",
-                                          "learning.outlier_fraction=0.2"});
+  nlohmann::json noisy =
+      run("outliers", {"scene.objects=[\"box\"]", "scene.trials_per_object=40", "grasp.fingers=2",
+                       "compare.controllers=[\"vision\"]", "learning.outlier_fraction=0.2"});
   const double c = clean["summary"]["test_correct_rate"].get<double>();
   const double o = noisy["summary"]["test_correct_rate"].get<double>();
   EXPECT_GT(o, 0.6) << noisy["summary"].dump();
@@ -57,17 +58,20 @@ TEST(Reproduction, OutliersDegradeGracefully) {
 // visual recommendation (orientation and finger count) the grasp quality is consistently high on
 // both, single-probe grasps become far more common, and grasps over 20 probes practically vanish.
 TEST(Reproduction, VisionGuidedGraspsAreConsistentlyGoodOnBoxesAndTriangles) {
-  nlohmann::json j = run("fig9", {"scene.objects=[\"box\",\"triangle\"]", "scene.trials_per_object=40"});
+  nlohmann::json j =
+      run("fig9", {"scene.objects=[\"box\",\"triangle\"]", "scene.trials_per_object=40"});
   const auto& c = j["controllers"];
   for (const char* obj : {"box", "triangle"}) {
     const auto& v = c["vision"]["per_object"][obj];
     const auto& n2 = c["native2"]["per_object"][obj];
     const auto& n3 = c["native3"]["per_object"][obj];
-    const double worst_native = std::max(n2["mu0_median"].get<double>(), n3["mu0_median"].get<double>());
+    const double worst_native =
+        std::max(n2["mu0_median"].get<double>(), n3["mu0_median"].get<double>());
     EXPECT_GT(worst_native, 0.5) << obj << ": one native controller fails on each object";
     EXPECT_LT(v["mu0_median"].get<double>(), 0.1) << obj << " " << v.dump();
     EXPECT_GT(v["single_probe_fraction"].get<double>(),
-              2 * std::max(n2["single_probe_fraction"].get<double>(), n3["single_probe_fraction"].get<double>()))
+              2 * std::max(n2["single_probe_fraction"].get<double>(),
+                           n3["single_probe_fraction"].get<double>()))
         << obj;
     EXPECT_LE(v["over20_fraction"].get<double>(), 0.05) << obj;
   }
