@@ -22,7 +22,7 @@ int fail(graspcue::ExitCode code, const std::string& message) {
 }
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run(int argc, char** argv) {
   using graspcue::ExitCode;
   CLI::App root{
       "graspcue: learning visual features that recommend grasp configurations "
@@ -82,4 +82,15 @@ int main(int argc, char** argv) {
     return fail(ExitCode::kFailed, std::string("internal error: ") + e.what());
   }
   return 0;
+}
+
+int main(int argc, char** argv) {
+  // Anything thrown while the CLI is being set up is still one line and exit code 1.
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    return fail(graspcue::ExitCode::kFailed, std::string("internal error: ") + e.what());
+  } catch (...) {
+    return fail(graspcue::ExitCode::kFailed, "internal error");
+  }
 }

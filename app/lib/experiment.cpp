@@ -6,13 +6,13 @@
 
 #include <atomic>
 #include <cerrno>
-#include <cstring>
-#include <functional>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -300,11 +300,11 @@ bool load_train_state(const fs::path& file, const ExperimentConfig& c, TrainStat
 
 // The journal of single-grasp units: DIR/.state/journal, append-only, one line per unit:
 //   UNIT_ID <tab> CHECK <tab> CSV_ROW
-// with CHECK the first 16 hex digits of SHA-256(UNIT_ID <tab> CSV_ROW). A record is written with one
-// write(2) before the next unit starts, so a killed process (SIGKILL) loses nothing it finished;
-// fdatasync runs at most once per `sync_interval_s` (group commit), so a power loss can lose at
-// most that window, which --resume redoes. Loading stops at the first torn or corrupt line and
-// truncates the file there: a damaged record is redone, never trusted.
+// with CHECK the first 16 hex digits of SHA-256(UNIT_ID <tab> CSV_ROW). A record is written with
+// one write(2) before the next unit starts, so a killed process (SIGKILL) loses nothing it
+// finished; fdatasync runs at most once per `sync_interval_s` (group commit), so a power loss can
+// lose at most that window, which --resume redoes. Loading stops at the first torn or corrupt line
+// and truncates the file there: a damaged record is redone, never trusted.
 class Journal {
  public:
   Journal(fs::path path, double sync_interval_s, bool writable)
@@ -505,7 +505,8 @@ class TrainLoop {
     if (radius > 0 && obs.segmentation.found) {
       for (int index : planes.salient()) {
         const double dx = index % planes.width() - obs.segmentation.centroid_col;
-        const double dy = index / planes.width() - obs.segmentation.centroid_row;
+        const int row = index / planes.width();
+        const double dy = row - obs.segmentation.centroid_row;
         if (dx * dx + dy * dy <= radius * radius) candidates.push_back(index);
       }
     }

@@ -21,8 +21,8 @@ struct RunOptions {
   int jobs = 1;
   int shard_index = 0;  // 0-based
   int shard_count = 1;
-  bool progress_line = false;  // one updating line on stderr (a terminal)
-  int checkpoint_every = 5;    // training trials between learner checkpoints
+  bool progress_line = false;    // one updating line on stderr (a terminal)
+  int checkpoint_every = 5;      // training trials between learner checkpoints
   double sync_interval_s = 1.0;  // journal fdatasync at most this often (group commit)
 };
 

@@ -135,7 +135,8 @@ TrialRecord parse_trials_csv_row(const std::string& line_in, const std::string& 
     char* end = nullptr;
     errno = 0;
     const long long v = std::strtoll(f[i].c_str(), &end, 10);
-    if (f[i].empty() || *end != '\0' || errno == ERANGE || v < -1000000000LL || v > 1000000000000LL) {
+    if (f[i].empty() || *end != '\0' || errno == ERANGE || v < -1000000000LL ||
+        v > 1000000000000LL) {
       throw BadInput(origin + ": column " + kColumns[i] + ": '" + f[i] + "' is not an integer");
     }
     return v;
@@ -154,7 +155,8 @@ TrialRecord parse_trials_csv_row(const std::string& line_in, const std::string& 
     throw BadInput(origin + ": column phase: '" + f[1] + "' is not train or test");
   }
   if (f[3] != "native2" && f[3] != "native3" && f[3] != "vision") {
-    throw BadInput(origin + ": column controller: '" + f[3] + "' is not native2, native3 or vision");
+    throw BadInput(origin + ": column controller: '" + f[3] +
+                   "' is not native2, native3 or vision");
   }
   TrialRecord r;
   r.fold = static_cast<int>(integer(0));

@@ -366,7 +366,8 @@ std::vector<std::string> write_report(const fs::path& dir, const ExperimentConfi
       std::string svg;
       if (fs::exists(tmp, ec)) svg = read_file(tmp, "report");
       const auto end = svg.rfind("</svg>");
-      if (end == std::string::npos || svg.find_first_not_of(" \r\n", end + 6) != std::string::npos) {
+      if (end == std::string::npos ||
+          svg.find_first_not_of(" \r\n", end + 6) != std::string::npos) {
         failure = "cannot write " + (plots / p.file).string() + ": incomplete gnuplot output";
       } else {
         try {

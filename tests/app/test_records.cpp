@@ -47,7 +47,8 @@ TEST(Records, RowRoundTripsThroughTheParser) {
   empty.error_deg.reset();
   empty.correct.reset();
   empty.mu0.reset();
-  EXPECT_EQ(trials_csv_row(parse_trials_csv_row(trials_csv_row(empty), "t")), trials_csv_row(empty));
+  EXPECT_EQ(trials_csv_row(parse_trials_csv_row(trials_csv_row(empty), "t")),
+            trials_csv_row(empty));
 }
 
 TEST(Records, FuzzRegressionsAreRejectedOrRoundTrip) {
