@@ -4,6 +4,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -12,6 +14,10 @@
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/log.h"
+#include "mesh/mesh_loader.h"
+#include "render/renderer.h"
+#include "vision/features.h"
+#include "vision/planes.h"
 
 namespace graspcue::app {
 namespace fs = std::filesystem;
@@ -137,6 +143,86 @@ struct Plot {
   std::string title;
   std::string caption;
 };
+
+// Draws a filled disc / a line into an RGB image (clipped).
+void put(Image8& img, int x, int y, const std::array<uint8_t, 3>& c) {
+  if (x < 0 || y < 0 || x >= img.width || y >= img.height) return;
+  for (int k = 0; k < 3; ++k) img.at(x, y, k) = c[k];
+}
+void disc(Image8& img, double cx, double cy, double r, const std::array<uint8_t, 3>& c) {
+  for (int y = static_cast<int>(cy - r); y <= static_cast<int>(cy + r) + 1; ++y) {
+    for (int x = static_cast<int>(cx - r); x <= static_cast<int>(cx + r) + 1; ++x) {
+      if ((x - cx) * (x - cx) + (y - cy) * (y - cy) <= r * r) put(img, x, y, c);
+    }
+  }
+}
+void line(Image8& img, double x0, double y0, double x1, double y1,
+          const std::array<uint8_t, 3>& c) {
+  const int n = static_cast<int>(std::ceil(std::hypot(x1 - x0, y1 - y0) * 2)) + 1;
+  for (int i = 0; i <= n; ++i) {
+    const double t = static_cast<double>(i) / n;
+    put(img, static_cast<int>(std::lround(x0 + t * (x1 - x0))),
+        static_cast<int>(std::lround(y0 + t * (y1 - y0))), c);
+  }
+}
+
+// The first evaluated vision grasp of `object` that followed a recommendation, re-rendered with
+// the recommending feature drawn where it matched: its first primitive (yellow disc), its
+// orientation theta_f (yellow line; image angles have y up), its other parts (cyan), and the
+// recommended thumb direction from the feature (red). Returns false when there is none.
+bool example_image(const ExperimentConfig& config, const std::vector<TrialRecord>& records,
+                   const std::map<int, nlohmann::json>& models, const std::string& object,
+                   Image8* out, std::string* caption) {
+  for (const auto& r : records) {
+    const bool eval = r.controller == "vision" &&
+                      (config.kind == "online" ? r.phase == "train" : r.phase == "test");
+    if (!eval || r.object != object || !r.recommended_orientation_deg || r.feature_id < 0) continue;
+    auto mit = models.find(r.fold);
+    if (mit == models.end()) continue;
+    const nlohmann::json* def = nullptr;
+    for (const auto& m : mit->second["models"]) {
+      if (m["fingers"].get<int>() != r.fingers) continue;
+      for (const auto& f : m["features"]) {
+        if (f["id"].get<int>() == r.feature_id) def = &f["definition"];
+      }
+    }
+    if (!def) continue;
+    const vision::Feature feature = vision::Feature::from_json(*def);
+    const ObjectPtr obj = mesh::resolve_object(object, config.scene.mesh_scale,
+                                               config.scene.mesh_up[0], "scene.objects");
+    const render::Renderer renderer(config.render);
+    Pose2D pose{r.object_x_m, r.object_y_m, r.object_yaw_deg};
+    render::RenderOutput img = renderer.render({obj, pose}, static_cast<uint64_t>(config.seed),
+                                               static_cast<uint64_t>(r.trial));
+    const vision::ImagePlanes planes = vision::compute_planes(to_grey(img.rgb), config.vision);
+    const vision::Match m = vision::evaluate(feature, planes, config.vision);
+    if (!m.found) continue;
+    *out = img.rgb;
+    const double th = deg_to_rad(m.orientation_deg);
+    for (size_t j = 1; j < feature.parts.size(); ++j) {
+      const auto& part = feature.parts[j];
+      const double a = th + deg_to_rad(part.phi_deg);
+      const double px = m.x + part.d_px * std::cos(a), py = m.y - part.d_px * std::sin(a);
+      line(*out, m.x, m.y, px, py, {0, 200, 255});
+      disc(*out, px, py, 2.5, {0, 200, 255});
+    }
+    line(*out, m.x, m.y, m.x + 22 * std::cos(th), m.y - 22 * std::sin(th), {255, 230, 0});
+    const double hand = deg_to_rad(*r.recommended_orientation_deg);
+    line(*out, m.x, m.y, m.x + 30 * std::cos(hand), m.y - 30 * std::sin(hand), {255, 40, 40});
+    disc(*out, m.x, m.y, 3.5, {255, 230, 0});
+    *caption = "Test scene " + std::to_string(r.trial) + " (" + object + ", yaw " +
+               fmt(r.object_yaw_deg, 1) + " deg, " + std::to_string(r.fingers) +
+               " fingers): feature " + std::to_string(r.feature_id) + " of order " +
+               std::to_string(feature.order()) + " matched with strength " + fmt(m.strength, 3) +
+               " at orientation " + fmt(m.orientation_deg, 1) +
+               " deg (yellow; other parts cyan); the red line is the "
+               "recommended thumb direction, " +
+               fmt(*r.recommended_orientation_deg, 1) + " deg; the grasp ended at " +
+               fmt(r.final_orientation_deg, 1) + " deg.";
+    return true;
+  }
+  return false;
+}
 
 }  // namespace
 
@@ -315,6 +401,22 @@ std::vector<std::string> write_report(const fs::path& dir, const ExperimentConfi
                        "Distribution of the number of tactile probes per grasp (log scale)."});
   }
 
+  // Example images with the selected feature drawn on them.
+  std::vector<Plot> examples;
+  for (const std::string& obj : config.scene.objects) {
+    Image8 img;
+    std::string caption;
+    if (!example_image(config, records, models, obj, &img, &caption)) continue;
+    std::string tag = obj;
+    for (char& ch : tag) {
+      if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+    }
+    const std::string name = "example_" + tag + ".png";
+    write_file_atomic(plots / name, encode_png(img));
+    written.push_back("plots/" + name);
+    examples.push_back({name, "Example: " + obj, caption});
+  }
+
   // Learning curve: running correct rate over each fold's training stream.
   {
     std::ostringstream cmd;
@@ -427,6 +529,11 @@ std::vector<std::string> write_report(const fs::path& dir, const ExperimentConfi
   if (!have_plots) h << "<p><b>Plots are missing: gnuplot was not available.</b></p>\n";
   for (const Plot& p : figures) {
     if (!have_plots) break;
+    h << "<figure><img src='plots/" << p.file << "' alt='" << html_escape(p.title)
+      << "'><figcaption><b>" << html_escape(p.title) << ".</b> " << html_escape(p.caption)
+      << "</figcaption></figure>\n";
+  }
+  for (const Plot& p : examples) {
     h << "<figure><img src='plots/" << p.file << "' alt='" << html_escape(p.title)
       << "'><figcaption><b>" << html_escape(p.title) << ".</b> " << html_escape(p.caption)
       << "</figcaption></figure>\n";

@@ -74,6 +74,9 @@ TEST(Experiment, CrossValidationWritesEveryOutputSeparatesFoldsAndLearns) {
                         "progress.json"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
+  // The report shows an example image with the recommending feature drawn on it.
+  EXPECT_TRUE(fs::exists(out / "plots" / "example_box.png"));
+  EXPECT_NE(slurp(out / "report.html").find("plots/example_box.png"), std::string::npos);
   // The manifest's hashes match the files.
   const auto manifest = nlohmann::json::parse(slurp(out / "manifest.json"));
   ASSERT_TRUE(manifest["files"].contains("trials.csv"));
