@@ -60,7 +60,8 @@ for t in "${targets[@]}"; do
     echo "== $t: fuzzing for ${seconds}s"
     # The working corpus (new inputs) is separate from the checked-in seeds; -rss_limit_mb and
     # -timeout turn memory blow-ups and hangs into findings as well.
-    if ! "$bin" -max_total_time="$seconds" -timeout=25 -rss_limit_mb=2560 -max_len=65536 \
+    # -seed=1: the same binary and corpus explore the same inputs on every run (reproducible CI).
+    if ! "$bin" -seed=1 -max_total_time="$seconds" -timeout=25 -rss_limit_mb=2560 -max_len=65536 \
         -artifact_prefix="$out/$t/" -print_final_stats=1 "$work" "$seeds" \
         >"$out/$t.log" 2>&1; then
       echo "!! $t: crashed (see $out/$t.log; inputs: $(ls "$out/$t"/crash-* "$out/$t"/oom-* \

@@ -131,16 +131,19 @@ TrialRecord parse_trials_csv_row(const std::string& line_in, const std::string& 
     }
     return v;
   };
-  auto integer = [&](int i) {
+  // Integer columns, each within the range its field can hold and trials_csv_row can print.
+  auto integer = [&](int i, long long lo, long long hi) {
     char* end = nullptr;
     errno = 0;
     const long long v = std::strtoll(f[i].c_str(), &end, 10);
-    if (f[i].empty() || *end != '\0' || errno == ERANGE || v < -1000000000LL ||
-        v > 1000000000000LL) {
-      throw BadInput(origin + ": column " + kColumns[i] + ": '" + f[i] + "' is not an integer");
+    if (f[i].empty() || *end != '\0' || errno == ERANGE || v < lo || v > hi) {
+      throw BadInput(origin + ": column " + kColumns[i] + ": '" + f[i] +
+                     "' is not an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                     "]");
     }
     return v;
   };
+  constexpr long long kIntMax = 2147483647LL;
   auto flag = [&](int i) {
     if (f[i] != "0" && f[i] != "1") {
       throw BadInput(origin + ": column " + kColumns[i] + ": '" + f[i] + "' is not 0 or 1");
@@ -159,29 +162,29 @@ TrialRecord parse_trials_csv_row(const std::string& line_in, const std::string& 
                    "' is not native2, native3 or vision");
   }
   TrialRecord r;
-  r.fold = static_cast<int>(integer(0));
+  r.fold = static_cast<int>(integer(0, 0, kIntMax));
   r.phase = f[1];
-  r.trial = static_cast<int>(integer(2));
+  r.trial = static_cast<int>(integer(2, 0, kIntMax));
   r.controller = f[3];
   r.object = f[4];
   r.object_x_m = number(5);
   r.object_y_m = number(6);
   r.object_yaw_deg = number(7);
-  r.fingers = static_cast<int>(integer(8));
+  r.fingers = static_cast<int>(integer(8, 2, 3));
   r.initial_orientation_deg = number(9);
   r.recommended_orientation_deg = optional(10);
   r.final_orientation_deg = number(11);
   r.error_deg = optional(12);
   if (!f[13].empty()) r.correct = flag(13);
   r.mu0 = optional(14);
-  r.probes = static_cast<int>(integer(15));
+  r.probes = static_cast<int>(integer(15, 0, kIntMax));
   r.stable = flag(16);
   r.outlier = flag(17);
   r.recorded_orientation_deg = optional(18);
-  r.feature_id = static_cast<int>(integer(19));
-  r.model_features = static_cast<int>(integer(20));
+  r.feature_id = static_cast<int>(integer(19, -1, kIntMax));
+  r.model_features = static_cast<int>(integer(20, 0, kIntMax));
   r.hand_center_error_m = number(21);
-  r.sim_steps = integer(22);
+  r.sim_steps = integer(22, 0, 1000000000000000LL);
   r.new_features = flag(23);
   return r;
 }
