@@ -5,6 +5,7 @@
 #include <assimp/scene.h>
 #include <fcntl.h>
 #include <poll.h>
+#include <spawn.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
@@ -20,6 +21,8 @@
 #include <cstring>
 #include <mutex>
 #include <new>
+#include <string>
+#include <vector>
 
 #include "core/errors.h"
 
@@ -44,6 +47,13 @@ constexpr uint64_t kMagic = 0x4855534d45555347ULL;  // "GSUEMSUH": graspcue mesh
 constexpr uint32_t kStatusOk = 0;
 constexpr uint32_t kStatusError = 1;
 constexpr size_t kMaxMessageBytes = 400;
+
+// The child's first words: its resident memory before importing, the base of the memory guard.
+constexpr uint64_t kHelloMagic = 0x4f4c4c45484d5347ULL;
+struct WireHello {
+  uint64_t magic = kHelloMagic;
+  uint64_t resident_bytes = 0;
+};
 
 struct WireHeader {
   uint64_t magic = kMagic;
@@ -77,7 +87,7 @@ size_t statm_bytes(pid_t pid, int field) {
   return static_cast<size_t>(field == 0 ? size : resident) * static_cast<size_t>(page_bytes());
 }
 
-// ---- child side: only assimp, arithmetic, write() and _exit() ----
+// ---- child side (a fresh process): assimp, arithmetic, write() and _exit() ----
 
 bool write_all(int fd, const void* data, size_t bytes) {
   const char* p = static_cast<const char*>(data);
@@ -102,10 +112,8 @@ bool write_all(int fd, const void* data, size_t bytes) {
   ::_exit(0);
 }
 
-// Runs in the forked child. The parent may have other threads, so the child touches no lock the
-// parent's threads could hold besides malloc's (which glibc's fork resets), and never returns.
 // Misbehaviours a broken importer could show, for the tests of the parent's containment
-// (GRASPCUE_TEST_MESH_CHILD=crash|hang|spin|garbage|huge|short|chatty); read before the fork.
+// (GRASPCUE_TEST_MESH_CHILD=crash|hang|spin|garbage|huge|short|chatty, inherited by the child).
 enum class TestFault { kNone, kCrash, kHang, kSpin, kGarbage, kHugeHeader, kShort, kChatty };
 
 TestFault test_fault_from_env() {
@@ -165,27 +173,24 @@ TestFault test_fault_from_env() {
   ::_exit(0);
 }
 
-[[noreturn]] void child_main(int pipe_fd, const char* path, const MeshLimits& limits,
-                             size_t address_space_at_fork, TestFault fault) {
-  // Die with the parent; nothing of the parent's I/O is inherited except the reply pipe.
+// Entry of the import process: a fresh exec of this very executable (see import_in_child), so it
+// inherits no locks, threads or allocator state of the parent. It runs from an ELF constructor
+// before main() and never returns. Its reply pipe is descriptor 3, its stdio is /dev/null.
+[[noreturn]] void child_main(const char* path, const MeshLimits& limits, pid_t parent,
+                             TestFault fault) {
+  // Die with the parent (and do not outlive one that died before this line).
   ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (::getppid() != parent) ::_exit(5);
   ::signal(SIGPIPE, SIG_DFL);
-  int fd = ::fcntl(pipe_fd, F_DUPFD, 10);
-  const int null_fd = ::open("/dev/null", O_RDWR);
-  if (fd < 0 || null_fd < 0) ::_exit(3);
-  ::dup2(null_fd, 0);
-  ::dup2(null_fd, 1);
-  ::dup2(null_fd, 2);
-  ::dup2(fd, 3);
-  fd = 3;
+  const int fd = 3;
   if (::close_range(4, ~0U, 0) != 0) {
     for (int i = 4; i < 1024; ++i) ::close(i);
   }
 
   struct rlimit lim;
-  // Memory: growth over what the fork inherited (the parent's threads and mappings count there).
+  // Memory: growth over what the fresh process has mapped (its shared libraries count there).
   if (kLimitAddressSpace && limits.memory_limit_bytes > 0) {
-    lim.rlim_cur = lim.rlim_max = address_space_at_fork + limits.memory_limit_bytes;
+    lim.rlim_cur = lim.rlim_max = statm_bytes(::getpid(), 0) + limits.memory_limit_bytes;
     ::setrlimit(RLIMIT_AS, &lim);
   }
   lim.rlim_cur = static_cast<rlim_t>(std::max(1, limits.timeout_s));
@@ -194,6 +199,9 @@ TestFault test_fault_from_env() {
   lim.rlim_cur = lim.rlim_max = 0;
   ::setrlimit(RLIMIT_CORE, &lim);
   ::setrlimit(RLIMIT_FSIZE, &lim);  // the importer has no business writing files
+  WireHello hello;
+  hello.resident_bytes = statm_bytes(::getpid(), 1);
+  if (!write_all(fd, &hello, sizeof hello)) ::_exit(4);
   if (fault != TestFault::kNone) misbehave(fd, fault);
 
   try {
@@ -204,7 +212,10 @@ TestFault test_fault_from_env() {
                                                        aiProcess_PreTransformVertices |
                                                        aiProcess_ValidateDataStructure);
     if (scene == nullptr) {
-      child_fail(fd, std::string("assimp cannot read it: ") + importer.GetErrorString());
+      const std::string error = importer.GetErrorString();
+      // assimp turns an allocation failure into an error string of its own.
+      if (error.find("bad_alloc") != std::string::npos) throw std::bad_alloc();
+      child_fail(fd, "assimp cannot read it: " + error);
     }
     uint64_t vertices = 0, triangles = 0;
     for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
@@ -263,6 +274,32 @@ TestFault test_fault_from_env() {
   }
 }
 
+constexpr const char* kChildFlag = "--graspcue-internal-mesh-import-child-v1";
+
+// Parses a decimal argument of the import process; any problem ends it (the parent reports an
+// incomplete reply, which cannot happen unless someone runs the flag by hand).
+uint64_t child_number(const char* text) {
+  char* end = nullptr;
+  errno = 0;
+  const unsigned long long v = std::strtoull(text, &end, 10);
+  if (errno != 0 || end == text || *end != '\0') ::_exit(6);
+  return v;
+}
+
+// Runs before main() (and before this executable's other static initialisers) in every program
+// that links the mesh loader; only the import process, started with kChildFlag, stops here.
+// glibc passes argc/argv/envp to ELF constructors.
+__attribute__((constructor(101))) void mesh_import_child_entry(int argc, char** argv, char**) {
+  if (argc != 8 || std::strcmp(argv[1], kChildFlag) != 0) return;
+  MeshLimits limits;
+  limits.timeout_s = static_cast<int>(std::min<uint64_t>(child_number(argv[3]), 86400));
+  limits.memory_limit_bytes = child_number(argv[4]);
+  limits.max_vertices = child_number(argv[5]);
+  limits.max_faces = child_number(argv[6]);
+  const pid_t parent = static_cast<pid_t>(child_number(argv[7]));
+  child_main(argv[2], limits, parent, test_fault_from_env());
+}
+
 // ---- parent side ----
 
 // Kills and reaps the child on every way out of import_in_child.
@@ -305,37 +342,55 @@ RawSoup failure(std::string problem) {
 }  // namespace
 
 RawSoup import_in_child(const std::string& path, const MeshLimits& limits) {
-  // One import at a time: a second concurrent fork would inherit this one's pipe and hold its
-  // end-of-file back (the child also closes every inherited descriptor, so this is belt and
-  // braces).
+  // One import at a time (descriptors are CLOEXEC and the child closes all but its own, so this
+  // only keeps resource use bounded).
   static std::mutex import_mutex;
   std::lock_guard<std::mutex> lock(import_mutex);
 
-  const TestFault fault = test_fault_from_env();
-  const size_t address_space = statm_bytes(::getpid(), 0);
-  const size_t resident_at_fork = statm_bytes(::getpid(), 1);
+  // Everything the child needs is prepared before it starts: posix_spawn starts it with
+  // vfork semantics straight into execve, so no code of this process runs in the child and the
+  // parent's other threads (and their locks) do not matter.
+  const std::vector<std::string> args = {
+      "graspcue-mesh-import", kChildFlag, path, std::to_string(limits.timeout_s),
+      std::to_string(limits.memory_limit_bytes), std::to_string(limits.max_vertices),
+      std::to_string(limits.max_faces), std::to_string(::getpid())};
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+
   int fds[2];
   if (::pipe2(fds, O_CLOEXEC) != 0) {
     throw RunFailure("cannot create a pipe for the mesh import: " + std::string(strerror(errno)));
   }
-  const pid_t pid = ::fork();
-  if (pid < 0) {
-    const int err = errno;
+  // The write end must not already be descriptor 3 (a dup2 onto itself would keep CLOEXEC).
+  const int write_fd = ::fcntl(fds[1], F_DUPFD_CLOEXEC, 10);
+  ::close(fds[1]);
+  if (write_fd < 0) {
     ::close(fds[0]);
-    ::close(fds[1]);
+    throw RunFailure("cannot create a pipe for the mesh import: " + std::string(strerror(errno)));
+  }
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_adddup2(&actions, write_fd, 3);
+  pid_t pid = -1;
+  const int err = ::posix_spawn(&pid, "/proc/self/exe", &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  ::close(write_fd);
+  if (err != 0) {
+    ::close(fds[0]);
     throw RunFailure("cannot start the mesh import process: " + std::string(strerror(err)));
   }
-  if (pid == 0) {
-    ::close(fds[0]);
-    child_main(fds[1], path.c_str(), limits, address_space, fault);
-  }
-  ::close(fds[1]);
   ChildGuard guard(pid, fds[0]);
   ::fcntl(fds[0], F_SETFL, ::fcntl(fds[0], F_GETFL) | O_NONBLOCK);
 
   using Clock = std::chrono::steady_clock;
   const auto deadline = Clock::now() + std::chrono::seconds(std::max(1, limits.timeout_s));
   WireHeader header;
+  WireHello hello;
+  size_t hello_got = 0;
   size_t header_got = 0;
   std::vector<unsigned char> payload;
   size_t payload_got = 0;
@@ -355,7 +410,10 @@ RawSoup import_in_child(const std::string& path, const MeshLimits& limits) {
     for (;;) {
       unsigned char* dst;
       size_t room;
-      if (header_got < sizeof header) {
+      if (hello_got < sizeof hello) {
+        dst = reinterpret_cast<unsigned char*>(&hello) + hello_got;
+        room = sizeof hello - hello_got;
+      } else if (header_got < sizeof header) {
         dst = reinterpret_cast<unsigned char*>(&header) + header_got;
         room = sizeof header - header_got;
       } else if (payload_got < payload.size()) {
@@ -379,7 +437,12 @@ RawSoup import_in_child(const std::string& path, const MeshLimits& limits) {
         eof = true;
         break;
       }
-      if (header_got < sizeof header) {
+      if (hello_got < sizeof hello) {
+        hello_got += static_cast<size_t>(n);
+        if (hello_got == sizeof hello && hello.magic != kHelloMagic) {
+          return failure("the import process sent a malformed reply");
+        }
+      } else if (header_got < sizeof header) {
         header_got += static_cast<size_t>(n);
         if (header_got == sizeof header) {
           // Check the size header before allocating anything it asks for.
@@ -401,9 +464,11 @@ RawSoup import_in_child(const std::string& path, const MeshLimits& limits) {
         payload_got += static_cast<size_t>(n);
       }
     }
-    // Memory guard that also works where RLIMIT_AS cannot (sanitizers): resident growth.
+    // Memory guard that also works where RLIMIT_AS cannot (sanitizers): the child's resident
+    // growth since it said hello.
     const size_t resident = statm_bytes(pid, 1);
-    if (limits.memory_limit_bytes > 0 && resident > resident_at_fork + limits.memory_limit_bytes) {
+    if (limits.memory_limit_bytes > 0 && hello_got == sizeof hello &&
+        resident > hello.resident_bytes + limits.memory_limit_bytes) {
       return failure("import exceeded the memory limit of " +
                      std::to_string(limits.memory_limit_bytes >> 20) + " MiB (killed)");
     }

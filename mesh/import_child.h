@@ -1,6 +1,7 @@
 #pragma once
-// Internal to graspcue_mesh: runs assimp on a file in a forked, resource-limited child process
-// and returns the raw triangle soup it produced. Knows nothing about validation or objects.
+// Internal to graspcue_mesh: runs assimp on a file in a resource-limited child process (a fresh
+// exec of /proc/self/exe that stops in an ELF constructor before main) and returns the raw
+// triangle soup it produced. Knows nothing about validation or objects.
 #include <array>
 #include <cstdint>
 #include <string>

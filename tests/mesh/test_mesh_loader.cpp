@@ -145,7 +145,8 @@ TEST(MeshLoader, SameFileGivesTheSameMesh) {
 }
 
 TEST(MeshLoader, ImportWhileOtherThreadsAllocate) {
-  // The import forks; threads busy in malloc and iostreams in the parent must not hang it.
+  // Threads busy in malloc and iostreams in the parent must not hang the import process (an
+  // ASan build deadlocked here when the child was a plain fork that ran assimp).
   std::atomic<bool> stop{false};
   std::vector<std::thread> threads;
   for (int t = 0; t < 3; ++t) {
@@ -161,7 +162,11 @@ TEST(MeshLoader, ImportWhileOtherThreadsAllocate) {
   }
   const std::string path = write_bytes("threads.obj", obj_text(box_mesh()));
   for (int i = 0; i < 6; ++i) {
-    EXPECT_NEAR(load_mesh_object(path, 1.0, 'z')->size.x(), 0.08, kTol);
+    try {
+      EXPECT_NEAR(load_mesh_object(path, 1.0, 'z')->size.x(), 0.08, kTol);
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "import " << i << ": " << e.what();
+    }
   }
   stop = true;
   for (auto& t : threads) t.join();
@@ -354,11 +359,12 @@ TEST(MeshLoader, FineCylinderHasTheCylinderVolume) {
 
 TEST(MeshCorpus, MemoryLimitStopsAnExpensiveImport) {
   // 300,000 triangles (a 15 MB binary STL): assimp needs tens of MB for it, far more than
-  // 1 MiB above what the process had mapped at the fork.
+  // 1 MiB above what the import process had when it started.
   const std::string path = write_bytes("big_cylinder.stl", stl_binary_bytes(cylinder_mesh(75000)));
   MeshLimits tight;
   tight.memory_limit_bytes = 1 << 20;
-  expect_rejected(path, 1.0, 'z', tight);
+  const std::string message = expect_rejected(path, 1.0, 'z', tight);
+  EXPECT_NE(message.find("memory"), std::string::npos) << message;
 }
 
 // The parent's containment of a misbehaving import process, through the test hook.
