@@ -5,8 +5,8 @@
 #include <assimp/scene.h>
 #include <fcntl.h>
 #include <poll.h>
-#include <spawn.h>
 #include <signal.h>
+#include <spawn.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -350,10 +350,14 @@ RawSoup import_in_child(const std::string& path, const MeshLimits& limits) {
   // Everything the child needs is prepared before it starts: posix_spawn starts it with
   // vfork semantics straight into execve, so no code of this process runs in the child and the
   // parent's other threads (and their locks) do not matter.
-  const std::vector<std::string> args = {
-      "graspcue-mesh-import", kChildFlag, path, std::to_string(limits.timeout_s),
-      std::to_string(limits.memory_limit_bytes), std::to_string(limits.max_vertices),
-      std::to_string(limits.max_faces), std::to_string(::getpid())};
+  const std::vector<std::string> args = {"graspcue-mesh-import",
+                                         kChildFlag,
+                                         path,
+                                         std::to_string(limits.timeout_s),
+                                         std::to_string(limits.memory_limit_bytes),
+                                         std::to_string(limits.max_vertices),
+                                         std::to_string(limits.max_faces),
+                                         std::to_string(::getpid())};
   std::vector<char*> argv;
   for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
