@@ -369,16 +369,16 @@ void check_request(const GraspRequest& request) {
 
 GraspResult run_grasp(const GraspRequest& request, const GraspOptions& options) {
   check_request(request);
-  const ObjectSurface surface(*request.object);
-  Controller controller(request, options, surface);
+  const std::shared_ptr<const ObjectSurface> surface = shared_surface(request.object);
+  Controller controller(request, options, *surface);
   return controller.run();
 }
 
 GraspResult run_grasp_profiled(const GraspRequest& request, const GraspOptions& options,
                                double* bullet_seconds) {
   check_request(request);
-  const ObjectSurface surface(*request.object);
-  Controller controller(request, options, surface, true);
+  const std::shared_ptr<const ObjectSurface> surface = shared_surface(request.object);
+  Controller controller(request, options, *surface, true);
   GraspResult result = controller.run();
   if (bullet_seconds) *bullet_seconds = controller.bullet_seconds();
   return result;

@@ -1,5 +1,6 @@
 #include "physics/hand_sim.h"
 
+#include <BulletCollision/CollisionShapes/btCompoundShape.h>
 #include <BulletCollision/CollisionShapes/btConvexHullShape.h>
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
@@ -143,10 +144,23 @@ struct HandSim::Impl {
       s->setMargin(margin);
       return keep(s);
     }
-    // Polyhedra and meshes: the convex hull, shrunk by the margin that Bullet adds back, so the
-    // simulated faces lie where the sensor's face planes are (edges rounded by the margin).
+    // Polyhedra and meshes: the convex hull (or, for a decomposed mesh, a compound of the convex
+    // parts), each shrunk by the margin that Bullet adds back, so the simulated faces lie where
+    // the sensor's face planes are (edges rounded by the margin).
+    if (surface.parts().size() == 1) return keep(convex_shape(surface.parts().front(), margin));
+    auto* compound = new btCompoundShape(true, static_cast<int>(surface.parts().size()));
+    btTransform identity;
+    identity.setIdentity();
+    for (const auto& part : surface.parts()) {
+      compound->addChildShape(identity, keep(convex_shape(part, margin)));
+    }
+    compound->setMargin(margin);
+    return keep(compound);
+  }
+
+  btConvexHullShape* convex_shape(const ConvexHull& hull, double margin) const {
     std::vector<double> coords;
-    for (const auto& v : surface.hull_vertices()) {
+    for (const auto& v : hull.vertices) {
       const Eigen::Vector3d c = (v - com_in_object) * kS;
       coords.insert(coords.end(), {c.x(), c.y(), c.z()});
     }
@@ -165,7 +179,7 @@ struct HandSim::Impl {
     }
     s->recalcLocalAabb();
     s->initializePolyhedralFeatures();
-    return keep(s);
+    return s;
   }
 };
 

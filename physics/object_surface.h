@@ -2,19 +2,18 @@
 // The simulated object's surface as the tactile sensor interprets it (DESIGN.md section 4): the
 // face a fingertip touches is the face whose plane the fingertip is most in front of, and the
 // contact normal is that face's normal, not Bullet's pseudo-normal at an edge. Polyhedra (box,
-// cube, triangle, meshes) use the planar faces of their convex hull, which is exactly the shape
-// Bullet simulates; the cylinder uses its exact radial normal. Object frame (core/object.h).
+// cube, triangle, near-convex meshes) use the planar faces of their convex hull, which is exactly
+// the shape Bullet simulates; far-from-convex meshes use the faces of the convex part the
+// fingertip is nearest (convex_hull.h: the same parts Bullet simulates as a compound); the cylinder
+// uses its exact radial normal. Object frame (core/object.h).
 #include <Eigen/Core>
+#include <memory>
 #include <vector>
 
 #include "core/object.h"
+#include "physics/convex_hull.h"
 
 namespace graspcue::physics {
-
-struct FacePlane {
-  Eigen::Vector3d normal_out = Eigen::Vector3d::UnitZ();  // unit, pointing out of the object
-  double offset = 0;                                      // normal_out . p = offset on the face
-};
 
 struct SurfaceContact {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();     // on the chosen face
@@ -23,18 +22,22 @@ struct SurfaceContact {
 
 class ObjectSurface {
  public:
-  // Computes the convex hull of the mesh (merging coplanar triangles into faces). Throws
-  // std::invalid_argument when the hull is degenerate (flat or empty).
-  explicit ObjectSurface(const ObjectModel& object);
+  // Computes the convex hull of the mesh (merging coplanar triangles into faces), and for a mesh
+  // (kind kMesh) far from convex its convex decomposition. Throws std::invalid_argument when the
+  // hull is degenerate (flat or empty).
+  explicit ObjectSurface(const ObjectModel& object, const DecompositionOptions& options = {});
 
   // The face touched by a fingertip whose centre is `tip_centre` (object frame) at the measured
   // contact point `contact`: the point is projected onto that face.
   SurfaceContact touch(const Eigen::Vector3d& contact, const Eigen::Vector3d& tip_centre) const;
 
   bool is_cylinder() const { return cylinder_; }
-  const std::vector<FacePlane>& faces() const { return faces_; }
-  const std::vector<Eigen::Vector3d>& hull_vertices() const { return hull_vertices_; }
-  // Centre of mass of the (uniform-density) hull, object frame.
+  // The faces of the whole object's convex hull.
+  const std::vector<FacePlane>& faces() const { return hull_.faces; }
+  const std::vector<Eigen::Vector3d>& hull_vertices() const { return hull_.vertices; }
+  // The convex parts Bullet simulates: one (the hull) unless the mesh was decomposed.
+  const std::vector<ConvexHull>& parts() const { return parts_; }
+  // Centre of mass of the (uniform-density) simulated solid: the hull, or the union of the parts.
   const Eigen::Vector3d& centre_of_mass() const { return com_; }
   // Largest horizontal distance of the surface from the object frame's vertical axis.
   double footprint_radius() const { return footprint_radius_; }
@@ -44,10 +47,14 @@ class ObjectSurface {
   bool cylinder_ = false;
   double radius_ = 0;  // cylinder
   double height_ = 0;
-  std::vector<FacePlane> faces_;
-  std::vector<Eigen::Vector3d> hull_vertices_;
+  ConvexHull hull_;
+  std::vector<ConvexHull> parts_;
   Eigen::Vector3d com_ = Eigen::Vector3d::Zero();
   double footprint_radius_ = 0;
 };
+
+// The surface of `object`, built once per object and shared (a decomposition costs milliseconds
+// to seconds; a grasp needs it every trial). Thread-safe; entries die with their objects.
+std::shared_ptr<const ObjectSurface> shared_surface(const ObjectPtr& object);
 
 }  // namespace graspcue::physics

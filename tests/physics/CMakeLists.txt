@@ -12,3 +12,5 @@ graspcue_add_test(test_physics_grasp_cli SOURCES test_grasp_cli.cpp
 add_dependencies(test_physics_grasp_cli graspcue)
 graspcue_add_test(test_physics_grasp_stats SOURCES test_grasp_stats.cpp LIBS graspcue_physics
                   LABELS slow TIMEOUT 900)
+graspcue_add_test(test_physics_convex_decomposition SOURCES test_convex_decomposition.cpp
+                  LIBS graspcue_physics LABELS unit)

@@ -111,6 +111,40 @@ TEST(GraspCli, MeshBoxIsGraspedLikeTheBuiltInBox) {
   EXPECT_LT(std::min(std::fmod(theta, 90.0), 90.0 - std::fmod(theta, 90.0)), 5.0) << r.out;
 }
 
+// A far-from-convex mesh is simulated as its convex decomposition: the thumb, coming down the
+// notch of a U block, touches the notch floor (y = +0.5 cm), not the hull's face across the
+// opening (y = +2.5 cm), and the grasp across the base is stable.
+TEST(GraspCli, UBlockMeshThumbTouchesTheNotchFloor) {
+  {
+    std::ofstream obj(scratch() / "u_block.obj");
+    // The U outline (cm, counterclockwise), extruded 3 cm; caps as six triangles.
+    const double xy[8][2] = {{-3, -2.5}, {3, -2.5},   {3, 2.5},    {1.5, 2.5},
+                             {1.5, 0.5}, {-1.5, 0.5}, {-1.5, 2.5}, {-3, 2.5}};
+    for (int z : {0, 3}) {
+      for (const auto& p : xy) obj << "v " << p[0] << " " << p[1] << " " << z << "\n";
+    }
+    for (int i = 0; i < 8; ++i) {
+      const int j = (i + 1) % 8;
+      obj << "f " << i + 1 << " " << j + 1 << " " << j + 9 << " " << i + 9 << "\n";
+    }
+    const int caps[6][3] = {{0, 1, 4}, {0, 4, 5}, {1, 2, 3}, {1, 3, 4}, {0, 5, 6}, {0, 6, 7}};
+    for (const auto& t : caps) {
+      obj << "f " << t[0] + 9 << " " << t[1] + 9 << " " << t[2] + 9 << "\n";
+      obj << "f " << t[2] + 1 << " " << t[1] + 1 << " " << t[0] + 1 << "\n";
+    }
+  }
+  const CliRun r = run("grasp --object '" + (scratch() / "u_block.obj").string() +
+                       "' --scale 0.01 --fingers 2 --orientation 90 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j.at("stable").get<bool>()) << r.out;
+  EXPECT_LT(j.at("mu0").get<double>(), 0.1) << r.out;
+  const auto& contacts = j.at("contacts");
+  ASSERT_EQ(contacts.size(), 2u) << r.out;
+  EXPECT_NEAR(contacts[0].at("position")[1].get<double>(), 0.005, 0.002) << r.out;
+  EXPECT_NEAR(contacts[1].at("position")[1].get<double>(), -0.025, 0.002) << r.out;
+}
+
 TEST(GraspCli, BadInputExitsTwoWithOneLineNamingTheFlag) {
   { std::ofstream(scratch() / "garbage.obj") << "v 1 2\nf 1 2 3 4 5\n\x01\x02 garbage\n"; }
   const std::string garbage = (scratch() / "garbage.obj").string();
