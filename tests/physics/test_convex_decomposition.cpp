@@ -126,6 +126,40 @@ TEST(ConvexDecomposition, TurnedShapeMeetsTheConcavityBound) {
     EXPECT_EQ(again.parts[i].vertices, d.parts[i].vertices);
 }
 
+TEST(ConvexDecomposition, RandomCellSolidsAreCoveredWithinTheBound) {
+  // Random blobs of cells (some touching only along an edge), straight and turned: every point of
+  // the solid lies in a part, and the parts meet the concavity bound unless they ran out of parts.
+  std::mt19937 rng(7);
+  const DecompositionOptions options;
+  for (int trial = 0; trial < 12; ++trial) {
+    std::vector<std::string> rows(4, std::string(5, '.'));
+    for (auto& row : rows) {
+      for (char& c : row) c = (rng() % 100) < 60 ? '#' : '.';
+    }
+    rows[0][0] = '#';
+    const double yaw = (trial % 3) * 25.0;
+    const TriangleMesh mesh = cell_solid(rows, 2, 0.01, yaw);
+    const Decomposition d = decompose_convex(mesh, options);
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    ASSERT_FALSE(d.parts.empty());
+    EXPECT_GE(d.parts_volume, d.mesh_volume * (1 - 1e-9));
+    if (static_cast<int>(d.parts.size()) < options.max_parts) {
+      EXPECT_LE(d.parts_volume, (1 + options.max_concavity) * d.mesh_volume + 1e-12);
+    }
+    const double c = std::cos(yaw * M_PI / 180), s = std::sin(yaw * M_PI / 180);
+    for (int j = 0; j < 4; ++j) {
+      for (int i = 0; i < 5; ++i) {
+        if (rows[j][i] != '#') continue;
+        for (double f : {0.25, 0.75}) {
+          const double x = (i + f) * 0.01, y = (j + 1 - f) * 0.01;
+          const Eigen::Vector3d p(c * x - s * y, s * x + c * y, f * 0.02);
+          EXPECT_TRUE(in_any_part(d, p, 1e-9)) << p.transpose();
+        }
+      }
+    }
+  }
+}
+
 TEST(ObjectSurfaceParts, DecomposedMeshHasPartsAndTheirCentreOfMass) {
   auto u = std::make_shared<ObjectModel>();
   u->kind = ShapeKind::kMesh;
