@@ -115,79 +115,129 @@ GRASPCUE_VISION_CLONES void column_pass(const float* __restrict rows, size_t str
   }
 }
 
-// All 9 maps of one scale into the interleaved basis (offset scale * 9 of each pixel's 18).
-// `padded` has `pad` mirrored pixels on every side plus kLanes spare columns on the right, so the
-// register blocks may run past the last column (those outputs are dropped).
-void filter_scale(const FloatBuffer& padded, size_t padded_width, int pad, int width, int height,
-                  double sigma, int scale, FloatBuffer& basis, float* magnitude, float* jet_norm2) {
-  const HalfKernels h = half_kernels(sigma);
-  const int r = h.radius;
-  const int wide = (width + kLanes - 1) / kLanes * kLanes;
-  const int rows_t = height + 2 * r;
-  // Intermediates t_n (x-order n) for padded rows -r .. height-1+r.
-  std::unique_ptr<float[]> t[4];
-  for (auto& tn : t) tn.reset(new float[static_cast<size_t>(rows_t) * wide]);
-  for (int i = 0; i < rows_t; ++i) {
-    const float* in = &padded[(static_cast<size_t>(i - r + pad)) * padded_width + pad];
-    const size_t o = static_cast<size_t>(i) * wide;
-    row_pass(in, width, r, h.x[0].data(), h.x[1].data(), h.x[2].data(), h.x[3].data(), &t[0][o],
-             &t[1][o], &t[2][o], &t[3][o]);
+// jn[x] (+)= the invariant jet size of the nine maps at x (weights 1 1 | 1 2 1 | 1 3 3 1); the
+// rows have spare columns up to a multiple of 8, jn only `width`.
+GRASPCUE_VISION_CLONES void jet_norm_row(const float* const* rows, int width, bool first,
+                                         float* __restrict jn) {
+  const float* __restrict r0 = rows[0];
+  const float* __restrict r1 = rows[1];
+  const float* __restrict r2 = rows[2];
+  const float* __restrict r3 = rows[3];
+  const float* __restrict r4 = rows[4];
+  const float* __restrict r5 = rows[5];
+  const float* __restrict r6 = rows[6];
+  const float* __restrict r7 = rows[7];
+  const float* __restrict r8 = rows[8];
+  int x = 0;
+  for (; x + 8 <= width; x += 8) {
+    V8 v0, v1, v2, v3, v4, v5, v6, v7, v8, acc;
+    GRASPCUE_LOAD8(v0, r0 + x);
+    GRASPCUE_LOAD8(v1, r1 + x);
+    GRASPCUE_LOAD8(v2, r2 + x);
+    GRASPCUE_LOAD8(v3, r3 + x);
+    GRASPCUE_LOAD8(v4, r4 + x);
+    GRASPCUE_LOAD8(v5, r5 + x);
+    GRASPCUE_LOAD8(v6, r6 + x);
+    GRASPCUE_LOAD8(v7, r7 + x);
+    GRASPCUE_LOAD8(v8, r8 + x);
+    const V8 v = v0 * v0 + v1 * v1 + v2 * v2 + 2.f * v3 * v3 + v4 * v4 + v5 * v5 + 3.f * v6 * v6 +
+                 3.f * v7 * v7 + v8 * v8;
+    if (first) {
+      acc = v;
+    } else {
+      GRASPCUE_LOAD8(acc, jn + x);
+      acc += v;
+    }
+    GRASPCUE_STORE8(jn + x, acc);
   }
-  // Output row buffers per (n, j).
-  std::unique_ptr<float[]> buf(new float[static_cast<size_t>(16) * wide]);
-  float* out[4][4];
-  for (int n = 0; n < 4; ++n)
-    for (int j = 0; j < 4; ++j) out[n][j] = &buf[static_cast<size_t>(n * 4 + j) * wide];
-  const float* hy[4] = {h.y[0].data(), h.y[1].data(), h.y[2].data(), h.y[3].data()};
+  for (; x < width; ++x) {
+    const float v = r0[x] * r0[x] + r1[x] * r1[x] + r2[x] * r2[x] + 2.f * r3[x] * r3[x] +
+                    r4[x] * r4[x] + r5[x] * r5[x] + 3.f * r6[x] * r6[x] + 3.f * r7[x] * r7[x] +
+                    r8[x] * r8[x];
+    jn[x] = first ? v : jn[x] + v;
+  }
+}
+
+// dst[18 x] = src[x] for x < width.
+void interleave_row(const float* __restrict src, int width, float* __restrict dst) {
+  for (int x = 0; x < width; ++x) dst[static_cast<size_t>(x) * 18] = src[x];
+}
+
+// The 9 maps of one scale, one output row at a time. The row pass runs over the whole padded
+// image first (intermediates t_n, x-order n, for padded rows -r .. height-1+r); then row(y) runs
+// the column passes of output row y into nine row buffers. `padded` has `pad` mirrored pixels on
+// every side plus kLanes spare columns on the right, so the register blocks may run past the last
+// column (those outputs are dropped).
+class ScaleFilter {
+ public:
+  ScaleFilter(const FloatBuffer& padded, size_t padded_width, int pad, int width, int height,
+              double sigma)
+      : h_(half_kernels(sigma)), width_(width), wide_((width + kLanes - 1) / kLanes * kLanes) {
+    const int r = h_.radius;
+    const int rows_t = height + 2 * r;
+    for (auto& tn : t_) tn.reset(new float[static_cast<size_t>(rows_t) * wide_]);
+    for (int i = 0; i < rows_t; ++i) {
+      const float* in = &padded[(static_cast<size_t>(i - r + pad)) * padded_width + pad];
+      const size_t o = static_cast<size_t>(i) * wide_;
+      row_pass(in, width, r, h_.x[0].data(), h_.x[1].data(), h_.x[2].data(), h_.x[3].data(),
+               &t_[0][o], &t_[1][o], &t_[2][o], &t_[3][o]);
+    }
+    buf_.reset(new float[static_cast<size_t>(16) * wide_]);
+    for (int n = 0; n < 4; ++n)
+      for (int j = 0; j < 4; ++j) out_[n][j] = &buf_[static_cast<size_t>(n * 4 + j) * wide_];
+    // filters.h order: L_x L_y | L_xx L_xy L_yy | L_xxx L_xxy L_xyy L_yyy.
+    const int order[9][2] = {{1, 0}, {0, 1}, {2, 0}, {1, 1}, {0, 2},
+                             {3, 0}, {2, 1}, {1, 2}, {0, 3}};
+    for (int k = 0; k < 9; ++k) maps_[k] = out_[order[k][0]][order[k][1]];
+  }
+
+  // Fills maps() for output row y.
+  void row(int y) {
+    const float* hy[4] = {h_.y[0].data(), h_.y[1].data(), h_.y[2].data(), h_.y[3].data()};
+    const int r = h_.radius;
+    const size_t row = static_cast<size_t>(y + r) * wide_;
+    column_pass<1, 3>(&t_[0][row], wide_, width_, r, hy, out_[0]);
+    column_pass<0, 2>(&t_[1][row], wide_, width_, r, hy, out_[1]);
+    column_pass<0, 1>(&t_[2][row], wide_, width_, r, hy, out_[2]);
+    column_pass<0, 0>(&t_[3][row], wide_, width_, r, hy, out_[3]);
+  }
+  // The nine row buffers in filters.h order.
+  const float* const* maps() const { return maps_; }
+
+ private:
+  HalfKernels h_;
+  int width_, wide_;
+  std::unique_ptr<float[]> t_[4];
+  std::unique_ptr<float[]> buf_;
+  float* out_[4][4];
+  const float* maps_[9];
+};
+
+// Both scales into the interleaved basis (each pixel's 18 values written in one pass, so every
+// cache line of the 5.5 MB basis is written once), the fine gradient magnitude and the jet size.
+void filter_bank(const FloatBuffer& padded, size_t padded_width, int pad, int width, int height,
+                 double sigma_fine, double sigma_coarse, FloatBuffer& basis, float* magnitude,
+                 float* jet_norm2) {
+  ScaleFilter fine(padded, padded_width, pad, width, height, sigma_fine);
+  ScaleFilter coarse(padded, padded_width, pad, width, height, sigma_coarse);
   for (int y = 0; y < height; ++y) {
-    const size_t row = static_cast<size_t>(y + r) * wide;
-    column_pass<1, 3>(&t[0][row], wide, width, r, hy, out[0]);
-    column_pass<0, 2>(&t[1][row], wide, width, r, hy, out[1]);
-    column_pass<0, 1>(&t[2][row], wide, width, r, hy, out[2]);
-    column_pass<0, 0>(&t[3][row], wide, width, r, hy, out[3]);
-    if (magnitude) {  // fine-scale gradient magnitude, straight from the row buffers
+    fine.row(y);
+    coarse.row(y);
+    {  // fine-scale gradient magnitude, straight from the row buffers
       float* m = magnitude + static_cast<size_t>(y) * width;
-      const float* lx = out[1][0];
-      const float* ly = out[0][1];
+      const float* lx = fine.maps()[0];
+      const float* ly = fine.maps()[1];
       for (int x = 0; x < width; ++x) m[x] = std::sqrt(lx[x] * lx[x] + ly[x] * ly[x]);
     }
-    {  // the invariant jet size (filters.h order: weights 1 1 | 1 2 1 | 1 3 3 1), summed over
-       // scales
-      float* __restrict jn = jet_norm2 + static_cast<size_t>(y) * width;
-      const float* const* o0 = out[0];
-      const float* const* o1 = out[1];
-      const float* const* o2 = out[2];
-      const float* const* o3 = out[3];
-      for (int x = 0; x < width; ++x) {
-        const float v = o1[0][x] * o1[0][x] + o0[1][x] * o0[1][x] + o2[0][x] * o2[0][x] +
-                        2.f * o1[1][x] * o1[1][x] + o0[2][x] * o0[2][x] + o3[0][x] * o3[0][x] +
-                        3.f * o2[1][x] * o2[1][x] + 3.f * o1[2][x] * o1[2][x] + o0[3][x] * o0[3][x];
-        jn[x] = scale == 0 ? v : jn[x] + v;
-      }
-    }
-    // Interleave into the per-pixel layout (local restrict pointers: the compiler may otherwise
-    // reload the pointer table after every store).
-    const float* __restrict b0 = out[1][0];  // L_x
-    const float* __restrict b1 = out[0][1];  // L_y
-    const float* __restrict b2 = out[2][0];  // L_xx
-    const float* __restrict b3 = out[1][1];  // L_xy
-    const float* __restrict b4 = out[0][2];  // L_yy
-    const float* __restrict b5 = out[3][0];  // L_xxx
-    const float* __restrict b6 = out[2][1];  // L_xxy
-    const float* __restrict b7 = out[1][2];  // L_xyy
-    const float* __restrict b8 = out[0][3];  // L_yyy
-    float* __restrict dst = &basis[static_cast<size_t>(y) * width * 18 + scale * 9];
-    for (int x = 0; x < width; ++x, dst += 18) {
-      dst[0] = b0[x];
-      dst[1] = b1[x];
-      dst[2] = b2[x];
-      dst[3] = b3[x];
-      dst[4] = b4[x];
-      dst[5] = b5[x];
-      dst[6] = b6[x];
-      dst[7] = b7[x];
-      dst[8] = b8[x];
-    }
+    float* jn = jet_norm2 + static_cast<size_t>(y) * width;
+    jet_norm_row(fine.maps(), width, true, jn);
+    jet_norm_row(coarse.maps(), width, false, jn);
+    // Interleave into the per-pixel layout, one component at a time: a load stream and a store
+    // stream per pass keep everything in registers (one pass for all of them spilled). Writing
+    // the basis is memory-bound: about a third of the whole bank's time (docs/performance.md).
+    float* const dst = &basis[static_cast<size_t>(y) * width * 18];
+    for (int k = 0; k < 9; ++k) interleave_row(fine.maps()[k], width, dst + k);
+    for (int k = 0; k < 9; ++k) interleave_row(coarse.maps()[k], width, dst + 9 + k);
   }
 }
 
@@ -237,10 +287,8 @@ ImagePlanes compute_planes(const ImageF& grey, const VisionOptions& options) {
   p.basis_.resize(n * 18);
   p.magnitude_.resize(n);
   p.jet_norm2_.resize(n);
-  filter_scale(padded, pw, pad, w, h, options.sigma_fine_px, 0, p.basis_, p.magnitude_.data(),
-               p.jet_norm2_.data());
-  filter_scale(padded, pw, pad, w, h, options.sigma_coarse_px, 1, p.basis_, nullptr,
-               p.jet_norm2_.data());
+  filter_bank(padded, pw, pad, w, h, options.sigma_fine_px, options.sigma_coarse_px, p.basis_,
+              p.magnitude_.data(), p.jet_norm2_.data());
 
   // Salient pixels: gradient magnitude above the floor and a maximum across the edge (the two
   // neighbours along the gradient, quantised to 45 degrees). Ties: >= on the + side, > on the -
