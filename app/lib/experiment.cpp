@@ -130,13 +130,19 @@ int shard_of(const Unit& u, int group_count, int native_ordinal, int shards) {
   return (group_count + native_ordinal) % shards;
 }
 
-std::vector<std::string> training_scene_ids(const ExperimentConfig& c,
-                                            const std::vector<Scene>& scenes, int fold) {
-  std::vector<std::string> ids;
-  for (const Scene& s : scenes) {
-    if (c.kind != "crossval" || s.fold != fold) ids.push_back(std::to_string(s.index));
-  }
-  return ids;
+// Whether fold `fold`'s training stream learns from scene `s`: every scene, except in
+// cross-validation the fold's own (test) scenes.
+bool trains_on(const ExperimentConfig& c, const Scene& s, int fold) {
+  return c.kind != "crossval" || s.fold != fold;
+}
+
+// Grasps a unit records: a training unit grasps each of its scenes once per finger count, every
+// other unit grasps once.
+int unit_grasp_count(const ExperimentConfig& c, const std::vector<Scene>& scenes, const Unit& u) {
+  if (u.kind != UnitKind::kTrain) return 1;
+  int n = 0;
+  for (const Scene& s : scenes) n += trains_on(c, s, u.fold) ? 1 : 0;
+  return n * static_cast<int>(finger_counts(c).size());
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -432,7 +438,7 @@ class TrainLoop {
     if (!st->learner) st->learner = std::make_unique<learning::Learner>(c_.learning);
     std::vector<const Scene*> stream;
     for (const Scene& s : model_.scenes()) {
-      if (c_.kind != "crossval" || s.fold != fold_) stream.push_back(&s);
+      if (trains_on(c_, s, fold_)) stream.push_back(&s);
     }
     const int per_scene = static_cast<int>(finger_counts(c_).size());
     progress_->add_done(st->done * per_scene);
@@ -792,14 +798,8 @@ RunSummary run_experiment(const ExperimentConfig& config, const std::string& con
         part_json(config_toml, options.shard_index, options.shard_count).dump(2) + "\n");
   }
 
-  const int per_scene = static_cast<int>(finger_counts(config).size());
   int total = 0;
-  for (const Unit& u : mine) {
-    total += u.kind == UnitKind::kTrain
-                 ? per_scene *
-                       static_cast<int>(training_scene_ids(config, model.scenes(), u.fold).size())
-                 : 1;
-  }
+  for (const Unit& u : mine) total += unit_grasp_count(config, model.scenes(), u);
   Progress progress(options.out_dir / "progress.json", total, options.progress_line);
   std::atomic<int> ran{0};
 
@@ -816,7 +816,7 @@ RunSummary run_experiment(const ExperimentConfig& config, const std::string& con
       load_train_state(file, config, &st);
       const int before = st.done;
       TrainLoop(model, u.fold, &progress).run(&st, file, std::max(1, options.checkpoint_every));
-      ran += (st.done - before) * per_scene;
+      ran += (st.done - before) * static_cast<int>(finger_counts(config).size());
       std::lock_guard<std::mutex> l(folds_mutex);
       folds.fallback_fingers[u.fold] = fallback_fingers(st.records);
       folds.learners[u.fold] = std::move(st.learner);
@@ -913,12 +913,7 @@ RunSummary merge_parts(const std::vector<fs::path>& parts, const fs::path& out_d
     if (!keys.insert(key).second) throw BadInput("merge: parts overlap (" + key + " twice)");
   }
   int expected = 0;
-  for (const Unit& u : units) {
-    expected += u.kind == UnitKind::kTrain
-                    ? static_cast<int>(finger_counts(config).size() *
-                                       training_scene_ids(config, model.scenes(), u.fold).size())
-                    : 1;
-  }
+  for (const Unit& u : units) expected += unit_grasp_count(config, model.scenes(), u);
   if (static_cast<int>(collected.records.size()) != expected) complete = false;
   if (!complete) {
     throw BadInput("merge: the parts hold " + std::to_string(collected.records.size()) + " of " +
