@@ -13,6 +13,7 @@ function(graspcue_add_test name)
   endif()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} graspcue_warnings GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})  # tests/support/
   target_compile_definitions(${name} PRIVATE
     GRASPCUE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     GRASPCUE_BINARY="$<TARGET_FILE:graspcue>")

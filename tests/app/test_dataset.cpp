@@ -21,32 +21,16 @@
 
 #include "core/object.h"
 #include "core/sha256.h"
+#include "tests/support/run_binary.h"
 
 namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Proc {
-  int code = -1;
-  std::string out, err;
-};
+// exit code (`code`), stdout, stderr
+using Proc = graspcue::testing::ProcessResult;
 
-Proc run(const std::string& args) {
-  const fs::path err_file =
-      fs::temp_directory_path() / ("graspcue_dataset_err_" + std::to_string(::getpid()));
-  const std::string cmd = std::string(GRASPCUE_BINARY) + " " + args + " 2>" + err_file.string();
-  Proc r;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = ::pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  std::ifstream e(err_file);
-  r.err.assign(std::istreambuf_iterator<char>(e), {});
-  fs::remove(err_file);
-  return r;
-}
+Proc run(const std::string& args) { return graspcue::testing::run_shell(args); }
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

@@ -12,14 +12,14 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "tests/support/run_binary.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct CmdResult {
-  int code = -1;
-  std::string out, err;
-};
+// exit code (`code`), stdout, stderr
+using CmdResult = graspcue::testing::ProcessResult;
 
 fs::path tmp_dir() {
   static const fs::path dir = [] {
@@ -37,20 +37,7 @@ std::string write(const std::string& name, const std::string& text) {
   return p.string();
 }
 
-CmdResult run(const std::string& args) {
-  const fs::path err = tmp_dir() / "stderr.txt";
-  const std::string cmd = std::string(GRASPCUE_BINARY) + " " + args + " 2>" + err.string();
-  CmdResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(err);
-  r.err.assign(std::istreambuf_iterator<char>(in), {});
-  return r;
-}
+CmdResult run(const std::string& args) { return graspcue::testing::run_shell(args); }
 
 void expect_bad(const std::string& args, const std::string& must_mention) {
   const CmdResult r = run(args + " --json");

@@ -12,6 +12,8 @@
 #include <sstream>
 #include <string>
 
+#include "tests/support/run_binary.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -25,36 +27,17 @@ fs::path scratch() {
   return dir;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+// exit code (`code`), stdout, stderr
+using CliRun = graspcue::testing::ProcessResult;
 
-struct CliRun {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-CliRun run(const std::string& args) {
-  const fs::path out = scratch() / "stdout.txt", err = scratch() / "stderr.txt";
-  const std::string cmd = std::string("'") + GRASPCUE_BINARY + "' " + args + " >'" + out.string() +
-                          "' 2>'" + err.string() + "'";
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
+CliRun run(const std::string& args) { return graspcue::testing::run_shell(args); }
 
 TEST(GraspCli, ContractFieldsAndByteIdenticalRepeats) {
   const std::string args =
       "grasp --object box --fingers 2 --orientation 37 --pose 0.03,-0.02,10 "
       "--seed 5 --json";
   const CliRun a = run(args);
-  ASSERT_EQ(a.exit_code, 0) << a.err;
+  ASSERT_EQ(a.code, 0) << a.err;
   EXPECT_EQ(std::count(a.out.begin(), a.out.end(), '\n'), 1) << a.out;
   const nlohmann::json j = nlohmann::json::parse(a.out);
   for (const char* key :
@@ -79,13 +62,13 @@ TEST(GraspCli, ContractFieldsAndByteIdenticalRepeats) {
     EXPECT_EQ(c.at("normal").size(), 3u);
   }
   const CliRun b = run(args);
-  EXPECT_EQ(b.exit_code, 0);
+  EXPECT_EQ(b.code, 0);
   EXPECT_EQ(a.out, b.out);  // the same command twice prints the same bytes
 }
 
 TEST(GraspCli, ThreeFingersOnTheTriangle) {
   const CliRun r = run("grasp --object triangle --fingers 3 --orientation 100 --json");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j.at("contacts").size(), 3u);
   EXPECT_LT(j.at("mu0").get<double>(), 0.15);
@@ -103,7 +86,7 @@ TEST(GraspCli, MeshBoxIsGraspedLikeTheBuiltInBox) {
   }
   const CliRun r = run("grasp --object '" + (scratch() / "box_mm.obj").string() +
                        "' --scale 0.001 --fingers 2 --orientation 61 --pose 0.01,0.02,0 --json");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_TRUE(j.at("stable").get<bool>()) << r.out;
   EXPECT_LT(j.at("mu0").get<double>(), 0.1) << r.out;
@@ -135,7 +118,7 @@ TEST(GraspCli, UBlockMeshThumbTouchesTheNotchFloor) {
   }
   const CliRun r = run("grasp --object '" + (scratch() / "u_block.obj").string() +
                        "' --scale 0.01 --fingers 2 --orientation 90 --json");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_TRUE(j.at("stable").get<bool>()) << r.out;
   EXPECT_LT(j.at("mu0").get<double>(), 0.1) << r.out;
@@ -163,7 +146,7 @@ TEST(GraspCli, BadInputExitsTwoWithOneLineNamingTheFlag) {
   };
   for (const auto& [args, flag] : cases) {
     const CliRun r = run(args);
-    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
     EXPECT_TRUE(r.out.empty()) << args;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << "\n" << r.err;
     EXPECT_NE(r.err.find(flag), std::string::npos) << args << "\n" << r.err;

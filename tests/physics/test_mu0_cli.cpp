@@ -12,6 +12,8 @@
 #include <sstream>
 #include <string>
 
+#include "tests/support/run_binary.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -31,33 +33,14 @@ std::string write(const std::string& name, const std::string& text) {
   return p.string();
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+// exit code (`code`), stdout, stderr
+using CliRun = graspcue::testing::ProcessResult;
 
-struct CliRun {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-CliRun run(const std::string& args) {
-  const fs::path out = scratch() / "stdout.txt", err = scratch() / "stderr.txt";
-  const std::string cmd = std::string("'") + GRASPCUE_BINARY + "' " + args + " >'" + out.string() +
-                          "' 2>'" + err.string() + "'";
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
+CliRun run(const std::string& args) { return graspcue::testing::run_shell(args); }
 
 nlohmann::json run_json(const std::string& file) {
   const CliRun r = run("mu0 --contacts '" + file + "' --json");
-  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.code, 0) << r.err;
   // Exactly one JSON object on one line.
   EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
   return nlohmann::json::parse(r.out);
@@ -95,20 +78,20 @@ TEST(Mu0Cli, RepeatsAreByteIdenticalAndTextModeWorks) {
   const std::string file = write("repeat.json", kBoxThumb);
   const CliRun a = run("mu0 --contacts '" + file + "' --json");
   const CliRun b = run("mu0 --contacts '" + file + "' --json");
-  EXPECT_EQ(a.exit_code, 0);
+  EXPECT_EQ(a.code, 0);
   EXPECT_EQ(a.out, b.out);
   const CliRun text = run("mu0 --contacts '" + file + "'");
-  EXPECT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_EQ(text.code, 0) << text.err;
   EXPECT_NE(text.out.find("mu0: 0.577"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("feasible: true"), std::string::npos) << text.out;
   const CliRun help = run("mu0 --help");
-  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_EQ(help.code, 0);
   EXPECT_NE(help.out.find("--contacts"), std::string::npos);
 }
 
 void expect_bad(const std::string& file, const std::string& problem) {
   const CliRun r = run("mu0 --contacts '" + file + "' --json");
-  EXPECT_EQ(r.exit_code, 2) << file << ": " << r.err;
+  EXPECT_EQ(r.code, 2) << file << ": " << r.err;
   EXPECT_TRUE(r.out.empty()) << r.out;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_NE(r.err.find(file), std::string::npos) << r.err;
@@ -146,7 +129,7 @@ TEST(Mu0Cli, BadInputIsExit2NamingTheFile) {
   expect_bad(write("contact_not_object.json", R"({"contacts": [1, 2]})"), "contacts[0]");
 
   const CliRun no_flag = run("mu0 --json");
-  EXPECT_EQ(no_flag.exit_code, 2);
+  EXPECT_EQ(no_flag.code, 2);
   EXPECT_NE(no_flag.err.find("--contacts"), std::string::npos) << no_flag.err;
   EXPECT_TRUE(no_flag.out.empty());
 }

@@ -5,6 +5,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -60,6 +62,25 @@ inline ProcessResult run_binary(const std::vector<std::string>& args) {
   const auto out = dir / ("graspcue_out_" + tag), err = dir / ("graspcue_err_" + tag);
   ProcessResult r;
   r.code = wait_code(spawn_binary(args, out, err));
+  r.out = slurp(out);
+  r.err = slurp(err);
+  std::filesystem::remove(out);
+  std::filesystem::remove(err);
+  return r;
+}
+
+// Runs `GRASPCUE_BINARY ARGS` through /bin/sh, ARGS being shell text (quoted paths, `< file`),
+// with stdout and stderr captured separately.
+inline ProcessResult run_shell(const std::string& args) {
+  static std::atomic<int> counter{0};
+  const auto dir = std::filesystem::temp_directory_path();
+  const std::string tag = std::to_string(::getpid()) + "_" + std::to_string(counter++);
+  const auto out = dir / ("graspcue_sh_out_" + tag), err = dir / ("graspcue_sh_err_" + tag);
+  const std::string cmd = std::string("'") + GRASPCUE_BINARY + "' " + args + " >'" + out.string() +
+                          "' 2>'" + err.string() + "'";
+  const int status = std::system(cmd.c_str());
+  ProcessResult r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   r.out = slurp(out);
   r.err = slurp(err);
   std::filesystem::remove(out);

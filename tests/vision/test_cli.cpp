@@ -13,6 +13,7 @@
 
 #include "core/atomic_file.h"
 #include "core/image.h"
+#include "tests/support/run_binary.h"
 #include "tests/vision/synthetic.h"
 #include "vision/vision.h"
 
@@ -21,32 +22,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
+// exit code (`code`), stdout, stderr
+using CliRun = graspcue::testing::ProcessResult;
 
-CliRun run(const std::string& args) {
-  static int counter = 0;
-  const fs::path err_path =
-      fs::temp_directory_path() /
-      ("graspcue_vision_cli_err_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-  const std::string cmd =
-      std::string(GRASPCUE_BINARY) + " features " + args + " 2>" + err_path.string();
-  CliRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream e(err_path);
-  std::stringstream ss;
-  ss << e.rdbuf();
-  r.err = ss.str();
-  fs::remove(err_path);
-  return r;
-}
+CliRun run(const std::string& args) { return graspcue::testing::run_shell("features " + args); }
 
 class FeaturesCli : public ::testing::Test {
  protected:
