@@ -7,6 +7,7 @@ add_library(graspcue_core STATIC
   log.cpp
   object.cpp
   rng.cpp
+  segmentation.cpp
   sha256.cpp
 )
 target_include_directories(graspcue_core PUBLIC ${PROJECT_SOURCE_DIR})

@@ -8,6 +8,7 @@
 
 #include "core/image.h"
 #include "core/object.h"
+#include "core/segmentation.h"
 #include "render/renderer.h"
 
 namespace graspcue::app {
@@ -26,13 +27,7 @@ struct ServoOptions {
   }
 };
 
-struct Segmentation {
-  bool found = false;
-  int pixels = 0;
-  double centroid_col = 0, centroid_row = 0;  // mean column / row index of the region
-};
-
-// Largest 4-connected region of |grey - empty_grey| above the threshold.
+// Largest 4-connected region of |grey - empty_grey| above the threshold (core/segmentation.h).
 Segmentation segment_by_difference(const ImageF& grey, const ImageF& empty_grey,
                                    const ServoOptions& options);
 

@@ -6,6 +6,7 @@
 
 #include "core/image.h"
 #include "core/object.h"
+#include "core/segmentation.h"
 #include "render/renderer.h"
 
 namespace graspcue::render::testing {
@@ -65,50 +66,11 @@ inline double iou(const Image8& a, const Image8& b) {
   return uni == 0 ? 0.0 : static_cast<double>(inter) / uni;
 }
 
-// The experiment's visual servoing (app/lib/observation.cpp): |grey - empty| above
-// max(min_diff, relative * 99th percentile), largest 4-connected region, its centroid.
+// The experiment's visual servoing (core/segmentation.h) as a Centroid.
 inline Centroid segment_by_difference(const ImageF& grey, const ImageF& empty, double relative,
                                       double min_diff) {
-  const int w = grey.width, h = grey.height;
-  const size_t n = static_cast<size_t>(w) * h;
-  std::vector<float> diff(n);
-  for (size_t i = 0; i < n; ++i) diff[i] = std::fabs(grey.data[i] - empty.data[i]);
-  std::vector<float> sorted = diff;
-  const size_t k = std::min(n - 1, static_cast<size_t>(0.99 * static_cast<double>(n)));
-  std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(k), sorted.end());
-  float ref = sorted[k];
-  if (ref <= min_diff) ref = *std::max_element(diff.begin(), diff.end());
-  const double threshold = std::max(min_diff, relative * ref);
-  std::vector<int> label(n, 0), stack;
-  Centroid best;
-  int next = 0;
-  for (size_t start = 0; start < n; ++start) {
-    if (label[start] != 0 || diff[start] <= threshold) continue;
-    ++next;
-    double sx = 0, sy = 0;
-    int count = 0;
-    stack.assign(1, static_cast<int>(start));
-    label[start] = next;
-    while (!stack.empty()) {
-      const int p = stack.back();
-      stack.pop_back();
-      const int x = p % w, y = p / w;
-      sx += x;
-      sy += y;
-      ++count;
-      const int nb[4][2] = {{x - 1, y}, {x + 1, y}, {x, y - 1}, {x, y + 1}};
-      for (const auto& q : nb) {
-        if (q[0] < 0 || q[1] < 0 || q[0] >= w || q[1] >= h) continue;
-        const int qi = q[1] * w + q[0];
-        if (label[qi] == 0 && diff[qi] > threshold) {
-          label[qi] = next;
-          stack.push_back(qi);
-        }
-      }
-    }
-    if (count > best.pixels) best = {sx / count, sy / count, count};
-  }
-  return best;
+  const Segmentation s = graspcue::segment_by_difference(grey, empty, relative, min_diff);
+  return {s.centroid_col, s.centroid_row, s.pixels};
 }
 
 struct Stats {

@@ -1,0 +1,20 @@
+#pragma once
+// Segmenting an object by differencing an image against one of the empty scene: the experiment's
+// visual servoing (app/lib/observation.h) and the render tests use the same function.
+#include "core/image.h"
+
+namespace graspcue {
+
+struct Segmentation {
+  bool found = false;
+  int pixels = 0;
+  double centroid_col = 0, centroid_row = 0;  // mean column / row index of the region
+};
+
+// The largest 4-connected region where |grey - empty_grey| exceeds
+// max(min_diff, relative * (99th percentile of the differences)) (the maximum difference instead
+// of the percentile when that is at most min_diff, so that a small object is still found).
+Segmentation segment_by_difference(const ImageF& grey, const ImageF& empty_grey, double relative,
+                                   double min_diff);
+
+}  // namespace graspcue
