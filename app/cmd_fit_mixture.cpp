@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "app/command.h"
+#include "app/lib/input_tables.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "learning/mixture.h"
@@ -21,57 +22,6 @@ struct FitMixtureArgs {
   bool json = false;
 };
 
-std::string trim(const std::string& s) {
-  const size_t b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return "";
-  const size_t e = s.find_last_not_of(" \t\r");
-  return s.substr(b, e - b + 1);
-}
-
-// Reads one angle per line; an optional header is allowed on the first non-empty line (a line
-// that does not start with a number). Blank lines are ignored.
-std::vector<double> read_angles(const std::string& path) {
-  const std::string text = read_file(path, "--input");
-  std::vector<double> angles;
-  size_t pos = 0;
-  int line_no = 0;
-  bool first = true;
-  while (pos <= text.size()) {
-    size_t end = text.find('\n', pos);
-    if (end == std::string::npos) end = text.size();
-    const std::string line = trim(text.substr(pos, end - pos));
-    pos = end + 1;
-    ++line_no;
-    if (line.empty()) {
-      if (end == text.size()) break;
-      continue;
-    }
-    const std::string where = "--input " + path + ":" + std::to_string(line_no) + ": ";
-    const char* start = line.c_str();
-    char* stop = nullptr;
-    errno = 0;
-    const double v = std::strtod(start, &stop);
-    if (stop == start && first) {  // a header
-      first = false;
-      continue;
-    }
-    first = false;
-    if (line.find(',') != std::string::npos) {
-      throw BadInput(where + "expected one angle per line, found several columns");
-    }
-    if (stop == start || *stop != '\0') {
-      throw BadInput(where + "not a number: '" + line + "'");
-    }
-    if (!std::isfinite(v) || errno == ERANGE) {
-      throw BadInput(where + "angle is not a finite number: '" + line + "'");
-    }
-    angles.push_back(v);
-    if (end == text.size()) break;
-  }
-  if (angles.empty()) throw BadInput("--input " + path + ": no angles in the file");
-  return angles;
-}
-
 void add_fit_mixture(CLI::App& root) {
   auto* sub = root.add_subcommand(
       "fit-mixture", "Maximum-likelihood von Mises mixture of angles (paper Eq. 4), K by ICL");
@@ -82,7 +32,7 @@ void add_fit_mixture(CLI::App& root) {
       ->check(CLI::Range(1, 20));
   sub->add_flag("--json", opts->json, "print one JSON object on stdout");
   sub->callback([opts] {
-    const std::vector<double> angles = read_angles(opts->path);
+    const std::vector<double> angles = read_angle_table(opts->path);
     learning::MixtureOptions mo;
     mo.kmax = opts->kmax;
     const learning::MixtureFit fit = learning::fit_mixture(angles, mo);
