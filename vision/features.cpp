@@ -112,14 +112,17 @@ Prepared prepare(const Feature& f) {
 
 inline float clamp01(float v) { return v > 0.f ? (v < 1.f ? v : 1.f) : 0.f; }
 
-// Cosine of a unit pattern with the basis at pixel `index` steered by m (edgel: fine order 1).
+// Cosine of a unit edgel pattern with the fine gradient (lx, ly) steered by m.
+inline float edgel_cosine(const PreparedPart& part, const SteerMatrix& m, float lx, float ly) {
+  const float u = m.m[0] * lx + m.m[1] * ly;
+  const float v = m.m[2] * lx + m.m[3] * ly;
+  const float n2 = u * u + v * v;
+  return n2 > 0.f ? (part.unit[0] * u + part.unit[1] * v) / std::sqrt(n2) : 0.f;
+}
+
+// Cosine of a unit pattern with the basis b at a pixel steered by m (edgel: fine order 1).
 inline float steered_cosine(const PreparedPart& part, const SteerMatrix& m, const float* b) {
-  if (part.kind == PrimitiveKind::kEdgel) {
-    const float u = m.m[0] * b[0] + m.m[1] * b[1];
-    const float v = m.m[2] * b[0] + m.m[3] * b[1];
-    const float n2 = u * u + v * v;
-    return n2 > 0.f ? (part.unit[0] * u + part.unit[1] * v) / std::sqrt(n2) : 0.f;
-  }
+  if (part.kind == PrimitiveKind::kEdgel) return edgel_cosine(part, m, b[0], b[1]);
   float s[18];
   steer_fast(m, b, s, 2);
   float dot = 0.f, n2 = 0.f;
@@ -198,8 +201,10 @@ float constituent_similarity(const PreparedPart& part, const ImagePlanes& planes
     const int x = xj + dx, y = yj + dy;
     if (x < 0 || y < 0 || x >= planes.width() || y >= planes.height()) continue;
     const int index = y * planes.width() + x;
-    const float sim = texel ? turned.cosine(planes.basis(index), planes.jet_norm2(index))
-                            : steered_cosine(part, m, planes.basis(index));
+    // An edgel reads 2 of the 18 basis planes.
+    const float sim =
+        texel ? turned.cosine(planes.basis(index).v, planes.jet_norm2(index))
+              : edgel_cosine(part, m, planes.component(index, 0), planes.component(index, 1));
     best = std::max(best, sim);
     if (best >= enough) break;
   }
@@ -420,7 +425,7 @@ Match evaluate_at(const Feature& feature, const ImagePlanes& planes, int x, int 
   float c0, s0;
   planes.direction(index, &c0, &s0);
   const float anchor =
-      clamp01(steered_cosine(p.parts[0], steer_matrix_fast(c0, s0), planes.basis(index)));
+      clamp01(steered_cosine(p.parts[0], steer_matrix_fast(c0, s0), planes.basis(index).v));
   const Combine combine{options.compound_rule == "product"};
   const float v =
       compound_at(p, planes, index, anchor, options, combine, [](float) { return true; });

@@ -37,18 +37,24 @@ struct UninitialisedAllocator : std::allocator<T> {
 };
 using FloatBuffer = std::vector<float, UninitialisedAllocator<float>>;
 
+// The 18 basis responses of one pixel: fine scale then coarse, each in the order of filters.h.
+struct BasisVector {
+  float v[18];
+  float operator[](int k) const { return v[k]; }
+};
+
 class ImagePlanes {
  public:
   int width() const { return width_; }
   int height() const { return height_; }
   bool contains(int x, int y) const { return x >= 0 && y >= 0 && x < width_ && y < height_; }
 
-  // The 18 scale-normalised basis responses at pixel (column x, row y): fine scale then coarse,
-  // each in the order of filters.h. Pixel must be inside.
-  const float* basis(int x, int y) const {
-    return &basis_[(static_cast<size_t>(y) * width_ + x) * 18];
-  }
-  const float* basis(int index) const { return &basis_[static_cast<size_t>(index) * 18]; }
+  // The 18 scale-normalised basis responses at pixel `index` = y * width + x (column x, row y),
+  // gathered from the 18 planes. Pixel must be inside.
+  BasisVector basis(int index) const;
+  BasisVector basis(int x, int y) const { return basis(y * width_ + x); }
+  // Basis response k (0..17) at pixel `index`.
+  float component(int index, int k) const { return basis_[k * plane_size_ + index]; }
   // Rotation-invariant squared size of the jet at pixel `index`, summed over both scales:
   // |L1|^2 + (L_xx^2 + 2 L_xy^2 + L_yy^2) + (L_xxx^2 + 3 L_xxy^2 + 3 L_xyy^2 + L_yyy^2). The plain
   // squared length of a steered texel follows from it with a few terms (features.cpp).
@@ -77,7 +83,10 @@ class ImagePlanes {
  private:
   friend ImagePlanes compute_planes(const ImageF& grey, const VisionOptions& options);
   int width_ = 0, height_ = 0;
-  FloatBuffer basis_;      // width * height * 18
+  // The basis is stored as 18 planes (component-major): the filter bank writes whole rows with
+  // vector stores, and an edgel reads 2 of the 18 components (docs/performance.md, vision).
+  size_t plane_size_ = 0;  // width * height + spare floats for the filter bank's register blocks
+  FloatBuffer basis_;      // 18 * plane_size_
   FloatBuffer magnitude_;  // width * height
   FloatBuffer jet_norm2_;  // width * height
   std::vector<int> salient_;

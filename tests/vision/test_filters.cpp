@@ -145,7 +145,7 @@ TEST(VisionFilters, SteeredResponseEqualsDirectlyRotatedKernel) {
     const SteerMatrix m = steer_matrix(std::cos(t), std::sin(t));
     for (const auto& px : pixels) {
       float steered[18];
-      steer(m, p.basis(px[0], px[1]), steered, 2);
+      steer(m, p.basis(px[0], px[1]).v, steered, 2);
       for (int s = 0; s < 2; ++s) {
         for (int n = 1; n <= 3; ++n) {
           double direct[4], norm2 = 0;
