@@ -36,11 +36,13 @@ HalfKernels half_kernels(double sigma) {
   return h;
 }
 
-// The hot loops are compiled twice, for AVX2 and for the baseline x86-64, and picked at load time.
-// Only element-wise adds and multiplies in a fixed order (no FMA contraction under -std=c++17), so
-// both versions give the same bits.
+// The hot loops are compiled for AVX-512, AVX2 and baseline x86-64 and picked at load time. They
+// use only element-wise adds, multiplies and square roots in a fixed order, and planes.cpp is
+// built with -ffp-contract=off (GCC would otherwise fuse multiply-adds wherever the target has
+// FMA), so every version gives the same bits: tests/vision/test_isa_identity.cpp checks this
+// against builds of this file for a single instruction set (GRASPCUE_VISION_NO_CLONES).
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
-    !defined(__SANITIZE_ADDRESS__)
+    !defined(__SANITIZE_ADDRESS__) && !defined(GRASPCUE_VISION_NO_CLONES)
 #define GRASPCUE_VISION_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #else
 #define GRASPCUE_VISION_CLONES

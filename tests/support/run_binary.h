@@ -28,9 +28,9 @@ inline std::string slurp(const std::filesystem::path& p) {
   return ss.str();
 }
 
-// Starts the binary with `args` (no shell), stdout/stderr into files; returns the pid.
-inline pid_t spawn_binary(const std::vector<std::string>& args, const std::filesystem::path& out,
-                          const std::filesystem::path& err) {
+// Starts `program` with `args` (no shell), stdout/stderr into files; returns the pid.
+inline pid_t spawn_program(const std::string& program, const std::vector<std::string>& args,
+                           const std::filesystem::path& out, const std::filesystem::path& err) {
   const pid_t pid = ::fork();
   if (pid == 0) {
     const int fo = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -38,7 +38,7 @@ inline pid_t spawn_binary(const std::vector<std::string>& args, const std::files
     ::dup2(fo, 1);
     ::dup2(fe, 2);
     std::vector<char*> argv;
-    static std::string bin = GRASPCUE_BINARY;
+    std::string bin = program;
     argv.push_back(bin.data());
     std::vector<std::string> copy = args;
     for (auto& a : copy) argv.push_back(a.data());
@@ -49,6 +49,12 @@ inline pid_t spawn_binary(const std::vector<std::string>& args, const std::files
   return pid;
 }
 
+// Starts the graspcue binary with `args`.
+inline pid_t spawn_binary(const std::vector<std::string>& args, const std::filesystem::path& out,
+                          const std::filesystem::path& err) {
+  return spawn_program(GRASPCUE_BINARY, args, out, err);
+}
+
 inline int wait_code(pid_t pid) {
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0) {
@@ -56,17 +62,22 @@ inline int wait_code(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
-inline ProcessResult run_binary(const std::vector<std::string>& args) {
+// Runs `program` with `args` to completion.
+inline ProcessResult run_program(const std::string& program, const std::vector<std::string>& args) {
   const auto dir = std::filesystem::temp_directory_path();
   const std::string tag = std::to_string(::getpid()) + "_" + std::to_string(::rand());
   const auto out = dir / ("graspcue_out_" + tag), err = dir / ("graspcue_err_" + tag);
   ProcessResult r;
-  r.code = wait_code(spawn_binary(args, out, err));
+  r.code = wait_code(spawn_program(program, args, out, err));
   r.out = slurp(out);
   r.err = slurp(err);
   std::filesystem::remove(out);
   std::filesystem::remove(err);
   return r;
+}
+
+inline ProcessResult run_binary(const std::vector<std::string>& args) {
+  return run_program(GRASPCUE_BINARY, args);
 }
 
 // Runs `GRASPCUE_BINARY ARGS` through /bin/sh, ARGS being shell text (quoted paths, `< file`),
