@@ -161,8 +161,6 @@ class SolidGrid {
     }
   }
 
-  int n(int axis) const { return n_[axis]; }
-  double coord(int axis, int index) const { return origin_[axis] + index * h_; }
   double cell_volume() const { return h_ * h_ * h_; }
 
   Eigen::Vector3d lower() const { return origin_; }
@@ -194,12 +192,12 @@ class SolidGrid {
     return std::clamp(static_cast<int>(std::floor((x - origin_[axis]) / h_)), 0, n_[axis] - 1);
   }
   size_t bucket(int i, int j) const { return static_cast<size_t>(i) * n_[1] + j; }
-  long& at(int i, int j, int k) {
-    return prefix_[(static_cast<size_t>(i) * (n_[1] + 1) + j) * (n_[2] + 1) + k];
+  // Entry (i, j, k) of the prefix sums: the inside cells whose three indices are below i, j, k.
+  size_t prefix_index(int i, int j, int k) const {
+    return (static_cast<size_t>(i) * (n_[1] + 1) + j) * (n_[2] + 1) + k;
   }
-  long atc(int i, int j, int k) const {
-    return prefix_[(static_cast<size_t>(i) * (n_[1] + 1) + j) * (n_[2] + 1) + k];
-  }
+  long& at(int i, int j, int k) { return prefix_[prefix_index(i, j, k)]; }
+  long at(int i, int j, int k) const { return prefix_[prefix_index(i, j, k)]; }
   // Inside cells in [origin, p]: the prefix sums interpolated trilinearly.
   double cumulative(const Eigen::Vector3d& p) const {
     int i[3];
@@ -213,7 +211,7 @@ class SolidGrid {
     for (int m = 0; m < 8; ++m) {
       const int dx = m & 1, dy = (m >> 1) & 1, dz = (m >> 2) & 1;
       const double w = (dx ? f[0] : 1 - f[0]) * (dy ? f[1] : 1 - f[1]) * (dz ? f[2] : 1 - f[2]);
-      if (w != 0) v += w * static_cast<double>(atc(i[0] + dx, i[1] + dy, i[2] + dz));
+      if (w != 0) v += w * static_cast<double>(at(i[0] + dx, i[1] + dy, i[2] + dz));
     }
     return v;
   }
@@ -280,6 +278,14 @@ Polygon clip(const Polygon& poly, int axis, double c, double sign) {
   return out;
 }
 
+// Twice the polygon's vector area (Newell's method): its normal, outward for a counterclockwise
+// loop seen from outside.
+Eigen::Vector3d newell_normal(const Polygon& poly) {
+  Eigen::Vector3d newell = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < poly.size(); ++i) newell += poly[i].cross(poly[(i + 1) % poly.size()]);
+  return newell;
+}
+
 // Which sides of the plane x[axis] = c a surface polygon belongs to. The parts are the closures
 // of the solid's open pieces, so a polygon only touching the plane from one side (along an edge
 // or a vertex) does not belong to the other side, and a polygon lying in the plane belongs to the
@@ -292,8 +298,7 @@ void polygon_sides(const Polygon& poly, int axis, double c, bool* left, bool* ri
     if (s > kOnPlane) *right = true;
   }
   if (!*left && !*right) {
-    Eigen::Vector3d newell = Eigen::Vector3d::Zero();
-    for (size_t i = 0; i < poly.size(); ++i) newell += poly[i].cross(poly[(i + 1) % poly.size()]);
+    const Eigen::Vector3d newell = newell_normal(poly);
     *left = newell[axis] > 0;
     *right = newell[axis] < 0;
   }
@@ -352,30 +357,41 @@ class Decomposer {
     return part;
   }
 
-  // Excess of the two halves of `part` split by the plane x[axis] = c.
-  double split_excess(const Part& part, int axis, double c) const {
-    Eigen::Vector3d left_hi = part.hi, right_lo = part.lo;
-    left_hi[axis] = c;
-    right_lo[axis] = c;
-    std::vector<Eigen::Vector3d> left, right;
-    add_inside_corners(part.lo, left_hi, &left);
-    add_inside_corners(right_lo, part.hi, &right);
-    const size_t stride = std::max<size_t>(1, search_points(part) / kSearchPoints);
+  // The two halves of a part split by a plane x[axis] = c: their boxes (the part's box below and
+  // above the plane) and their surfaces.
+  struct SplitSurface {
+    Eigen::Vector3d left_hi, right_lo;
+    std::vector<Polygon> left, right;
+  };
+
+  // Splits every stride-th of `part`'s polygons (in order) by the plane x[axis] = c.
+  static SplitSurface split_surface(const Part& part, int axis, double c, size_t stride) {
+    SplitSurface out;
+    out.left_hi = part.hi;
+    out.right_lo = part.lo;
+    out.left_hi[axis] = c;
+    out.right_lo[axis] = c;
     for (size_t pi = 0; pi < part.polygons.size(); pi += stride) {
       const Polygon& poly = part.polygons[pi];
       bool to_left = false, to_right = false;
       polygon_sides(poly, axis, c, &to_left, &to_right);
-      if (to_left) {
-        const Polygon l = clip(poly, axis, c, 1.0);
-        left.insert(left.end(), l.begin(), l.end());
-      }
-      if (to_right) {
-        const Polygon r = clip(poly, axis, c, -1.0);
-        right.insert(right.end(), r.begin(), r.end());
-      }
+      if (to_left) out.left.push_back(clip(poly, axis, c, 1.0));
+      if (to_right) out.right.push_back(clip(poly, axis, c, -1.0));
     }
-    return std::max(0.0, convex_hull(left).volume - solid(part.lo, left_hi)) +
-           std::max(0.0, convex_hull(right).volume - solid(right_lo, part.hi));
+    return out;
+  }
+
+  // Excess of the two halves of `part` split by the plane x[axis] = c.
+  double split_excess(const Part& part, int axis, double c) const {
+    const size_t stride = std::max<size_t>(1, search_points(part) / kSearchPoints);
+    const SplitSurface halves = split_surface(part, axis, c, stride);
+    std::vector<Eigen::Vector3d> left, right;
+    add_inside_corners(part.lo, halves.left_hi, &left);
+    add_inside_corners(halves.right_lo, part.hi, &right);
+    for (const Polygon& l : halves.left) left.insert(left.end(), l.begin(), l.end());
+    for (const Polygon& r : halves.right) right.insert(right.end(), r.begin(), r.end());
+    return std::max(0.0, convex_hull(left).volume - solid(part.lo, halves.left_hi)) +
+           std::max(0.0, convex_hull(right).volume - solid(halves.right_lo, part.hi));
   }
 
   struct Candidate {
@@ -396,8 +412,7 @@ class Decomposer {
     // Walls: polygons facing along the axis. Without any (a turned shape), every vertex.
     std::vector<double> features;
     for (const auto& poly : part.polygons) {
-      Eigen::Vector3d newell = Eigen::Vector3d::Zero();
-      for (size_t i = 0; i < poly.size(); ++i) newell += poly[i].cross(poly[(i + 1) % poly.size()]);
+      const Eigen::Vector3d newell = newell_normal(poly);
       const double c = poly.front()[axis];
       if (std::abs(newell[axis]) > 0.999 * newell.norm() && c > lo && c < hi) {
         features.push_back(c);
@@ -454,21 +469,10 @@ class Decomposer {
       }
     }
     if (feature) chosen = feature;
-    const int best_axis = chosen->axis;
-    const double best_c = chosen->candidate.c;
-    Eigen::Vector3d left_hi = part.hi, right_lo = part.lo;
-    left_hi[best_axis] = best_c;
-    right_lo[best_axis] = best_c;
-    std::vector<Polygon> left, right;
-    for (const auto& poly : part.polygons) {
-      bool to_left = false, to_right = false;
-      polygon_sides(poly, best_axis, best_c, &to_left, &to_right);
-      if (to_left) left.push_back(clip(poly, best_axis, best_c, 1.0));
-      if (to_right) right.push_back(clip(poly, best_axis, best_c, -1.0));
-    }
+    SplitSurface halves = split_surface(part, chosen->axis, chosen->candidate.c, 1);
     children->clear();
-    children->push_back(make_part(part.lo, left_hi, std::move(left)));
-    children->push_back(make_part(right_lo, part.hi, std::move(right)));
+    children->push_back(make_part(part.lo, halves.left_hi, std::move(halves.left)));
+    children->push_back(make_part(halves.right_lo, part.hi, std::move(halves.right)));
     return true;
   }
 
@@ -491,12 +495,11 @@ class Decomposer {
 Decomposition decompose_convex(const TriangleMesh& mesh, const DecompositionOptions& options) {
   Decomposition out;
   out.mesh_volume = mesh_volume(mesh);
-  ConvexHull whole = convex_hull(mesh.vertices);
-  out.hull_volume = whole.volume;
-  if (!(out.mesh_volume > 0) || whole.volume <= 0 ||
-      whole.volume - out.mesh_volume <= options.max_concavity * out.mesh_volume) {
-    out.parts_volume = whole.volume;
-    out.parts.push_back(std::move(whole));
+  out.hull = convex_hull(mesh.vertices);
+  if (!(out.mesh_volume > 0) || out.hull.volume <= 0 ||
+      out.hull.volume - out.mesh_volume <= options.max_concavity * out.mesh_volume) {
+    out.parts_volume = out.hull.volume;
+    out.parts.push_back(out.hull);
     return out;
   }
   const Decomposer decomposer(mesh, options, out.mesh_volume);
@@ -534,8 +537,8 @@ Decomposition decompose_convex(const TriangleMesh& mesh, const DecompositionOpti
     out.parts.push_back(std::move(p.hull));
   }
   if (out.parts.empty()) {  // cannot happen for a closed mesh; keep the object simulable anyway
-    out.parts_volume = whole.volume;
-    out.parts.push_back(std::move(whole));
+    out.parts_volume = out.hull.volume;
+    out.parts.push_back(out.hull);
   }
   return out;
 }

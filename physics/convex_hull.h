@@ -42,8 +42,8 @@ struct DecompositionOptions {
 
 struct Decomposition {
   std::vector<ConvexHull> parts;  // disjoint (they touch along the split planes)
+  ConvexHull hull;                // of the whole mesh (its volume 0 when degenerate)
   double mesh_volume = 0;         // exact
-  double hull_volume = 0;         // of the whole mesh's convex hull
   double parts_volume = 0;        // sum of the parts' hull volumes (>= mesh_volume)
 };
 
@@ -51,7 +51,7 @@ struct Decomposition {
 // hull exceeds its solid volume the most, at the candidate plane that leaves the least such excess.
 // Each part is the exact convex hull of (solid intersected with its box): the mesh's triangles
 // clipped to the box plus the box corners inside the solid. Deterministic. A mesh whose hull is
-// already within max_concavity gives one part, its hull.
+// already within max_concavity (or whose hull or volume is degenerate) gives one part, its hull.
 Decomposition decompose_convex(const TriangleMesh& mesh, const DecompositionOptions& options = {});
 
 }  // namespace graspcue::physics

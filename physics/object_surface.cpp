@@ -5,19 +5,23 @@
 #include <map>
 #include <mutex>
 #include <stdexcept>
+#include <utility>
 
 namespace graspcue::physics {
 
 ObjectSurface::ObjectSurface(const ObjectModel& object, const DecompositionOptions& options) {
   const auto& vertices = object.mesh.vertices;
   if (vertices.size() < 4) throw std::invalid_argument("object mesh has fewer than 4 vertices");
-  hull_ = convex_hull(vertices);
-  if (hull_.volume <= 0) throw std::invalid_argument("object's convex hull has no volume");
   if (object.kind == ShapeKind::kMesh) {
-    parts_ = decompose_convex(object.mesh, options).parts;
+    // The decomposition computes the mesh's hull anyway: take it from there.
+    Decomposition decomposition = decompose_convex(object.mesh, options);
+    hull_ = std::move(decomposition.hull);
+    parts_ = std::move(decomposition.parts);
   } else {
+    hull_ = convex_hull(vertices);
     parts_ = {hull_};
   }
+  if (hull_.volume <= 0) throw std::invalid_argument("object's convex hull has no volume");
   double volume = 0;
   Eigen::Vector3d moment = Eigen::Vector3d::Zero();
   for (const auto& part : parts_) {

@@ -6,17 +6,15 @@
 //    the fingers squeezing the object, no controller and no queries: the cost of a loaded step.
 //  - BM_GraspOverhead: the trial again, timing the calls to stepSimulation inside it; the
 //    counter overhead = trial time / time inside Bullet (1.0 = no controller cost at all).
-//  - BM_ConvexDecomposition: decomposing the U block of the tests (6 x 5 x 3 cm) tessellated into
-//    cells of 1/r cm (r = range(0); triangles grow as r^2), straight or turned 30 degrees
-//    (range(1)); once per object and run. Counters: triangles, parts.
+//  - BM_ConvexDecomposition: decomposing the U block of the tests (6 x 5 x 3 cm,
+//    tests/support/cell_solid.h) tessellated into cells of 1/r cm (r = range(0); triangles grow as
+//    r^2), straight or turned 30 degrees (range(1)); once per object and run. Counters: triangles,
+//    parts, parts_volume (m^3), excess_pct.
 //  - BM_GraspDecomposedMesh: a grasp trial of that U block (r = 1), as BM_GraspTrial.
 #include <benchmark/benchmark.h>
 
-#include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <string>
-#include <vector>
 
 #include "core/object.h"
 #include "physics/convex_hull.h"
@@ -30,35 +28,17 @@ namespace {
 
 const char* kObjects[] = {"box", "cube", "triangle", "cylinder"};
 
-// The U block of tests/physics/test_convex_decomposition.cpp at r cells per centimetre (stretched
-// the same way: 4 x 3 cells become 6 x 5 cm).
-TriangleMesh u_block_mesh(int r, double yaw_deg) {
-  std::vector<std::string> rows;
-  for (int j = 0; j < 3 * r; ++j) {
-    std::string row(4 * r, '#');
-    if (j >= 2 * r) std::fill(row.begin() + r, row.end() - r, '.');
-    rows.push_back(row);
-  }
-  TriangleMesh mesh = testing::cell_solid(rows, 3 * r, 0.01 / r);
-  const double c = std::cos(yaw_deg * M_PI / 180), s = std::sin(yaw_deg * M_PI / 180);
-  for (auto& v : mesh.vertices) {
-    const double x = v.x() * 1.5 - 0.03;
-    const double y = (v.y() <= 0.02 + 1e-12 ? v.y() * 1.5 : 0.03 + (v.y() - 0.02) * 2.0) - 0.025;
-    v = Eigen::Vector3d(c * x - s * y, s * x + c * y, v.z());
-  }
-  return mesh;
-}
-
 void BM_ConvexDecomposition(benchmark::State& state) {
   const TriangleMesh mesh =
-      u_block_mesh(static_cast<int>(state.range(0)), state.range(1) ? 30.0 : 0.0);
+      testing::u_block_mesh(static_cast<int>(state.range(0)), state.range(1) ? 30.0 : 0.0);
   Decomposition d;
   for (auto _ : state) {
     d = decompose_convex(mesh);
-    benchmark::DoNotOptimize(d.parts_volume);
+    benchmark::DoNotOptimize(d);
   }
   state.counters["triangles"] = static_cast<double>(mesh.triangles.size());
   state.counters["parts"] = static_cast<double>(d.parts.size());
+  state.counters["parts_volume"] = d.parts_volume;  // m^3; 7.2e-5 exactly when the cuts are exact
   state.counters["excess_pct"] = 100.0 * (d.parts_volume / d.mesh_volume - 1.0);
 }
 BENCHMARK(BM_ConvexDecomposition)->ArgsProduct({{1, 4, 16}, {0, 1}})->Unit(benchmark::kMillisecond);
@@ -67,7 +47,7 @@ void BM_GraspDecomposedMesh(benchmark::State& state) {
   auto u = std::make_shared<ObjectModel>();
   u->kind = ShapeKind::kMesh;
   u->name = "u_block";
-  u->mesh = u_block_mesh(1, 0.0);
+  u->mesh = testing::u_block_mesh(1, 0.0);
   u->size = Eigen::Vector3d(0.06, 0.05, 0.03);
   u->mass_kg = mesh_volume(u->mesh) * 600.0;
   GraspRequest req;

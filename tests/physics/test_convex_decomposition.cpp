@@ -21,6 +21,7 @@ namespace graspcue::physics {
 namespace {
 
 using graspcue::testing::cell_solid;
+using graspcue::testing::u_block_mesh;
 
 bool in_any_part(const Decomposition& d, const Eigen::Vector3d& p, double tol) {
   for (const auto& part : d.parts) {
@@ -85,7 +86,7 @@ TEST(ConvexDecomposition, LShapeSplitsIntoItsTwoBars) {
   const TriangleMesh l = cell_solid(rows, 2, 0.02);
   const Decomposition d = decompose_convex(l);
   EXPECT_NEAR(d.mesh_volume, 7 * 2 * 8e-6, 1e-12);
-  EXPECT_GT(d.hull_volume, 1.5 * d.mesh_volume);  // far from convex
+  EXPECT_GT(d.hull.volume, 1.5 * d.mesh_volume);  // far from convex
   EXPECT_GE(d.parts.size(), 2u);
   EXPECT_LE(d.parts.size(), 4u);
   // The cut lies on a cell boundary, so the parts are exactly the solid.
@@ -185,20 +186,13 @@ TEST(ObjectSurfaceParts, DecomposedMeshHasPartsAndTheirCentreOfMass) {
   EXPECT_LT(hull.plane_distance(tip), 0);
 }
 
-// A U-shaped block (6 x 5 cm, 3 cm high, 600 kg/m^3): a 6 x 3 cm base and two 1.5 cm arms towards
-// +y, centred on its footprint like every object. The notch between the arms is 3 cm wide and its
-// floor lies at y = +0.5 cm; the convex hull closes the notch at y = +2.5 cm.
+// The U block (tests/support/cell_solid.h: 6 x 5 cm, 3 cm high, its notch's floor at y = +0.5 cm
+// and the hull's face across the notch at y = +2.5 cm) as a mesh object of 600 kg/m^3.
 ObjectPtr u_block() {
   auto u = std::make_shared<ObjectModel>();
   u->kind = ShapeKind::kMesh;
   u->name = "u_block.obj";
-  u->mesh = cell_solid({"####", "####", "#..#"}, 3, 0.01);
-  // Cells of 1 cm give 4 x 3 cells; stretch to 6 x 5 cm (x by 1.5, y: rows 0-1 to 3 cm, row 2 to
-  // 2 cm) so the arms are 1.5 cm and the notch 3 cm wide.
-  for (auto& v : u->mesh.vertices) {
-    v.x() = v.x() * 1.5 - 0.03;
-    v.y() = (v.y() <= 0.02 + 1e-12 ? v.y() * 1.5 : 0.03 + (v.y() - 0.02) * 2.0) - 0.025;
-  }
+  u->mesh = u_block_mesh();
   u->size = Eigen::Vector3d(0.06, 0.05, 0.03);
   u->mass_kg = mesh_volume(u->mesh) * 600.0;
   u->friction = 0.5;

@@ -1,6 +1,7 @@
 #pragma once
 // Test and benchmark support: closed meshes made of filled cubic cells (L, U, H shapes...), whose
 // volume, centre of mass and concavities are known by counting cells.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <map>
@@ -64,6 +65,30 @@ inline TriangleMesh cell_solid(const std::vector<std::string>& rows, int layers,
         }
       }
     }
+  }
+  return mesh;
+}
+
+// A U-shaped block (6 x 5 cm, 3 cm high): a 6 x 3 cm base and two 1.5 cm arms towards +y,
+// centred on its footprint like every object. The notch between the arms is 3 cm wide and its
+// floor lies at y = +0.5 cm; the convex hull closes the notch at y = +2.5 cm. Built from 4 x 3
+// cells of 1/r cm per side (r = cells_per_cm, r^2 times the triangles of r = 1), 3 cm high, then
+// stretched to 6 x 5 cm (x by 1.5; y: the rows of the base to 3 cm, those of the arms' ends to
+// 2 cm), and turned `yaw_deg` about z.
+inline TriangleMesh u_block_mesh(int cells_per_cm = 1, double yaw_deg = 0) {
+  const int r = cells_per_cm;
+  std::vector<std::string> rows;
+  for (int j = 0; j < 3 * r; ++j) {
+    std::string row(4 * r, '#');
+    if (j >= 2 * r) std::fill(row.begin() + r, row.end() - r, '.');
+    rows.push_back(row);
+  }
+  TriangleMesh mesh = cell_solid(rows, 3 * r, 0.01 / r);
+  const double c = std::cos(yaw_deg * M_PI / 180), s = std::sin(yaw_deg * M_PI / 180);
+  for (auto& v : mesh.vertices) {
+    const double x = v.x() * 1.5 - 0.03;
+    const double y = (v.y() <= 0.02 + 1e-12 ? v.y() * 1.5 : 0.03 + (v.y() - 0.02) * 2.0) - 0.025;
+    v = Eigen::Vector3d(c * x - s * y, s * x + c * y, v.z());
   }
   return mesh;
 }
