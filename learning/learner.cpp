@@ -259,7 +259,33 @@ Recommendation FingerModel::recommend(const std::vector<FeatureResponse>& respon
     mu0s.push_back(in.mu0);
   }
   rec.expected_mu0 = expected_mu0(offsets, mu0s, c.mu_deg, c.kappa);
+  if (options_.finger_neighbours > 0)
+    rec.expected_mu0 = nearest_images_mu0(responses, options_.finger_neighbours);
   return rec;
+}
+
+double FingerModel::nearest_images_mu0(const std::vector<FeatureResponse>& responses, int k) const {
+  check_responses(responses, features_.size());
+  if (k < 1) throw std::invalid_argument("nearest_images_mu0: k must be at least 1");
+  const size_t n = instances_.size();
+  std::vector<double> sum(n, 0.0);
+  std::vector<int> count(n, 0);
+  for (size_t i = 0; i < features_.size(); ++i) {
+    for (const Observation& o : features_[i].observations) {
+      sum[static_cast<size_t>(o.instance)] += std::fabs(o.strength - responses[i].strength);
+      ++count[static_cast<size_t>(o.instance)];
+    }
+  }
+  std::vector<std::pair<double, size_t>> d;
+  for (size_t j = 0; j < n; ++j) {
+    if (count[j] > 0 && std::isfinite(instances_[j].mu0)) d.emplace_back(sum[j] / count[j], j);
+  }
+  if (d.empty()) return kNaN;
+  const size_t take = std::min(d.size(), static_cast<size_t>(k));
+  std::partial_sort(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(take), d.end());
+  double total = 0;
+  for (size_t i = 0; i < take; ++i) total += instances_[d[i].second].mu0;
+  return total / static_cast<double>(take);
 }
 
 void FingerModel::reestimate_feature(Feature* f) const {

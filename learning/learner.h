@@ -106,6 +106,12 @@ class FingerModel {
   // kappa >= kappa_min) with the largest kappa; theta_h = theta_f + Delta theta.
   Recommendation recommend(const std::vector<FeatureResponse>& responses) const;
 
+  // The finger choice's alternative to Eq. 5 (LearnerOptions::finger_neighbours): the mean mu0 of
+  // the k learned grasps whose images are nearest to this one, the distance between two images
+  // being the mean |s_f - s_f'| over the features that observed both (ties: the earlier grasp).
+  // Grasps without a finite mu0 are skipped; NaN when none is left.
+  double nearest_images_mu0(const std::vector<FeatureResponse>& responses, int k) const;
+
   // Records one grasp (one instance: every feature's response, theta_H, mu0 (NaN when unknown or
   // infeasible: excluded from Eq. 5), and each feature's prediction error under its current model)
   // and runs the section 4.2 step: if `used` is missing or wrong by t_e or more, re-estimates every

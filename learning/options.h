@@ -17,6 +17,10 @@ struct LearnerOptions {
   int prune_every = 25;               // prune every this many learned grasps (per finger model)
   int prune_unused_after = 100;       // drop features not used for this many grasps (and that old)
   int max_features = 500;             // per finger model; the longest-unused is evicted beyond it
+  // E^[M0] for the finger choice: 0 = Eq. 5 of the recommending feature; k = the k nearest images
+  // (docs/learning.md, "Finger choice": Eq. 5 picked the right count for 70 % of box and triangle
+  // scenes, the 5 nearest images for 98 %).
+  int finger_neighbours = 5;
 
   template <class V>
   void visit(V& v) {
@@ -48,6 +52,11 @@ struct LearnerOptions {
             10000000);
     v.field("max_features", max_features,
             "features per finger model; beyond it the longest-unused one is evicted", 1, 1000000);
+    v.field("finger_neighbours", finger_neighbours,
+            "E^[M0] of a finger count for the finger choice: 0 = Eq. 5 over the recommending "
+            "feature's instances (the paper); k > 0 = mean mu0 of the k training grasps whose "
+            "images gave the model's features the most similar strengths",
+            0, 1000);
   }
 };
 

@@ -2,6 +2,7 @@
 //   BM_FitMixtureIcl        K = 1..5 with ICL on 200 angles (target < 5 ms)
 //   BM_Reestimate500x200    re-estimating 500 features x 200 instances on 2 threads (< 1 s)
 //   BM_Ksd10k               KSD threshold of 10,000 instances (< 1 ms)
+//   BM_NearestImagesMu0     the finger choice's E^[M0] from the 5 nearest of F x N observations
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -119,5 +120,22 @@ void BM_Ksd10k(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Ksd10k)->Unit(benchmark::kMicrosecond);
+
+// One finger model's nearest-images E^[M0] (learning.finger_neighbours = 5): one pass over every
+// feature's observations. Args: features, grasps.
+void BM_NearestImagesMu0(benchmark::State& state) {
+  const int features = static_cast<int>(state.range(0));
+  const gl::FingerModel model = make_model(features, static_cast<int>(state.range(1)));
+  Rng rng(11, 0, Purpose::kTest, 0);
+  std::vector<gl::FeatureResponse> query(features);
+  for (auto& r : query) r = {rng.uniform(), 360 * rng.uniform()};
+  double mu0 = 0;
+  for (auto _ : state) {
+    mu0 = model.nearest_images_mu0(query, 5);
+    benchmark::DoNotOptimize(&mu0);
+  }
+  state.counters["mu0"] = mu0;
+}
+BENCHMARK(BM_NearestImagesMu0)->Args({200, 240})->Args({500, 2000})->Unit(benchmark::kMicrosecond);
 
 }  // namespace

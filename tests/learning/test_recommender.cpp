@@ -214,7 +214,9 @@ TEST(Eq5, FingerChoiceTakesTheLowerExpectedMu0) {
 TEST(Eq5, LearnerChoosesFingersFromTheInstanceLists) {
   // The same visual feature in both models; two-finger grasps achieved mu0 ~ 0.6 near the mode,
   // three-finger grasps ~ 0.05 (a triangle). Eq. 5 must pick 3.
-  Learner learner(no_pruning());
+  LearnerOptions eq5 = no_pruning();
+  eq5.finger_neighbours = 0;
+  Learner learner(eq5);
   for (int fingers : {2, 3}) {
     FingerModel& m = learner.model(fingers);
     m.add_feature({{"synthetic", 0}});
@@ -239,6 +241,105 @@ TEST(Eq5, LearnerChoosesFingersFromTheInstanceLists) {
   EXPECT_NEAR(c.three.expected_mu0, 0.06, 0.01);
   EXPECT_EQ(c.fingers, 3);
   EXPECT_LT(dist_deg(c.recommendation.theta_hand_deg, 70.0), 2.0);
+}
+
+// Feeds one grasp as a correctly predicted one (no re-estimation inside learn).
+void learn_exact(FingerModel& m, const std::vector<FeatureResponse>& responses, double theta_hand,
+                 double mu0, Rng& rng) {
+  Recommendation exact;
+  exact.has_value = true;
+  exact.theta_hand_deg = theta_hand;
+  m.learn(responses, theta_hand, mu0, exact, rng);
+}
+
+TEST(NearestImages, HandWorkedExample) {
+  FingerModel m(2, no_pruning());
+  m.add_feature({{"synthetic", 0}});
+  m.add_feature({{"synthetic", 1}});
+  Rng rng(1, 0, Purpose::kTest, 0);
+  // Two groups of images: A (strengths ~0.9, 0.2; mu0 0.01-0.03), B (~0.3, 0.9; mu0 0.6-0.62),
+  // and one A-like image without a mu0 (infeasible grasp: never a neighbour).
+  learn_exact(m, {{0.9, 0}, {0.2, 0}}, 0, 0.01, rng);
+  learn_exact(m, {{0.3, 0}, {0.9, 0}}, 0, 0.60, rng);
+  learn_exact(m, {{0.85, 0}, {0.25, 0}}, 0, 0.02, rng);
+  learn_exact(m, {{0.25, 0}, {0.95, 0}}, 0, 0.61, rng);
+  learn_exact(m, {{0.96, 0}, {0.14, 0}}, 0, 0.03, rng);
+  learn_exact(m, {{0.35, 0}, {0.85, 0}}, 0, 0.62, rng);
+  learn_exact(m, {{0.9, 0}, {0.2, 0}}, 0, NAN, rng);
+  const std::vector<FeatureResponse> a = {{0.9, 0}, {0.2, 0}}, b = {{0.3, 0}, {0.9, 0}};
+  // From a: distances 0, 0.05, 0.06 to the A grasps, >= 0.6 to the B grasps.
+  EXPECT_DOUBLE_EQ(m.nearest_images_mu0(a, 1), 0.01);
+  EXPECT_DOUBLE_EQ(m.nearest_images_mu0(a, 2), (0.01 + 0.02) / 2);
+  EXPECT_DOUBLE_EQ(m.nearest_images_mu0(a, 3), (0.01 + 0.02 + 0.03) / 3);
+  EXPECT_DOUBLE_EQ(m.nearest_images_mu0(b, 3), (0.60 + 0.61 + 0.62) / 3);
+  EXPECT_NEAR(m.nearest_images_mu0(a, 100), (0.01 + 0.02 + 0.03 + 0.60 + 0.61 + 0.62) / 6, 1e-15);
+  // A feature added later observed only the later grasps: the distance to a grasp uses only the
+  // features that observed it, and an exact tie goes to the earlier grasp.
+  m.add_feature({{"synthetic", 2}});
+  learn_exact(m, {{0.3, 0}, {0.9, 0}, {0.5, 0}}, 0, 0.70, rng);
+  EXPECT_DOUBLE_EQ(m.nearest_images_mu0({{0.9, 0}, {0.2, 0}, {0.2, 0}}, 1), 0.01);
+  EXPECT_DOUBLE_EQ(m.nearest_images_mu0({{0.3, 0}, {0.9, 0}, {0.5, 0}}, 1), 0.60);  // tie at 0
+  // 0.02 / 3 to the new grasp, 0.02 / 2 to the first B grasp:
+  EXPECT_DOUBLE_EQ(m.nearest_images_mu0({{0.32, 0}, {0.9, 0}, {0.5, 0}}, 1), 0.70);
+  // 0.4 / 3 to the new grasp (feature 2 disagrees), 0 to the first B grasp:
+  EXPECT_DOUBLE_EQ(m.nearest_images_mu0({{0.3, 0}, {0.9, 0}, {0.9, 0}}, 1), 0.60);
+  EXPECT_THROW(m.nearest_images_mu0(a, 1), std::invalid_argument);  // wrong response count
+  EXPECT_THROW(m.nearest_images_mu0({{0.9, 0}, {0.2, 0}, {0.2, 0}}, 0), std::invalid_argument);
+  FingerModel empty(2, no_pruning());
+  empty.add_feature({{"synthetic", 0}});
+  EXPECT_TRUE(std::isnan(empty.nearest_images_mu0({{0.5, 0}}, 3)));
+}
+
+// The failure of Eq. 5 that finger_neighbours addresses: the feature that recommends fires on
+// both objects, so its instance list mixes box grasps (2 fingers good, 3 bad) and triangle
+// grasps (the opposite) and Eq. 5 gives both counts about the same E^[M0]. A second feature
+// responds strongly only to boxes; the nearest images then separate the two objects.
+TEST(NearestImages, ChooseTheFingersThatEq5CannotSeparate) {
+  auto train = [](Learner& learner) {
+    for (int fingers : {2, 3}) {
+      FingerModel& m = learner.model(fingers);
+      m.add_feature({{"edge", 0}});
+      m.add_feature({{"corner", 1}});
+      for (int t = 0; t < 120; ++t) {
+        Rng rng(9, t, Purpose::kTest, fingers);
+        const double yaw = 360 * rng.uniform();
+        const int object = t % 3;  // 0 box, 1 triangle, 2 nothing recognisable
+        const double theta_hand =
+            object < 2 ? wrap_deg(yaw + 60 + 2 * rng.normal()) : 360 * rng.uniform();
+        const bool good = (object == 0) == (fingers == 2);
+        const double mu0 = good ? 0.01 + 0.01 * rng.uniform() : 0.58 + 0.01 * rng.uniform();
+        const double edge = object < 2 ? 0.9 + 0.05 * rng.uniform() : 0.2 * rng.uniform();
+        const double corner = object == 0 ? 0.9 + 0.05 * rng.uniform() : 0.3 * rng.uniform();
+        learn_exact(m, {{edge, yaw}, {corner, 360 * rng.uniform()}}, theta_hand, mu0, rng);
+      }
+      m.reestimate_all();
+    }
+  };
+  const std::vector<FeatureResponse> box = {{0.93, 10.0}, {0.92, 200.0}};
+  const std::vector<FeatureResponse> triangle = {{0.93, 10.0}, {0.1, 200.0}};
+  LearnerOptions eq5 = no_pruning();
+  eq5.finger_neighbours = 0;
+  Learner paper(eq5);
+  train(paper);
+  const FingerChoice p = paper.choose(box, box);
+  ASSERT_TRUE(p.two.has_value && p.three.has_value);
+  EXPECT_EQ(p.two.feature_id, 0);  // the edge recommends (the corner has no consistent offset)
+  EXPECT_NEAR(p.two.expected_mu0, 0.3, 0.1);  // box and triangle grasps mixed
+  EXPECT_NEAR(p.three.expected_mu0, 0.3, 0.1);
+
+  LearnerOptions knn = no_pruning();
+  knn.finger_neighbours = 5;
+  Learner neighbours(knn);
+  train(neighbours);
+  const FingerChoice on_box = neighbours.choose(box, box);
+  EXPECT_EQ(on_box.fingers, 2);
+  EXPECT_LT(on_box.two.expected_mu0, 0.03);
+  EXPECT_GT(on_box.three.expected_mu0, 0.55);
+  EXPECT_LT(dist_deg(on_box.recommendation.theta_hand_deg, 70.0), 2.0);
+  const FingerChoice on_triangle = neighbours.choose(triangle, triangle);
+  EXPECT_EQ(on_triangle.fingers, 3);
+  EXPECT_GT(on_triangle.two.expected_mu0, 0.55);
+  EXPECT_LT(on_triangle.three.expected_mu0, 0.03);
 }
 
 TEST(ModelFile, RoundTripsAndRejectsForeignFiles) {
