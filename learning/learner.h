@@ -1,7 +1,8 @@
 #pragma once
 // The learner of paper section 4: an instance list per finger count, one von Mises mixture of
 // offsets Delta theta = theta_H - theta_f and one KSD threshold per feature, the recommender, the
-// EM-style alternation of section 4.2, pruning, the finger choice of Eq. 5, and a versioned file.
+// EM-style alternation of section 4.2, pruning, the finger choice (Eq. 5 or the nearest images),
+// and a versioned file.
 //
 // It works on plain data. Features are opaque: the experiment loop owns the feature objects,
 // measures every feature of a model on the trial's image and hands over one FeatureResponse per
@@ -50,7 +51,9 @@ struct Recommendation {
   double delta_theta_deg = 0;  // the mode's Delta theta
   double ksd = 0;              // the feature's KSD
   int mode_points = 0;         // points supporting the mode
-  // Eq. 5 for this feature and mode over its super-threshold instances (NaN when none has a mu0).
+  // E^[M0] of this finger count: Eq. 5 for this feature and mode over its super-threshold
+  // instances, or with LearnerOptions::finger_neighbours > 0 nearest_images_mu0 (NaN when no
+  // instance has a mu0).
   double expected_mu0 = std::numeric_limits<double>::quiet_NaN();
 };
 

@@ -11,7 +11,8 @@
 
 namespace graspcue::app {
 
-// A finger-count setting: 2, 3, or 0 meaning "choose" (the learner picks per trial, Eq. 5).
+// A finger-count setting: 2, 3, or 0 meaning "choose" (the learner picks per trial, the lower
+// E^[M0]).
 struct FingerSetting {
   int value = 0;
   bool choose() const { return value == 0; }

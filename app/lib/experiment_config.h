@@ -93,7 +93,9 @@ struct ExperimentConfig {
     v.section("render");
     render.visit(v);
     v.section("grasp");
-    v.field("fingers", fingers, "2, 3, or \"choose\" (the learner picks per trial, Eq. 5)");
+    v.field("fingers", fingers,
+            "2, 3, or \"choose\" (the learner picks per trial: the lower E^[M0], see "
+            "learning.finger_neighbours)");
     grasp.visit(v);
     v.section("servo");
     servo.visit(v);
