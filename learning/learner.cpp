@@ -250,6 +250,10 @@ Recommendation FingerModel::recommend(const std::vector<FeatureResponse>& respon
   rec.ksd = f.ksd;
   rec.mode_points = c.n_points;
   rec.theta_hand_deg = wrap_deg(responses[best].orientation_deg + c.mu_deg);
+  if (options_.finger_neighbours > 0) {
+    rec.expected_mu0 = nearest_images_mu0(responses, options_.finger_neighbours);
+    return rec;
+  }
   // Eq. 5 over this feature's super-threshold instances.
   std::vector<double> offsets, mu0s;
   for (const Observation& o : f.observations) {
@@ -259,8 +263,6 @@ Recommendation FingerModel::recommend(const std::vector<FeatureResponse>& respon
     mu0s.push_back(in.mu0);
   }
   rec.expected_mu0 = expected_mu0(offsets, mu0s, c.mu_deg, c.kappa);
-  if (options_.finger_neighbours > 0)
-    rec.expected_mu0 = nearest_images_mu0(responses, options_.finger_neighbours);
   return rec;
 }
 
