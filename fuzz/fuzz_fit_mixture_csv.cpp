@@ -5,7 +5,6 @@
 
 #include "app/lib/input_tables.h"
 #include "fuzz/fuzz_common.h"
-#include "learning/mixture.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace graspcue;

@@ -62,18 +62,24 @@ inline int wait_code(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
-// Runs `program` with `args` to completion.
-inline ProcessResult run_program(const std::string& program, const std::vector<std::string>& args) {
-  const auto dir = std::filesystem::temp_directory_path();
-  const std::string tag = std::to_string(::getpid()) + "_" + std::to_string(::rand());
-  const auto out = dir / ("graspcue_out_" + tag), err = dir / ("graspcue_err_" + tag);
+// The result of a finished process whose stdout and stderr went to `out` and `err` (both removed).
+inline ProcessResult collect(int code, const std::filesystem::path& out,
+                             const std::filesystem::path& err) {
   ProcessResult r;
-  r.code = wait_code(spawn_program(program, args, out, err));
+  r.code = code;
   r.out = slurp(out);
   r.err = slurp(err);
   std::filesystem::remove(out);
   std::filesystem::remove(err);
   return r;
+}
+
+// Runs `program` with `args` to completion.
+inline ProcessResult run_program(const std::string& program, const std::vector<std::string>& args) {
+  const auto dir = std::filesystem::temp_directory_path();
+  const std::string tag = std::to_string(::getpid()) + "_" + std::to_string(::rand());
+  const auto out = dir / ("graspcue_out_" + tag), err = dir / ("graspcue_err_" + tag);
+  return collect(wait_code(spawn_program(program, args, out, err)), out, err);
 }
 
 inline ProcessResult run_binary(const std::vector<std::string>& args) {
@@ -90,13 +96,7 @@ inline ProcessResult run_shell(const std::string& args) {
   const std::string cmd = std::string("'") + GRASPCUE_BINARY + "' " + args + " >'" + out.string() +
                           "' 2>'" + err.string() + "'";
   const int status = std::system(cmd.c_str());
-  ProcessResult r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  r.out = slurp(out);
-  r.err = slurp(err);
-  std::filesystem::remove(out);
-  std::filesystem::remove(err);
-  return r;
+  return collect(WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), out, err);
 }
 
 inline int count_lines(const std::string& s) {
