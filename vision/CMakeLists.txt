@@ -13,4 +13,8 @@ target_link_libraries(graspcue_vision
 # has FMA, which would make the basis differ in the last bits between CPUs: keep every version to
 # separately rounded multiplies and adds so that a run gives the same bits on any x86-64 machine.
 # -fno-math-errno lets the square roots vectorise (nothing reads errno).
-set_source_files_properties(planes.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno")
+# tests/vision builds single-ISA copies of planes.cpp with the same options.
+set(GRASPCUE_VISION_PLANES_OPTIONS -ffp-contract=off -fno-math-errno CACHE INTERNAL
+    "compile options of vision/planes.cpp")
+set_source_files_properties(planes.cpp PROPERTIES COMPILE_OPTIONS
+                            "${GRASPCUE_VISION_PLANES_OPTIONS}")

@@ -20,7 +20,7 @@ foreach(isa baseline avx2 avx512)
   add_executable(vision_isa_probe_${isa} isa_probe.cpp ${PROJECT_SOURCE_DIR}/vision/planes.cpp
                  ${PROJECT_SOURCE_DIR}/vision/filters.cpp)
   target_compile_definitions(vision_isa_probe_${isa} PRIVATE GRASPCUE_VISION_NO_CLONES)
-  target_compile_options(vision_isa_probe_${isa} PRIVATE -ffp-contract=off -fno-math-errno
+  target_compile_options(vision_isa_probe_${isa} PRIVATE ${GRASPCUE_VISION_PLANES_OPTIONS}
                          ${GRASPCUE_ISA_FLAGS_${isa}})
   target_include_directories(vision_isa_probe_${isa} PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(vision_isa_probe_${isa} PRIVATE graspcue_core nlohmann_json::nlohmann_json
