@@ -101,15 +101,9 @@ struct OptionsToJson {
   }
 };
 
-void check_responses(const std::vector<FeatureResponse>& responses, size_t n) {
-  if (responses.size() != n) {
-    throw std::invalid_argument("learning: got " + std::to_string(responses.size()) +
-                                " feature responses for " + std::to_string(n) + " features");
-  }
-  for (const auto& r : responses) {
-    if (!std::isfinite(r.strength) || !std::isfinite(r.orientation_deg)) {
-      throw std::invalid_argument("learning: non-finite feature response");
-    }
+void check_response(const FeatureResponse& r) {
+  if (!std::isfinite(r.strength) || !std::isfinite(r.orientation_deg)) {
+    throw std::invalid_argument("learning: non-finite feature response");
   }
 }
 
@@ -199,9 +193,33 @@ FeatureSummary FingerModel::feature_summary(int id) const {
   return s;
 }
 
-int FingerModel::add_feature(nlohmann::json definition,
-                             std::optional<FeatureResponse> response_on_latest_trial) {
-  if (response_on_latest_trial) check_responses({*response_on_latest_trial}, 1);
+std::vector<FeatureResponse> FingerModel::aligned(const Responses& responses) const {
+  if (responses.size() != features_.size()) {
+    throw std::invalid_argument("learning: got " + std::to_string(responses.size()) +
+                                " feature responses for " + std::to_string(features_.size()) +
+                                " features");
+  }
+  std::vector<FeatureResponse> out;
+  out.reserve(features_.size());
+  for (const Feature& f : features_) {
+    const auto it = responses.find(f.id);
+    if (it == responses.end()) {
+      throw std::invalid_argument("learning: no response for feature " + std::to_string(f.id));
+    }
+    check_response(it->second);
+    out.push_back(it->second);
+  }
+  return out;
+}
+
+int FingerModel::add_feature(nlohmann::json definition, std::optional<InstanceResponse> observed) {
+  if (observed) {
+    check_response(observed->response);
+    if (observed->instance < 0 || observed->instance >= num_instances()) {
+      throw std::invalid_argument("add_feature: instance " + std::to_string(observed->instance) +
+                                  " was never recorded");
+    }
+  }
   while (static_cast<int>(features_.size()) >= options_.max_features && !features_.empty()) {
     // Evict the longest-unused feature (ties: the lower KSD, then the older one).
     size_t victim = 0;
@@ -217,19 +235,19 @@ int FingerModel::add_feature(nlohmann::json definition,
   f.definition = std::move(definition);
   f.created_at = num_instances();
   f.last_used = f.created_at;
-  if (response_on_latest_trial && !instances_.empty()) {
+  if (observed) {
     Observation o;
-    o.instance = num_instances() - 1;
-    o.strength = response_on_latest_trial->strength;
-    o.orientation_deg = wrap_deg(response_on_latest_trial->orientation_deg);
+    o.instance = observed->instance;
+    o.strength = observed->response.strength;
+    o.orientation_deg = wrap_deg(observed->response.orientation_deg);
     f.observations.push_back(o);
   }
   features_.push_back(std::move(f));
   return features_.back().id;
 }
 
-Recommendation FingerModel::recommend(const std::vector<FeatureResponse>& responses) const {
-  check_responses(responses, features_.size());
+Recommendation FingerModel::recommend(const Responses& by_id) const {
+  const std::vector<FeatureResponse> responses = aligned(by_id);
   int best = -1;
   for (size_t i = 0; i < features_.size(); ++i) {
     const Feature& f = features_[i];
@@ -251,7 +269,7 @@ Recommendation FingerModel::recommend(const std::vector<FeatureResponse>& respon
   rec.mode_points = c.n_points;
   rec.theta_hand_deg = wrap_deg(responses[best].orientation_deg + c.mu_deg);
   if (options_.finger_neighbours > 0) {
-    rec.expected_mu0 = nearest_images_mu0(responses, options_.finger_neighbours);
+    rec.expected_mu0 = nearest_images_mu0(by_id, options_.finger_neighbours);
     return rec;
   }
   // Eq. 5 over this feature's super-threshold instances.
@@ -266,8 +284,8 @@ Recommendation FingerModel::recommend(const std::vector<FeatureResponse>& respon
   return rec;
 }
 
-double FingerModel::nearest_images_mu0(const std::vector<FeatureResponse>& responses, int k) const {
-  check_responses(responses, features_.size());
+double FingerModel::nearest_images_mu0(const Responses& by_id, int k) const {
+  const std::vector<FeatureResponse> responses = aligned(by_id);
   if (k < 1) throw std::invalid_argument("nearest_images_mu0: k must be at least 1");
   const size_t n = instances_.size();
   std::vector<double> sum(n, 0.0);
@@ -365,13 +383,13 @@ std::vector<int> FingerModel::prune() {
   return removed;
 }
 
-LearnOutcome FingerModel::learn(const std::vector<FeatureResponse>& responses,
-                                double theta_hand_deg, double mu0, const Recommendation& used,
-                                Rng& rng) {
-  check_responses(responses, features_.size());
+LearnOutcome FingerModel::learn(const Responses& by_id, double theta_hand_deg, double mu0,
+                                const Recommendation& used, Rng& rng) {
+  const std::vector<FeatureResponse> responses = aligned(by_id);
   if (!std::isfinite(theta_hand_deg)) throw std::invalid_argument("learn: theta_H not finite");
   LearnOutcome out;
   const int64_t idx = num_instances();
+  out.instance = idx;
   Instance in;
   in.theta_hand_deg = wrap_deg(theta_hand_deg);
   in.mu0 = std::isfinite(mu0) ? mu0 : kNaN;
@@ -405,7 +423,7 @@ LearnOutcome FingerModel::learn(const std::vector<FeatureResponse>& responses,
   if (!out.was_correct) {
     reestimate_all();
     out.reestimated = true;
-    out.reprediction = recommend(responses);
+    out.reprediction = recommend(by_id);
     still_wrong = !(out.reprediction.has_value &&
                     dist_deg(in.theta_hand_deg, out.reprediction.theta_hand_deg) <
                         options_.error_threshold_deg);
@@ -413,7 +431,7 @@ LearnOutcome FingerModel::learn(const std::vector<FeatureResponse>& responses,
   ++learn_calls_;
   if (learn_calls_ % options_.prune_every == 0) out.pruned = prune();
   if (still_wrong) {
-    out.want_new_features = true;
+    out.new_features.push_back({FeatureRequest::Kind::kPrimitive, -1});
     // Expand a feature that responds to this image, drawn with probability proportional to its
     // strength here: the compound then grows around a strong match on the current object.
     double total = 0;
@@ -427,14 +445,15 @@ LearnOutcome FingerModel::learn(const std::vector<FeatureResponse>& responses,
     }
     if (total > 0) {
       double u = rng.uniform() * total;
-      out.expand_feature_id = cand.back().first;
+      int expand_id = cand.back().first;
       for (const auto& [id, s] : cand) {
         u -= s;
         if (u < 0) {
-          out.expand_feature_id = id;
+          expand_id = id;
           break;
         }
       }
+      out.new_features.push_back({FeatureRequest::Kind::kCompound, expand_id});
     }
   }
   return out;
@@ -569,8 +588,7 @@ const FingerModel& Learner::model(int fingers) const {
   return models_[fingers - 2];
 }
 
-FingerChoice Learner::choose(const std::vector<FeatureResponse>& responses2,
-                             const std::vector<FeatureResponse>& responses3) const {
+FingerChoice Learner::choose(const Responses& responses2, const Responses& responses3) const {
   FingerChoice c;
   c.two = models_[0].recommend(responses2);
   c.three = models_[1].recommend(responses3);

@@ -4,28 +4,27 @@
 // EM-style alternation of section 4.2, pruning, the finger choice (Eq. 5 or the nearest images),
 // and a versioned file.
 //
-// It works on plain data. Features are opaque: the experiment loop owns the feature objects,
-// measures every feature of a model on the trial's image and hands over one FeatureResponse per
-// feature, in the order of FingerModel::feature_ids(). A feature's definition is stored only as a
-// JSON blob, for saving and loading. The learner never sees the object's identity or symmetry.
+// It works on plain data. Features are opaque: the trial pipeline (app/trial) owns the feature
+// objects, measures every feature of a model on the trial's image and hands over one
+// FeatureResponse per feature id. A feature's definition is stored only as a JSON blob, for saving
+// and loading. The learner never sees the object's identity or symmetry.
 //
-// Conventions (DESIGN.md section 7): image angles counterclockwise, equal to world yaw;
+// Conventions (docs/learning.md): image angles counterclockwise, equal to world yaw;
 // Delta theta = theta_H - theta_f; the recommendation is theta_h = theta_f + Delta theta_k; the
 // error of a prediction is the correction the haptic controller made, |theta_H - theta_h| wrapped
 // to [0, 180]; a prediction is correct when that error is below t_e.
 //
-// Use from the experiment loop (one FingerModel per finger count, inside a Learner):
-//   auto resp = measure(model.feature_ids());             // one response per feature
+// Use from the trial pipeline (one FingerModel per finger count, inside a Learner):
+//   Responses resp = measure(model.feature_ids());        // one response per feature id
 //   Recommendation rec = model.recommend(resp);            // or learner.choose(resp2, resp3)
 //   grasp starting at rec.theta_hand_deg if rec.has_value, else at a random orientation
 //   LearnOutcome out = model.learn(resp, theta_H, mu0, rec, rng);   // training trials only
-//   if (out.want_new_features) {                           // sample one primitive, expand one
-//     model.add_feature(primitive_json, response_of_primitive_on_this_image);
-//     if (out.expand_feature_id >= 0) model.add_feature(compound_json, its_response_here);
-//   }
+//   for (const FeatureRequest& q : out.new_features)       // a primitive, maybe a compound
+//     model.add_feature(definition_made_for(q), InstanceResponse{out.instance, its_response});
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <vector>
@@ -40,6 +39,23 @@ namespace graspcue::learning {
 struct FeatureResponse {
   double strength = 0;
   double orientation_deg = 0;
+};
+
+// A model's responses on one image, by feature id: exactly one per feature of the model.
+using Responses = std::map<int, FeatureResponse>;
+
+// A response of a new feature on the image of an instance already recorded (the grasp that asked
+// for the feature), so that the feature starts with that observation.
+struct InstanceResponse {
+  int64_t instance = -1;  // FingerModel instance index, < num_instances()
+  FeatureResponse response;
+};
+
+// What the learner asks the pipeline to make from the current image (paper 4.2).
+struct FeatureRequest {
+  enum class Kind { kPrimitive, kCompound };
+  Kind kind = Kind::kPrimitive;
+  int expand_feature_id = -1;  // kCompound: the feature to expand near its best match
 };
 
 struct Recommendation {
@@ -73,10 +89,11 @@ struct FeatureSummary {
 };
 
 struct LearnOutcome {
-  bool want_new_features =
-      false;                   // the re-prediction was still wrong: add a primitive and a compound
-  int expand_feature_id = -1;  // the existing feature to expand into a compound (-1: none)
-  bool was_correct = false;    // the executed recommendation's error < t_e (false if none)
+  int64_t instance = -1;  // index of the instance this grasp recorded
+  // Non-empty when the re-prediction was still wrong: one primitive, then one compound of a
+  // feature that responds to this image (none when no feature does).
+  std::vector<FeatureRequest> new_features;
+  bool was_correct = false;  // the executed recommendation's error < t_e (false if none)
   double error_deg = std::numeric_limits<double>::quiet_NaN();  // of the executed recommendation
   bool reestimated = false;     // thresholds and mixtures were re-estimated
   Recommendation reprediction;  // the new prediction after re-estimation (if reestimated)
@@ -91,37 +108,39 @@ class FingerModel {
   const LearnerOptions& options() const { return options_; }
   int num_features() const { return static_cast<int>(features_.size()); }
   int64_t num_instances() const { return static_cast<int64_t>(instances_.size()); }
-  // Ids of the current features, in the order responses must be given.
+  // Ids of the current features, ascending.
   std::vector<int> feature_ids() const;
   const nlohmann::json& feature_definition(int id) const;  // throws std::out_of_range
   FeatureSummary feature_summary(int id) const;            // throws std::out_of_range
 
-  // Adds a feature and returns its id. `response_on_latest_trial` is its response on the image of
-  // the most recently learned grasp (the one that asked for it), recorded as an observation of that
-  // instance; pass nullopt when there is none (e.g. features created before any grasp). Beyond
-  // max_features the longest-unused feature is evicted first.
+  // Adds a feature and returns its id. `observed` is its response on the image of a recorded
+  // instance (the grasp that asked for it), kept as an observation of that instance; nullopt when
+  // there is none (e.g. features created before any grasp). Throws std::invalid_argument for an
+  // instance index that was never recorded. Beyond max_features the longest-unused feature is
+  // evicted first.
   int add_feature(nlohmann::json definition,
-                  std::optional<FeatureResponse> response_on_latest_trial = std::nullopt);
+                  std::optional<InstanceResponse> observed = std::nullopt);
 
   // Section 4.2: among features with a threshold (pointing the right way, see
   // LearnerOptions::require_correct_above), s_f > t_f and a usable mode, the one with the
   // largest KSD (ties: the older feature); its usable mode (>= min_points_per_mode points,
   // kappa >= kappa_min) with the largest kappa; theta_h = theta_f + Delta theta.
-  Recommendation recommend(const std::vector<FeatureResponse>& responses) const;
+  // `responses` holds one entry per feature id (std::invalid_argument otherwise).
+  Recommendation recommend(const Responses& responses) const;
 
   // The finger choice's alternative to Eq. 5 (LearnerOptions::finger_neighbours): the mean mu0 of
   // the k learned grasps whose images are nearest to this one, the distance between two images
   // being the mean |s_f - s_f'| over the features that observed both (ties: the earlier grasp).
   // Grasps without a finite mu0 are skipped; NaN when none is left.
-  double nearest_images_mu0(const std::vector<FeatureResponse>& responses, int k) const;
+  double nearest_images_mu0(const Responses& responses, int k) const;
 
   // Records one grasp (one instance: every feature's response, theta_H, mu0 (NaN when unknown or
   // infeasible: excluded from Eq. 5), and each feature's prediction error under its current model)
   // and runs the section 4.2 step: if `used` is missing or wrong by t_e or more, re-estimates every
   // threshold and mixture and predicts again; if that is still wrong, asks for new features.
   // `rng` only picks the feature to expand (weighted by its strength on this image).
-  LearnOutcome learn(const std::vector<FeatureResponse>& responses, double theta_hand_deg,
-                     double mu0, const Recommendation& used, Rng& rng);
+  LearnOutcome learn(const Responses& responses, double theta_hand_deg, double mu0,
+                     const Recommendation& used, Rng& rng);
 
   // Re-estimates every feature's threshold and mixture (parallel across features with TBB; the
   // result does not depend on the thread count).
@@ -167,6 +186,8 @@ class FingerModel {
 
  private:
   void reestimate_feature(Feature* f) const;
+  // The responses in the order of features_, after checking there is exactly one per feature.
+  std::vector<FeatureResponse> aligned(const Responses& responses) const;
   int find_index(int id) const;
 
   int fingers_;
@@ -205,8 +226,7 @@ class Learner {
   const FingerModel& model(int fingers) const;
 
   // responses2 / responses3: the responses of model(2) / model(3)'s features on this image.
-  FingerChoice choose(const std::vector<FeatureResponse>& responses2,
-                      const std::vector<FeatureResponse>& responses3) const;
+  FingerChoice choose(const Responses& responses2, const Responses& responses3) const;
 
   // {"schema": "graspcue-learner", "version": 1, "options": {...}, "models": [{...}, {...}]}.
   nlohmann::json to_json() const;

@@ -432,6 +432,17 @@ Match evaluate_at(const Feature& feature, const ImagePlanes& planes, int x, int 
   return make_match(planes, index, v);
 }
 
+namespace {
+// The primitive whose pattern is the steered vector at pixel `index` (row-major).
+Feature primitive_at(const ImagePlanes& planes, int index, PrimitiveKind kind, int* source_x,
+                     int* source_y) {
+  const int x = index % planes.width(), y = index / planes.width();
+  if (source_x) *source_x = x;
+  if (source_y) *source_y = y;
+  return Feature::primitive(kind, response_at(planes, x, y, kind, nullptr));
+}
+}  // namespace
+
 Feature sample_primitive(const ImagePlanes& planes, PrimitiveKind kind, Rng& rng,
                          const VisionOptions& /*options*/, int* source_x, int* source_y) {
   int index;
@@ -448,10 +459,22 @@ Feature sample_primitive(const ImagePlanes& planes, PrimitiveKind kind, Rng& rng
     if (!(best > 0.f))
       throw RunFailure("vision: cannot sample a feature from an image without gradient");
   }
-  const int x = index % planes.width(), y = index / planes.width();
-  if (source_x) *source_x = x;
-  if (source_y) *source_y = y;
-  return Feature::primitive(kind, response_at(planes, x, y, kind, nullptr));
+  return primitive_at(planes, index, kind, source_x, source_y);
+}
+
+Feature sample_primitive_in_window(const ImagePlanes& planes, PrimitiveKind kind, double center_x,
+                                   double center_y, double radius_px, Rng& rng,
+                                   const VisionOptions& options, int* source_x, int* source_y) {
+  std::vector<int> candidates;
+  if (radius_px > 0) {
+    for (int index : planes.salient()) {
+      const double dx = index % planes.width() - center_x;
+      const double dy = index / planes.width() - center_y;
+      if (dx * dx + dy * dy <= radius_px * radius_px) candidates.push_back(index);
+    }
+  }
+  if (candidates.empty()) return sample_primitive(planes, kind, rng, options, source_x, source_y);
+  return primitive_at(planes, candidates[rng.below(candidates.size())], kind, source_x, source_y);
 }
 
 std::optional<Feature> expand(const Feature& feature, const Match& best_match,

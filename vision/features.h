@@ -71,6 +71,15 @@ Feature sample_primitive(const ImagePlanes& planes, PrimitiveKind kind, Rng& rng
                          const VisionOptions& options, int* source_x = nullptr,
                          int* source_y = nullptr);
 
+// The same within a window: a random salient pixel at most radius_px from (center_x, center_y)
+// (pixel coordinates, column and row; one draw of rng.below over those pixels in row-major order).
+// Falls back to sample_primitive over the whole image when radius_px <= 0 or the window holds no
+// salient pixel.
+Feature sample_primitive_in_window(const ImagePlanes& planes, PrimitiveKind kind, double center_x,
+                                   double center_y, double radius_px, Rng& rng,
+                                   const VisionOptions& options, int* source_x = nullptr,
+                                   int* source_y = nullptr);
+
 // Adds one primitive at a random salient pixel between expand_min_radius_px and expand_radius_px
 // from the best match (kind: texel with probability expand_texel_probability), recording its
 // (d, phi, psi) relative to the match's position and orientation. nullopt when the feature already

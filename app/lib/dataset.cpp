@@ -19,13 +19,12 @@
 #include <thread>
 
 #include "app/lib/config.h"
-#include "app/lib/observation.h"
 #include "app/lib/scene_plan.h"
+#include "app/trial/trial.h"
 #include "app/version.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/log.h"
-#include "core/rng.h"
 #include "core/sha256.h"
 #include "mesh/mesh_loader.h"
 #include "physics/grasp.h"
@@ -202,6 +201,7 @@ struct Context {
   std::vector<ObjectPtr> objects;  // by scene.object_index
   std::vector<int> category_ids;   // by scene.object_index
   std::vector<int> finger_counts;  // 2, 3 or both
+  trial::TrialSetup setup;
 };
 
 std::string record_path(const fs::path& out, int index) {
@@ -252,24 +252,18 @@ ImageRecord make_image(const Context& ctx, const Scene& scene) {
   const DatasetRequest& req = *ctx.request;
   const ExperimentConfig& config = req.config;
   const uint64_t seed = static_cast<uint64_t>(config.seed);
-  const uint64_t trial = static_cast<uint64_t>(scene.index);
   const ObjectPtr& object = ctx.objects[scene.object_index];
   ImageRecord rec;
 
-  // The same two renders observe_scene makes (scene, then the empty table with the same
-  // streams), kept here because the dataset also needs the scene's depth and mask.
+  // The trial's observe stage (keeping the renderer's labels) and a native trial per finger
+  // count.
   auto t0 = std::chrono::steady_clock::now();
-  render::RenderOutput img = ctx.renderer->render({object, scene.pose}, seed, trial);
-  const render::RenderOutput empty = ctx.renderer->render({nullptr, scene.pose}, seed, trial);
-  const Segmentation seg =
-      segment_by_difference(to_grey(img.rgb), to_grey(empty.rgb), config.servo);
-  double hand_x = 0, hand_y = 0;
-  if (seg.found) {
-    ctx.renderer->camera().pixel_to_table(seg.centroid_col, seg.centroid_row, &hand_x, &hand_y);
-  }
+  const trial::TrialScene ts{seed, scene.index, object, scene.pose};
+  trial::Observation obs = trial::observe(*ctx.renderer, ts, config.servo, true);
+  const Segmentation& seg = obs.segmentation;
+  const double hand_x = obs.hand_center_xy.x(), hand_y = obs.hand_center_xy.y();
   rec.render_seconds = seconds_since(t0);
 
-  // Native grasps, one per configured finger count.
   t0 = std::chrono::steady_clock::now();
   struct Done {
     int fingers;
@@ -277,16 +271,7 @@ ImageRecord make_image(const Context& ctx, const Scene& scene) {
   };
   std::vector<Done> grasps;
   for (int fingers : ctx.finger_counts) {
-    physics::GraspRequest g;
-    g.object = object;
-    g.object_pose = scene.pose;
-    g.fingers = fingers;
-    g.initial_orientation_deg =
-        360.0 * Rng(seed, trial, Purpose::kNativeStart, static_cast<uint64_t>(fingers)).uniform();
-    g.hand_center_xy = {hand_x, hand_y};
-    g.seed = seed;
-    g.trial = trial;
-    grasps.push_back({fingers, physics::run_grasp(g, config.grasp)});
+    grasps.push_back({fingers, trial::run_native_trial(ctx.setup, ts, obs, fingers).grasp});
   }
   rec.grasp_seconds = seconds_since(t0);
   rec.grasps = static_cast<int>(grasps.size());
@@ -301,9 +286,9 @@ ImageRecord make_image(const Context& ctx, const Scene& scene) {
   // The image triple, each file atomically.
   const std::string stem = dataset_image_stem(scene.index);
   const std::pair<std::string, std::string> outputs[3] = {
-      {"images/" + stem + ".png", encode_png(img.rgb)},
-      {"depth/" + stem + ".png", encode_png(img.depth_mm)},
-      {"masks/" + stem + ".png", encode_png(img.mask)}};
+      {"images/" + stem + ".png", encode_png(obs.rgb)},
+      {"depth/" + stem + ".png", encode_png(obs.depth_mm)},
+      {"masks/" + stem + ".png", encode_png(obs.mask)}};
   for (const auto& [rel, bytes] : outputs) {
     write_file_atomic(req.out / rel, bytes);
     rec.files.emplace_back(rel, sha256_hex(bytes));
@@ -312,7 +297,7 @@ ImageRecord make_image(const Context& ctx, const Scene& scene) {
   // COCO annotation (none when the object is out of view).
   int bbox[4] = {0, 0, 0, 0};
   int64_t area = 0;
-  const bool visible = mask_bbox(img.mask, bbox, &area);
+  const bool visible = mask_bbox(obs.mask, bbox, &area);
   const int category = ctx.category_ids[scene.object_index];
   if (visible) {
     json a;
@@ -322,8 +307,8 @@ ImageRecord make_image(const Context& ctx, const Scene& scene) {
     a["bbox"] = {bbox[0], bbox[1], bbox[2], bbox[3]};
     a["area"] = area;
     a["iscrowd"] = 0;
-    a["segmentation"] = {{"size", {img.mask.height, img.mask.width}},
-                         {"counts", mask_to_rle_counts(img.mask)}};
+    a["segmentation"] = {{"size", {obs.mask.height, obs.mask.width}},
+                         {"counts", mask_to_rle_counts(obs.mask)}};
     rec.annotation = a.dump();
   }
 
@@ -490,6 +475,7 @@ DatasetSummary write_dataset(const DatasetRequest& request) {
   ctx.request = &request;
   ctx.identity = identity_of(config);
   ctx.renderer = std::make_unique<render::Renderer>(config.render);
+  ctx.setup = trial_setup(config);
   const char up = config.scene.mesh_up.empty() ? 'z' : config.scene.mesh_up[0];
   std::vector<std::string> category_names;
   for (size_t i = 0; i < config.scene.objects.size(); ++i) {

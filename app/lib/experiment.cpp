@@ -21,10 +21,11 @@
 #include <thread>
 
 #include "app/lib/config.h"
-#include "app/lib/observation.h"
+#include "app/lib/observation_cache.h"
 #include "app/lib/outputs.h"
 #include "app/lib/progress.h"
 #include "app/lib/scene_plan.h"
+#include "app/trial/trial.h"
 #include "app/version.h"
 #include "core/angles.h"
 #include "core/atomic_file.h"
@@ -36,7 +37,6 @@
 #include "mesh/mesh_loader.h"
 #include "physics/grasp.h"
 #include "render/renderer.h"
-#include "vision/features.h"
 #include "vision/planes.h"
 
 namespace graspcue::app {
@@ -146,99 +146,52 @@ int unit_grasp_count(const ExperimentConfig& c, const std::vector<Scene>& scenes
 }
 
 // ---------------------------------------------------------------------------------------------
-// The immutable part of a run (MuJoCo-style model): configuration, objects, renderer, scenes, and
-// a cache of each scene's observation (rendered once, used by training and test units alike).
+// The immutable part of a run (MuJoCo-style model): configuration, objects, renderer, scenes, the
+// trial stages' options; and the observations in flight (observation_cache.h).
 
 class RunModel {
  public:
-  explicit RunModel(const ExperimentConfig& config)
-      : config_(config), renderer_(config.render), scenes_(plan_scenes(config)) {
+  RunModel(const ExperimentConfig& config, size_t observation_budget_bytes)
+      : config_(config),
+        renderer_(config.render),
+        scenes_(plan_scenes(config)),
+        cache_(scenes_.size(), observation_budget_bytes) {
     for (const std::string& name : config.scene.objects) {
       objects_.push_back(mesh::resolve_object(name, config.scene.mesh_scale,
                                               config.scene.mesh_up[0], "scene.objects"));
     }
-    slots_ = std::vector<Slot>(scenes_.size());
+    setup_ = trial_setup(config);
   }
 
   const ExperimentConfig& config() const { return config_; }
+  const trial::TrialSetup& setup() const { return setup_; }
   const std::vector<Scene>& scenes() const { return scenes_; }
   const ObjectPtr& object(const Scene& s) const { return objects_[s.object_index]; }
-
-  // Thread-safe, computed once per scene. Large runs would keep only what is in flight; at the
-  // default size all observations together are ~130 MB.
-  std::shared_ptr<const Observation> observation(int scene) const {
-    Slot& slot = slots_[scene];
-    std::call_once(slot.once, [&] {
-      const Scene& s = scenes_[scene];
-      slot.obs = std::make_shared<Observation>(observe_scene(
-          renderer_, objects_[s.object_index], s.pose, static_cast<uint64_t>(config_.seed),
-          static_cast<uint64_t>(scene), config_.servo));
-    });
-    return slot.obs;
+  trial::TrialScene trial_scene(const Scene& s) const {
+    return {static_cast<uint64_t>(config_.seed), s.index, object(s), s.pose};
   }
 
+  // Thread-safe. Every use planned with expect_use() ends with done_with().
+  std::shared_ptr<const trial::Observation> observation(int scene) const {
+    return cache_.get(scene, [&] {
+      return trial::observe(renderer_, trial_scene(scenes_[scene]), config_.servo);
+    });
+  }
+  void expect_use(int scene) const { cache_.expect(scene); }
+  void done_with(int scene) const { cache_.release(scene); }
+
  private:
-  struct Slot {
-    std::once_flag once;
-    std::shared_ptr<Observation> obs;
-  };
   ExperimentConfig config_;
   render::Renderer renderer_;
   std::vector<Scene> scenes_;
   std::vector<ObjectPtr> objects_;
-  mutable std::vector<Slot> slots_;
+  trial::TrialSetup setup_;
+  mutable ObservationCache cache_;
 };
 
-// ---------------------------------------------------------------------------------------------
-// Features of a finger model as vision objects, aligned with FingerModel::feature_ids().
-
-class FeatureBank {
- public:
-  std::vector<vision::Feature> features_of(const learning::FingerModel& model) {
-    std::vector<vision::Feature> out;
-    std::map<int, vision::Feature> keep;
-    for (int id : model.feature_ids()) {
-      auto it = cache_.find(id);
-      if (it == cache_.end()) {
-        it = cache_.emplace(id, vision::Feature::from_json(model.feature_definition(id))).first;
-      }
-      out.push_back(it->second);
-      keep.emplace(id, it->second);
-    }
-    cache_.swap(keep);
-    return out;
-  }
-
- private:
-  std::map<int, vision::Feature> cache_;
-};
-
-std::vector<learning::FeatureResponse> to_responses(const std::vector<vision::Match>& matches) {
-  std::vector<learning::FeatureResponse> out;
-  out.reserve(matches.size());
-  for (const auto& m : matches) out.push_back({m.found ? m.strength : 0.0, m.orientation_deg});
-  return out;
-}
-
-double random_start_deg(const ExperimentConfig& c, int scene, int fingers) {
-  Rng r(static_cast<uint64_t>(c.seed), static_cast<uint64_t>(scene), Purpose::kNativeStart,
-        static_cast<uint64_t>(fingers));
-  return 360.0 * r.uniform();
-}
-
-// One grasp of a scene, started at `start_deg`, hand centred by visual servoing.
-TrialRecord grasp_scene(const RunModel& model, const Scene& s, const Observation& obs, int fingers,
-                        double start_deg) {
-  const ExperimentConfig& c = model.config();
-  physics::GraspRequest req;
-  req.object = model.object(s);
-  req.object_pose = s.pose;
-  req.fingers = fingers;
-  req.initial_orientation_deg = start_deg;
-  req.hand_center_xy = obs.hand_center_xy;
-  req.seed = static_cast<uint64_t>(c.seed);
-  req.trial = static_cast<uint64_t>(s.index);
-  const physics::GraspResult g = physics::run_grasp(req, c.grasp);
+// The row of one grasp of a trial.
+TrialRecord record_of(const Scene& s, const trial::Observation& obs, const trial::TrialResult& t) {
+  const physics::GraspResult& g = t.grasp;
   TrialRecord r;
   r.fold = s.fold;
   r.trial = s.index;
@@ -246,8 +199,8 @@ TrialRecord grasp_scene(const RunModel& model, const Scene& s, const Observation
   r.object_x_m = s.pose.x;
   r.object_y_m = s.pose.y;
   r.object_yaw_deg = s.pose.yaw_deg;
-  r.fingers = fingers;
-  r.initial_orientation_deg = wrap_deg(start_deg);
+  r.fingers = t.decision.fingers;
+  r.initial_orientation_deg = wrap_deg(t.decision.start_deg);
   r.final_orientation_deg = g.final_orientation_deg;
   r.mu0 = g.mu0;
   r.probes = g.probes;
@@ -255,6 +208,15 @@ TrialRecord grasp_scene(const RunModel& model, const Scene& s, const Observation
   r.sim_steps = g.sim_steps;
   r.hand_center_error_m =
       std::hypot(obs.hand_center_xy.x() - s.pose.x, obs.hand_center_xy.y() - s.pose.y);
+  const learning::Recommendation& rec = t.decision.recommendation;
+  if (rec.has_value) r.recommended_orientation_deg = wrap_deg(rec.theta_hand_deg);
+  r.feature_id = rec.feature_id;
+  r.model_features = t.model_features;
+  if (t.learned) {
+    r.recorded_orientation_deg = t.learned->signal.recorded_deg;
+    r.outlier = t.learned->signal.outlier;
+    r.new_features = !t.learned->outcome.new_features.empty();
+  }
   return r;
 }
 
@@ -270,7 +232,7 @@ void set_error(TrialRecord* r, const ObjectModel& object, double t_e) {
 struct TrainState {
   int done = 0;  // training scenes finished
   std::vector<TrialRecord> records;
-  std::unique_ptr<learning::Learner> learner;
+  std::unique_ptr<trial::LearnedModel> model;
 };
 
 fs::path state_dir(const fs::path& out) { return out / ".state"; }
@@ -281,7 +243,7 @@ nlohmann::json train_state_json(const TrainState& st, const std::string& id) {
   j["done"] = st.done;
   j["records"] = nlohmann::json::array();
   for (const auto& r : st.records) j["records"].push_back(trials_csv_row(r));
-  j["learner"] = st.learner->to_json();
+  j["learner"] = st.model->learner().to_json();
   return j;
 }
 
@@ -299,7 +261,7 @@ bool load_train_state(const fs::path& file, const ExperimentConfig& c, TrainStat
   for (const auto& row : j.at("records")) {
     st->records.push_back(parse_trials_csv_row(row.get<std::string>(), file.string()));
   }
-  st->learner = std::make_unique<learning::Learner>(
+  st->model = std::make_unique<trial::LearnedModel>(
       learning::Learner::from_json(j.at("learner"), c.learning, file.string()));
   return true;
 }
@@ -426,6 +388,20 @@ class Journal {
   Clock::time_point last_sync_;
 };
 
+// Every unit observes the scenes it grasps: a training unit each scene its stream learns from,
+// every other unit its one scene.
+void plan_observation_uses(const RunModel& model, const std::vector<Unit>& units) {
+  for (const Unit& u : units) {
+    if (u.kind != UnitKind::kTrain) {
+      model.expect_use(u.scene);
+      continue;
+    }
+    for (const Scene& s : model.scenes()) {
+      if (trains_on(model.config(), s, u.fold)) model.expect_use(s.index);
+    }
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // The event loop of one training stream (the train fold(s) of fold k, or the online stream).
 
@@ -435,15 +411,19 @@ class TrainLoop {
       : model_(model), c_(model.config()), fold_(fold), progress_(progress) {}
 
   void run(TrainState* st, const fs::path& checkpoint, int checkpoint_every) {
-    if (!st->learner) st->learner = std::make_unique<learning::Learner>(c_.learning);
+    if (!st->model) st->model = std::make_unique<trial::LearnedModel>(c_.learning);
     std::vector<const Scene*> stream;
     for (const Scene& s : model_.scenes()) {
       if (trains_on(c_, s, fold_)) stream.push_back(&s);
     }
     const int per_scene = static_cast<int>(finger_counts(c_).size());
     progress_->add_done(st->done * per_scene);
+    for (size_t i = 0; i < static_cast<size_t>(st->done) && i < stream.size(); ++i) {
+      model_.done_with(stream[i]->index);  // resumed from the checkpoint
+    }
     for (size_t i = static_cast<size_t>(st->done); i < stream.size(); ++i) {
-      trial(*stream[i], st);
+      learn_from(*stream[i], st);
+      model_.done_with(stream[i]->index);
       st->done = static_cast<int>(i) + 1;
       progress_->add_done(per_scene);
       if (st->done % checkpoint_every == 0 || st->done == static_cast<int>(stream.size())) {
@@ -453,99 +433,22 @@ class TrainLoop {
   }
 
  private:
-  // One trial: image -> features -> recommendation -> grasp -> instance -> learning step, for
-  // each finger count's model (with fingers = "choose" both models learn from their own grasp).
-  void trial(const Scene& s, TrainState* st) {
-    const std::shared_ptr<const Observation> obs = model_.observation(s.index);
-    const vision::ImagePlanes planes = vision::compute_planes(obs->grey, c_.vision);
+  // One scene: observed and perceived once, then a training trial of each finger count's model
+  // (with fingers = "choose" both models learn from their own grasp).
+  void learn_from(const Scene& s, TrainState* st) {
+    const std::shared_ptr<const trial::Observation> obs = model_.observation(s.index);
+    const trial::TrialScene scene = model_.trial_scene(s);
+    const vision::ImagePlanes planes = trial::perceive(*obs, c_.vision);
     for (int fingers : finger_counts(c_)) {
-      learning::FingerModel& fm = st->learner->model(fingers);
-      FeatureBank& bank = banks_[fingers];
-      const std::vector<int> ids = fm.feature_ids();
-      const std::vector<vision::Feature> features = bank.features_of(fm);
-      const std::vector<vision::Match> matches = vision::evaluate_all(features, planes, c_.vision);
-      const std::vector<learning::FeatureResponse> responses = to_responses(matches);
-      const learning::Recommendation rec = fm.recommend(responses);
-      const double start =
-          rec.has_value ? rec.theta_hand_deg : random_start_deg(c_, s.index, fingers);
-      TrialRecord r = grasp_scene(model_, s, *obs, fingers, start);
+      const uint64_t stream = static_cast<uint64_t>(fold_) * 16 + static_cast<uint64_t>(fingers);
+      const trial::TrialResult t = trial::run_training_trial(model_.setup(), scene, *obs, planes,
+                                                             *st->model, fingers, stream);
+      TrialRecord r = record_of(s, *obs, t);
       r.fold = fold_;
       r.phase = "train";
       r.controller = "vision";
-      if (rec.has_value) r.recommended_orientation_deg = wrap_deg(rec.theta_hand_deg);
-      r.feature_id = rec.feature_id;
-      r.model_features = static_cast<int>(features.size());
       set_error(&r, *model_.object(s), c_.learning.error_threshold_deg);
-
-      // The training signal, degraded as configured (Fig. 8): noise, or an outlier.
-      Rng noise(static_cast<uint64_t>(c_.seed), static_cast<uint64_t>(s.index),
-                Purpose::kTrainingNoise, static_cast<uint64_t>(fingers));
-      double recorded = r.final_orientation_deg;
-      if (noise.uniform() < c_.training.outlier_fraction) {
-        recorded = 360.0 * noise.uniform();
-        r.outlier = true;
-      } else if (c_.training.training_signal_noise_deg > 0) {
-        recorded = wrap_deg(recorded + c_.training.training_signal_noise_deg * noise.normal());
-      }
-      r.recorded_orientation_deg = recorded;
-
-      Rng learn_rng(static_cast<uint64_t>(c_.seed), static_cast<uint64_t>(s.index),
-                    Purpose::kFeatureSample,
-                    static_cast<uint64_t>(fold_) * 16 + static_cast<uint64_t>(fingers));
-      const double mu0 = r.mu0 ? *r.mu0 : std::nan("");
-      const learning::LearnOutcome out = fm.learn(responses, recorded, mu0, rec, learn_rng);
-      if (out.want_new_features) {
-        r.new_features = true;
-        add_features(fm, ids, features, matches, planes, *obs, out.expand_feature_id, learn_rng);
-      }
       st->records.push_back(r);
-    }
-  }
-
-  // A texel at a random salient pixel within sample_window_px of the servoing centroid: the camera
-  // attends to where the hand is going (the object and the table around it), as a person looks at
-  // what they reach for. Falls back to the whole image when no salient pixel lies in the window.
-  vision::Feature sample_near(const vision::ImagePlanes& planes, const Observation& obs, Rng& rng) {
-    const double radius = c_.training.sample_window_px;
-    std::vector<int> candidates;
-    if (radius > 0 && obs.segmentation.found) {
-      for (int index : planes.salient()) {
-        const double dx = index % planes.width() - obs.segmentation.centroid_col;
-        const int row = index / planes.width();
-        const double dy = row - obs.segmentation.centroid_row;
-        if (dx * dx + dy * dy <= radius * radius) candidates.push_back(index);
-      }
-    }
-    if (candidates.empty()) {
-      return vision::sample_primitive(planes, vision::PrimitiveKind::kTexel, rng, c_.vision);
-    }
-    const int index = candidates[rng.below(candidates.size())];
-    double orientation = 0;
-    std::vector<float> pattern =
-        vision::response_at(planes, index % planes.width(), index / planes.width(),
-                            vision::PrimitiveKind::kTexel, &orientation);
-    return vision::Feature::primitive(vision::PrimitiveKind::kTexel, std::move(pattern));
-  }
-
-  // Paper 4.2: one primitive sampled from the image, one compound by expanding an existing
-  // feature near its best match on this image. Lone primitives are texels: a lone edgel steered
-  // to itself matches every edge with similarity 1 (DESIGN.md section 6) and carries no
-  // information; edgels enter through expansion. `ids`, `features` and `matches` are aligned.
-  void add_features(learning::FingerModel& fm, const std::vector<int>& ids,
-                    const std::vector<vision::Feature>& features,
-                    const std::vector<vision::Match>& matches, const vision::ImagePlanes& planes,
-                    const Observation& obs, int expand_id, Rng& rng) {
-    vision::Feature prim = sample_near(planes, obs, rng);
-    const vision::Match pm = vision::evaluate(prim, planes, c_.vision);
-    fm.add_feature(prim.to_json(), learning::FeatureResponse{pm.strength, pm.orientation_deg});
-    for (size_t i = 0; i < ids.size(); ++i) {
-      if (ids[i] != expand_id) continue;
-      std::optional<vision::Feature> comp =
-          vision::expand(features[i], matches[i], planes, rng, c_.vision);
-      if (!comp) return;
-      const vision::Match cm = vision::evaluate(*comp, planes, c_.vision);
-      fm.add_feature(comp->to_json(), learning::FeatureResponse{cm.strength, cm.orientation_deg});
-      return;
     }
   }
 
@@ -553,14 +456,13 @@ class TrainLoop {
   const ExperimentConfig& c_;
   int fold_;
   Progress* progress_;
-  std::map<int, FeatureBank> banks_;
 };
 
 // ---------------------------------------------------------------------------------------------
 // Test and native grasps: no learning; the vision controller uses its fold's trained model.
 
 struct FoldModels {
-  std::map<int, std::unique_ptr<learning::Learner>> learners;  // by fold
+  std::map<int, std::unique_ptr<trial::LearnedModel>> models;  // by fold
   std::map<int, int> fallback_fingers;  // by fold: finger count with the lower mean training mu0
 };
 
@@ -580,37 +482,21 @@ int fallback_fingers(const std::vector<TrialRecord>& train) {
 TrialRecord run_test_unit(const RunModel& model, const Unit& u, const FoldModels& folds) {
   const ExperimentConfig& c = model.config();
   const Scene& s = model.scenes()[u.scene];
-  const std::shared_ptr<const Observation> obs = model.observation(s.index);
+  const std::shared_ptr<const trial::Observation> obs = model.observation(s.index);
+  const trial::TrialScene scene = model.trial_scene(s);
   if (u.kind == UnitKind::kNative) {
-    TrialRecord r = grasp_scene(model, s, *obs, u.fingers, random_start_deg(c, s.index, u.fingers));
+    TrialRecord r =
+        record_of(s, *obs, trial::run_native_trial(model.setup(), scene, *obs, u.fingers));
     r.phase = "test";
     r.controller = u.controller;
     return r;
   }
-  const learning::Learner& learner = *folds.learners.at(u.fold);
-  const vision::ImagePlanes planes = vision::compute_planes(obs->grey, c.vision);
-  std::map<int, std::vector<learning::FeatureResponse>> responses;
-  for (int fingers : finger_counts(c)) {
-    FeatureBank bank;
-    const std::vector<vision::Feature> features = bank.features_of(learner.model(fingers));
-    responses[fingers] = to_responses(vision::evaluate_all(features, planes, c.vision));
-  }
-  learning::Recommendation rec;
-  int fingers = c.fingers.value;
-  if (c.fingers.choose()) {
-    const learning::FingerChoice choice = learner.choose(responses[2], responses[3]);
-    fingers = choice.fingers != 0 ? choice.fingers : folds.fallback_fingers.at(u.fold);
-    rec = choice.fingers != 0 ? choice.recommendation : learning::Recommendation{};
-  } else {
-    rec = learner.model(fingers).recommend(responses[fingers]);
-  }
-  const double start = rec.has_value ? rec.theta_hand_deg : random_start_deg(c, s.index, fingers);
-  TrialRecord r = grasp_scene(model, s, *obs, fingers, start);
+  const trial::TrialResult t =
+      trial::run_test_trial(model.setup(), scene, *obs, *folds.models.at(u.fold), c.fingers.value,
+                            folds.fallback_fingers.at(u.fold));
+  TrialRecord r = record_of(s, *obs, t);
   r.phase = "test";
   r.controller = "vision";
-  if (rec.has_value) r.recommended_orientation_deg = wrap_deg(rec.theta_hand_deg);
-  r.feature_id = rec.feature_id;
-  r.model_features = learner.model(fingers).num_features();
   set_error(&r, *model.object(s), c.learning.error_threshold_deg);
   return r;
 }
@@ -717,7 +603,7 @@ bool collect_state(const fs::path& dir, const ExperimentConfig& c, const std::ve
         continue;
       }
       out->records.insert(out->records.end(), st.records.begin(), st.records.end());
-      out->models[u.fold] = st.learner->to_json();
+      out->models[u.fold] = st.model->learner().to_json();
     } else {
       std::optional<TrialRecord> r = journal.find(u.id);
       if (!r) {
@@ -754,7 +640,8 @@ void parse_shard(const std::string& text, int* index0, int* count) {
 RunSummary run_experiment(const ExperimentConfig& config, const std::string& config_toml,
                           const RunOptions& options) {
   const auto t0 = Clock::now();
-  RunModel model(config);  // resolves objects first: a bad mesh fails before any file is written
+  // Resolves objects first: a bad mesh fails before any file is written.
+  RunModel model(config, options.observation_cache_bytes);
   const std::vector<Unit> all_units = plan_units(config, model.scenes());
   int groups = 0;
   for (const Unit& u : all_units) groups = std::max(groups, u.group + 1);
@@ -800,6 +687,7 @@ RunSummary run_experiment(const ExperimentConfig& config, const std::string& con
 
   int total = 0;
   for (const Unit& u : mine) total += unit_grasp_count(config, model.scenes(), u);
+  plan_observation_uses(model, mine);
   Progress progress(options.out_dir / "progress.json", total, options.progress_line);
   std::atomic<int> ran{0};
 
@@ -819,14 +707,16 @@ RunSummary run_experiment(const ExperimentConfig& config, const std::string& con
       ran += (st.done - before) * static_cast<int>(finger_counts(config).size());
       std::lock_guard<std::mutex> l(folds_mutex);
       folds.fallback_fingers[u.fold] = fallback_fingers(st.records);
-      folds.learners[u.fold] = std::move(st.learner);
+      folds.models[u.fold] = std::move(st.model);
       return;
     }
     if (journal.find(u.id)) {
+      model.done_with(u.scene);
       progress.add_done(1);
       return;
     }
     const TrialRecord r = run_test_unit(model, u, folds);
+    model.done_with(u.scene);
     journal.append(u.id, r);
     ++ran;
     progress.add_done(1);
@@ -894,7 +784,7 @@ RunSummary merge_parts(const std::vector<fs::path>& parts, const fs::path& out_d
   src.text = config_toml;
   src.origin = (parts[0] / "config.toml").string();
   const ExperimentConfig config = resolve_config(src);
-  RunModel model(config);
+  const RunModel model(config, 0);  // for the plan only: nothing is observed
   const std::vector<Unit> units = plan_units(config, model.scenes());
   Collected collected;
   bool complete = true;

@@ -5,6 +5,7 @@
 // Every kind (online, crossval, native) runs through the same loop. Work is split into units
 // (a fold's training stream with its checkpoint; single test or native grasps), each committed
 // durably before the next, so a run can be resumed, sharded and merged with identical results.
+#include <cstddef>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -24,6 +25,9 @@ struct RunOptions {
   bool progress_line = false;    // one updating line on stderr (a terminal)
   int checkpoint_every = 5;      // training trials between learner checkpoints
   double sync_interval_s = 1.0;  // journal fdatasync at most this often (group commit)
+  // Observations kept for later units of the same scene (observation_cache.h); beyond it they
+  // are recomputed. Never changes a result.
+  size_t observation_cache_bytes = size_t{256} << 20;
 };
 
 struct RunSummary {

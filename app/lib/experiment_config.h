@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "app/lib/config_fields.h"
-#include "app/lib/observation.h"
+#include "app/trial/trial.h"
 #include "learning/options.h"
 #include "physics/grasp_options.h"
 #include "render/renderer.h"
@@ -31,21 +31,6 @@ struct SceneOptions {
             0.08);
     v.field("mesh_scale", mesh_scale, "scale applied to mesh objects (like --scale)", 1e-4, 1e4);
     v.field("mesh_up", mesh_up, "up axis of mesh objects (like --up)", {"z", "y"});
-  }
-};
-
-// Experiment-level parts of [learning]: how the training signal is degraded (Fig. 8).
-struct TrainingSignalOptions {
-  double training_signal_noise_deg = 0.0;
-  double outlier_fraction = 0.0;
-  double sample_window_px = 70.0;
-  template <class V>
-  void visit(V& v) {
-    v.field("training_signal_noise_deg", training_signal_noise_deg,
-            "std of extra Gaussian noise on the recorded theta_H (Fig. 8)", 0.0, 90.0);
-    v.field("outlier_fraction", outlier_fraction,
-            "share of training grasps whose recorded theta_H is replaced by a random one", 0.0,
-            1.0);
   }
 };
 
@@ -74,10 +59,10 @@ struct ExperimentConfig {
   render::RenderOptions render;
   physics::GraspOptions grasp;
   FingerSetting fingers;  // [grasp] fingers
-  ServoOptions servo;
+  trial::ServoOptions servo;
   vision::VisionOptions vision;
   learning::LearnerOptions learning;
-  TrainingSignalOptions training;
+  trial::TrainingSignalOptions training;
   CrossvalOptions crossval;
   CompareOptions compare;
 
@@ -110,5 +95,15 @@ struct ExperimentConfig {
     compare.visit(v);
   }
 };
+
+// The options of the trial stages, from the experiment's sections.
+inline trial::TrialSetup trial_setup(const ExperimentConfig& c) {
+  trial::TrialSetup setup;
+  setup.servo = c.servo;
+  setup.vision = c.vision;
+  setup.grasp = c.grasp;
+  setup.training = c.training;
+  return setup;
+}
 
 }  // namespace graspcue::app

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "app/trial/trial.h"
 #include "core/angles.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
@@ -192,12 +193,12 @@ bool example_image(const ExperimentConfig& config, const std::vector<TrialRecord
                                                config.scene.mesh_up[0], "scene.objects");
     const render::Renderer renderer(config.render);
     Pose2D pose{r.object_x_m, r.object_y_m, r.object_yaw_deg};
-    render::RenderOutput img = renderer.render({obj, pose}, static_cast<uint64_t>(config.seed),
-                                               static_cast<uint64_t>(r.trial));
-    const vision::ImagePlanes planes = vision::compute_planes(to_grey(img.rgb), config.vision);
+    const trial::TrialScene scene{static_cast<uint64_t>(config.seed), r.trial, obj, pose};
+    const trial::Observation obs = trial::observe(renderer, scene, config.servo);
+    const vision::ImagePlanes planes = trial::perceive(obs, config.vision);
     const vision::Match m = vision::evaluate(feature, planes, config.vision);
     if (!m.found) continue;
-    *out = img.rgb;
+    *out = obs.rgb;
     const double th = deg_to_rad(m.orientation_deg);
     for (size_t j = 1; j < feature.parts.size(); ++j) {
       const auto& part = feature.parts[j];

@@ -55,6 +55,13 @@ void BM_FitMixtureIclUniform(benchmark::State& state) {
 }
 BENCHMARK(BM_FitMixtureIclUniform)->Unit(benchmark::kMillisecond);
 
+// The models below add their features before any grasp, so feature i has id i.
+gl::Responses by_id(const gl::FingerModel& /*model*/, const std::vector<gl::FeatureResponse>& r) {
+  gl::Responses out;
+  for (size_t i = 0; i < r.size(); ++i) out[static_cast<int>(i)] = r[i];
+  return out;
+}
+
 // 500 features, 200 instances: one object type in half the trials; a quarter of the features
 // respond to it consistently (strong, theta_f = yaw + c), the rest are noise.
 gl::FingerModel make_model(int features, int instances) {
@@ -79,7 +86,7 @@ gl::FingerModel make_model(int features, int instances) {
     }
     exact.theta_hand_deg = theta_hand;
     Rng r2(7, t, Purpose::kTest, 2);
-    model.learn(resp, theta_hand, 0.1, exact, r2);
+    model.learn(by_id(model, resp), theta_hand, 0.1, exact, r2);
   }
   return model;
 }
@@ -129,9 +136,10 @@ void BM_NearestImagesMu0(benchmark::State& state) {
   Rng rng(11, 0, Purpose::kTest, 0);
   std::vector<gl::FeatureResponse> query(features);
   for (auto& r : query) r = {rng.uniform(), 360 * rng.uniform()};
+  const gl::Responses responses = by_id(model, query);
   double mu0 = 0;
   for (auto _ : state) {
-    mu0 = model.nearest_images_mu0(query, 5);
+    mu0 = model.nearest_images_mu0(responses, 5);
     benchmark::DoNotOptimize(&mu0);
   }
   state.counters["mu0"] = mu0;

@@ -50,9 +50,9 @@ struct World {
     return {0.8 + 0.2 * rng.uniform(), wrap_deg(theta)};
   }
 
-  std::vector<FeatureResponse> measure(const FingerModel& m, int type, double yaw, Rng& rng) {
-    std::vector<FeatureResponse> r;
-    for (int id : m.feature_ids()) r.push_back(respond(features.at(id), type, yaw, rng));
+  Responses measure(const FingerModel& m, int type, double yaw, Rng& rng) {
+    Responses r;
+    for (int id : m.feature_ids()) r[id] = respond(features.at(id), type, yaw, rng);
     return r;
   }
 };
@@ -75,7 +75,7 @@ TEST_P(Alternation, LearnsTwoObjectTypesFromAStream) {
     const int type = scene.uniform() < 0.5 ? 0 : 1;
     const double yaw = 360 * scene.uniform();
     Rng feat(seed, t, Purpose::kFeatureSample);
-    const std::vector<FeatureResponse> resp = world.measure(model, type, yaw, feat);
+    const Responses resp = world.measure(model, type, yaw, feat);
     const Recommendation rec = model.recommend(resp);
     Rng start_rng(seed, t, Purpose::kNativeStart);
     const double start = rec.has_value ? rec.theta_hand_deg : 360 * start_rng.uniform();
@@ -88,27 +88,25 @@ TEST_P(Alternation, LearnsTwoObjectTypesFromAStream) {
       ++train_late;
       if (out.was_correct) ++train_right_late;
     }
-    if (out.want_new_features) {
-      ++requests;
-      Rng gen(seed, t, Purpose::kFeatureSample, 2);
-      SimFeature prim;
-      if (gen.uniform() < 0.35) prim = {true, type, 360 * gen.uniform()};
-      const int pid = model.add_feature({{"sim", "primitive"}, {"trial", t}},
-                                        World::respond(prim, type, yaw, gen));
-      world.features[pid] = prim;
-      if (out.expand_feature_id >= 0) {
-        const SimFeature& parent = world.features.at(out.expand_feature_id);
-        SimFeature child;
+    if (!out.new_features.empty()) ++requests;
+    Rng gen(seed, t, Purpose::kFeatureSample, 2);
+    for (const FeatureRequest& q : out.new_features) {
+      SimFeature made;
+      nlohmann::json def = {{"sim", "primitive"}, {"trial", t}};
+      if (q.kind == FeatureRequest::Kind::kPrimitive) {
+        if (gen.uniform() < 0.35) made = {true, type, 360 * gen.uniform()};
+      } else {
+        const SimFeature& parent = world.features.at(q.expand_feature_id);
         if (parent.consistent && parent.type == type) {
-          child = {true, type, parent.c + 20};
+          made = {true, type, parent.c + 20};
         } else if (gen.uniform() < 0.5) {
-          child = {true, type, 360 * gen.uniform()};
+          made = {true, type, 360 * gen.uniform()};
         }
-        const int cid = model.add_feature(
-            {{"sim", "compound"}, {"parent", out.expand_feature_id}, {"trial", t}},
-            World::respond(child, type, yaw, gen));
-        world.features[cid] = child;
+        def = {{"sim", "compound"}, {"parent", q.expand_feature_id}, {"trial", t}};
       }
+      const int id = model.add_feature(
+          def, InstanceResponse{out.instance, World::respond(made, type, yaw, gen)});
+      world.features[id] = made;
     }
     // The learner's feature list and the simulation's agree.
     ASSERT_EQ(model.feature_ids().size(), world.features.size());

@@ -12,9 +12,11 @@
 #include "core/errors.h"
 #include "core/rng.h"
 #include "learning/learner.h"
+#include "tests/learning/test_util.h"
 
 namespace graspcue::learning {
 namespace {
+using testing::by_id;
 
 // One grasp of the synthetic world: theta_H and every feature's response.
 struct Trial {
@@ -40,7 +42,7 @@ FingerModel build(int n_features, int n_trials, const std::function<Trial(Rng&, 
     Recommendation exact;
     exact.has_value = true;
     exact.theta_hand_deg = tr.theta_hand_deg;
-    const LearnOutcome out = m.learn(tr.responses, tr.theta_hand_deg, tr.mu0, exact, rng);
+    const LearnOutcome out = m.learn(by_id(m, tr.responses), tr.theta_hand_deg, tr.mu0, exact, rng);
     EXPECT_TRUE(out.was_correct);
     EXPECT_FALSE(out.reestimated);
   }
@@ -75,7 +77,7 @@ TEST(Recommender, ConsistentFeatureBeatsNoisyOnes) {
   // Every feature responds strongly: the consistent one is consulted.
   std::vector<FeatureResponse> r(6, {0.95, 100.0});
   r[5] = {0.95, 200.0};
-  const Recommendation rec = m.recommend(r);
+  const Recommendation rec = m.recommend(by_id(m, r));
   ASSERT_TRUE(rec.has_value);
   EXPECT_EQ(rec.feature_id, 5);
   EXPECT_LT(dist_deg(rec.theta_hand_deg, 240.0), 1.5);
@@ -83,7 +85,7 @@ TEST(Recommender, ConsistentFeatureBeatsNoisyOnes) {
   EXPECT_GE(rec.mode_points, 3);
   // Below its threshold it is not consulted.
   r[5] = {0.2, 200.0};
-  const Recommendation none = m.recommend(r);
+  const Recommendation none = m.recommend(by_id(m, r));
   EXPECT_TRUE(!none.has_value || none.feature_id != 5);
 }
 
@@ -121,7 +123,7 @@ TEST(Recommender, ThresholdKeepsAnotherObjectsWeakResponsesOut) {
   for (int t = 1000; t < 1100; ++t) {
     Rng rng(99, t, Purpose::kTest, 1);
     const Trial tr = make(rng, t);
-    const Recommendation rec = m.recommend(tr.responses);
+    const Recommendation rec = m.recommend(by_id(m, tr.responses));
     ASSERT_TRUE(rec.has_value);
     EXPECT_EQ(rec.feature_id, t % 2 == 0 ? 0 : 1);
     if (dist_deg(rec.theta_hand_deg, tr.theta_hand_deg) < 15) ++right;
@@ -155,7 +157,7 @@ TEST(Recommender, MultiModalMixturePicksTheMostConcentratedSupportedMode) {
       EXPECT_LE(c.kappa, best.kappa);
     }
   }
-  const Recommendation rec = m.recommend({{0.95, 100.0}});
+  const Recommendation rec = m.recommend(by_id(m, {{0.95, 100.0}}));
   ASSERT_TRUE(rec.has_value);
   EXPECT_LT(dist_deg(rec.theta_hand_deg, 130.0), 1.5);
 }
@@ -170,16 +172,16 @@ TEST(Recommender, DiffuseModesAreNotUsed) {
   });
   const FeatureSummary f = m.feature_summary(0);
   EXPECT_EQ(f.best_mode, -1);
-  EXPECT_FALSE(m.recommend({{0.95, 0.0}}).has_value);
+  EXPECT_FALSE(m.recommend(by_id(m, {{0.95, 0.0}})).has_value);
 }
 
 TEST(Recommender, NoFeaturesOrNoDataRecommendNothing) {
   FingerModel m(3, LearnerOptions{});
-  EXPECT_FALSE(m.recommend({}).has_value);
+  EXPECT_FALSE(m.recommend(by_id(m, {})).has_value);
   const int id = m.add_feature({{"x", 1}});
   EXPECT_EQ(id, 0);
-  EXPECT_FALSE(m.recommend({{1.0, 0.0}}).has_value);
-  EXPECT_THROW(m.recommend({}), std::invalid_argument);  // misaligned responses
+  EXPECT_FALSE(m.recommend(by_id(m, {{1.0, 0.0}})).has_value);
+  EXPECT_THROW(m.recommend(by_id(m, {})), std::invalid_argument);  // misaligned responses
 }
 
 TEST(Eq5, HandWorkedExample) {
@@ -230,11 +232,12 @@ TEST(Eq5, LearnerChoosesFingersFromTheInstanceLists) {
       Recommendation exact;
       exact.has_value = true;
       exact.theta_hand_deg = theta_hand;
-      m.learn({{object ? 0.9 : 0.2 * rng.uniform(), yaw}}, theta_hand, mu0, exact, rng);
+      m.learn(by_id(m, {{object ? 0.9 : 0.2 * rng.uniform(), yaw}}), theta_hand, mu0, exact, rng);
     }
     m.reestimate_all();
   }
-  const FingerChoice c = learner.choose({{0.95, 10.0}}, {{0.95, 10.0}});
+  const FingerChoice c = learner.choose(by_id(learner.model(2), {{0.95, 10.0}}),
+                                        by_id(learner.model(3), {{0.95, 10.0}}));
   ASSERT_TRUE(c.two.has_value);
   ASSERT_TRUE(c.three.has_value);
   EXPECT_NEAR(c.two.expected_mu0, 0.625, 0.03);
@@ -249,7 +252,7 @@ void learn_exact(FingerModel& m, const std::vector<FeatureResponse>& responses, 
   Recommendation exact;
   exact.has_value = true;
   exact.theta_hand_deg = theta_hand;
-  m.learn(responses, theta_hand, mu0, exact, rng);
+  m.learn(by_id(m, responses), theta_hand, mu0, exact, rng);
 }
 
 TEST(NearestImages, HandWorkedExample) {
@@ -268,26 +271,30 @@ TEST(NearestImages, HandWorkedExample) {
   learn_exact(m, {{0.9, 0}, {0.2, 0}}, 0, NAN, rng);
   const std::vector<FeatureResponse> a = {{0.9, 0}, {0.2, 0}}, b = {{0.3, 0}, {0.9, 0}};
   // From a: distances 0, 0.05, 0.06 to the A grasps, >= 0.6 to the B grasps.
-  EXPECT_DOUBLE_EQ(m.nearest_images_mu0(a, 1), 0.01);
-  EXPECT_DOUBLE_EQ(m.nearest_images_mu0(a, 2), (0.01 + 0.02) / 2);
-  EXPECT_DOUBLE_EQ(m.nearest_images_mu0(a, 3), (0.01 + 0.02 + 0.03) / 3);
-  EXPECT_DOUBLE_EQ(m.nearest_images_mu0(b, 3), (0.60 + 0.61 + 0.62) / 3);
-  EXPECT_NEAR(m.nearest_images_mu0(a, 100), (0.01 + 0.02 + 0.03 + 0.60 + 0.61 + 0.62) / 6, 1e-15);
+  EXPECT_DOUBLE_EQ(m.nearest_images_mu0(by_id(m, a), 1), 0.01);
+  EXPECT_DOUBLE_EQ(m.nearest_images_mu0(by_id(m, a), 2), (0.01 + 0.02) / 2);
+  EXPECT_DOUBLE_EQ(m.nearest_images_mu0(by_id(m, a), 3), (0.01 + 0.02 + 0.03) / 3);
+  EXPECT_DOUBLE_EQ(m.nearest_images_mu0(by_id(m, b), 3), (0.60 + 0.61 + 0.62) / 3);
+  EXPECT_NEAR(m.nearest_images_mu0(by_id(m, a), 100), (0.01 + 0.02 + 0.03 + 0.60 + 0.61 + 0.62) / 6,
+              1e-15);
   // A feature added later observed only the later grasps: the distance to a grasp uses only the
   // features that observed it, and an exact tie goes to the earlier grasp.
   m.add_feature({{"synthetic", 2}});
   learn_exact(m, {{0.3, 0}, {0.9, 0}, {0.5, 0}}, 0, 0.70, rng);
-  EXPECT_DOUBLE_EQ(m.nearest_images_mu0({{0.9, 0}, {0.2, 0}, {0.2, 0}}, 1), 0.01);
-  EXPECT_DOUBLE_EQ(m.nearest_images_mu0({{0.3, 0}, {0.9, 0}, {0.5, 0}}, 1), 0.60);  // tie at 0
+  EXPECT_DOUBLE_EQ(m.nearest_images_mu0(by_id(m, {{0.9, 0}, {0.2, 0}, {0.2, 0}}), 1), 0.01);
+  EXPECT_DOUBLE_EQ(m.nearest_images_mu0(by_id(m, {{0.3, 0}, {0.9, 0}, {0.5, 0}}), 1),
+                   0.60);  // tie at 0
   // 0.02 / 3 to the new grasp, 0.02 / 2 to the first B grasp:
-  EXPECT_DOUBLE_EQ(m.nearest_images_mu0({{0.32, 0}, {0.9, 0}, {0.5, 0}}, 1), 0.70);
+  EXPECT_DOUBLE_EQ(m.nearest_images_mu0(by_id(m, {{0.32, 0}, {0.9, 0}, {0.5, 0}}), 1), 0.70);
   // 0.4 / 3 to the new grasp (feature 2 disagrees), 0 to the first B grasp:
-  EXPECT_DOUBLE_EQ(m.nearest_images_mu0({{0.3, 0}, {0.9, 0}, {0.9, 0}}, 1), 0.60);
-  EXPECT_THROW(m.nearest_images_mu0(a, 1), std::invalid_argument);  // wrong response count
-  EXPECT_THROW(m.nearest_images_mu0({{0.9, 0}, {0.2, 0}, {0.2, 0}}, 0), std::invalid_argument);
+  EXPECT_DOUBLE_EQ(m.nearest_images_mu0(by_id(m, {{0.3, 0}, {0.9, 0}, {0.9, 0}}), 1), 0.60);
+  EXPECT_THROW(m.nearest_images_mu0(by_id(m, a), 1),
+               std::invalid_argument);  // wrong response count
+  EXPECT_THROW(m.nearest_images_mu0(by_id(m, {{0.9, 0}, {0.2, 0}, {0.2, 0}}), 0),
+               std::invalid_argument);
   FingerModel empty(2, no_pruning());
   empty.add_feature({{"synthetic", 0}});
-  EXPECT_TRUE(std::isnan(empty.nearest_images_mu0({{0.5, 0}}, 3)));
+  EXPECT_TRUE(std::isnan(empty.nearest_images_mu0(by_id(empty, {{0.5, 0}}), 3)));
 }
 
 // The failure of Eq. 5 that finger_neighbours addresses: the feature that recommends fires on
@@ -321,7 +328,7 @@ TEST(NearestImages, ChooseTheFingersThatEq5CannotSeparate) {
   eq5.finger_neighbours = 0;
   Learner paper(eq5);
   train(paper);
-  const FingerChoice p = paper.choose(box, box);
+  const FingerChoice p = paper.choose(by_id(paper.model(2), box), by_id(paper.model(3), box));
   ASSERT_TRUE(p.two.has_value && p.three.has_value);
   EXPECT_EQ(p.two.feature_id, 0);  // the edge recommends (the corner has no consistent offset)
   EXPECT_NEAR(p.two.expected_mu0, 0.3, 0.1);  // box and triangle grasps mixed
@@ -331,12 +338,14 @@ TEST(NearestImages, ChooseTheFingersThatEq5CannotSeparate) {
   knn.finger_neighbours = 5;
   Learner neighbours(knn);
   train(neighbours);
-  const FingerChoice on_box = neighbours.choose(box, box);
+  const FingerChoice on_box =
+      neighbours.choose(by_id(neighbours.model(2), box), by_id(neighbours.model(3), box));
   EXPECT_EQ(on_box.fingers, 2);
   EXPECT_LT(on_box.two.expected_mu0, 0.03);
   EXPECT_GT(on_box.three.expected_mu0, 0.55);
   EXPECT_LT(dist_deg(on_box.recommendation.theta_hand_deg, 70.0), 2.0);
-  const FingerChoice on_triangle = neighbours.choose(triangle, triangle);
+  const FingerChoice on_triangle =
+      neighbours.choose(by_id(neighbours.model(2), triangle), by_id(neighbours.model(3), triangle));
   EXPECT_EQ(on_triangle.fingers, 3);
   EXPECT_GT(on_triangle.two.expected_mu0, 0.55);
   EXPECT_LT(on_triangle.three.expected_mu0, 0.03);
@@ -352,8 +361,9 @@ TEST(ModelFile, RoundTripsAndRejectsForeignFiles) {
     const double yaw = 360 * rng.uniform();
     const bool object = t % 3 != 0;
     const double theta_hand = object ? wrap_deg(yaw + 10) : 360 * rng.uniform();
-    Recommendation used = m.recommend({{object ? 0.9 : 0.1, yaw}, noise(rng)});
-    m.learn({{object ? 0.9 : 0.1, yaw}, noise(rng)}, theta_hand, t % 5 == 0 ? NAN : 0.2, used, rng);
+    Recommendation used = m.recommend(by_id(m, {{object ? 0.9 : 0.1, yaw}, noise(rng)}));
+    m.learn(by_id(m, {{object ? 0.9 : 0.1, yaw}, noise(rng)}), theta_hand, t % 5 == 0 ? NAN : 0.2,
+            used, rng);
   }
   const nlohmann::json j = learner.to_json();
   EXPECT_EQ(j["schema"], "graspcue-learner");
@@ -362,7 +372,8 @@ TEST(ModelFile, RoundTripsAndRejectsForeignFiles) {
   EXPECT_EQ(back.to_json(), j);
   EXPECT_EQ(back.model(2).feature_definition(0), m.feature_definition(0));
   const std::vector<FeatureResponse> probe = {{0.95, 33.0}, {0.5, 1.0}};
-  const Recommendation a = m.recommend(probe), b = back.model(2).recommend(probe);
+  const Recommendation a = m.recommend(by_id(m, probe)),
+                       b = back.model(2).recommend(by_id(back.model(2), probe));
   EXPECT_EQ(a.has_value, b.has_value);
   EXPECT_EQ(a.theta_hand_deg, b.theta_hand_deg);
   // Through a file.
@@ -395,13 +406,13 @@ TEST(Pruning, DropsFeaturesUnusedForAWhile) {
   m.add_feature({{"f", 1}});
   for (int t = 0; t < 60; ++t) {
     Rng rng(6, t, Purpose::kTest, 0);
-    if (t == 25) m.add_feature({{"f", 2}}, FeatureResponse{0.5, 0.0});
+    if (t == 25) m.add_feature({{"f", 2}}, InstanceResponse{m.num_instances() - 1, {0.5, 0.0}});
     std::vector<FeatureResponse> r(m.feature_ids().size(), FeatureResponse{0.5, 10.0});
     Recommendation used;  // pretend feature 0 made every recommendation, and it was right
     used.has_value = true;
     used.feature_id = 0;
     used.theta_hand_deg = 40;
-    const LearnOutcome out = m.learn(r, 40, 0.1, used, rng);
+    const LearnOutcome out = m.learn(by_id(m, r), 40, 0.1, used, rng);
     if (t == 29) {  // 30 grasps: feature 1, never used, goes; feature 2 is too young
       EXPECT_EQ(out.pruned, std::vector<int>{1});
     }
@@ -423,7 +434,7 @@ TEST(Reestimation, DoesNotDependOnTheThreadCount) {
       for (int f = 0; f < 12; ++f) {
         r.push_back(f % 3 == 0 ? FeatureResponse{0.9, yaw + 7.0 * f} : noise(rng));
       }
-      m.learn(r, wrap_deg(yaw + 20), 0.1, m.recommend(r), rng);
+      m.learn(by_id(m, r), wrap_deg(yaw + 20), 0.1, m.recommend(by_id(m, r)), rng);
     }
     return m.to_json();
   };

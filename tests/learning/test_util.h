@@ -1,10 +1,12 @@
 #pragma once
-// Helpers for the learning tests: a von Mises sampler (Best & Fisher 1979) on graspcue::Rng.
+// Helpers for the learning tests: a von Mises sampler (Best & Fisher 1979) on graspcue::Rng, and
+// responses given in the order of a model's feature ids.
 #include <cmath>
 #include <vector>
 
 #include "core/angles.h"
 #include "core/rng.h"
+#include "learning/learner.h"
 
 namespace graspcue::learning::testing {
 
@@ -26,6 +28,17 @@ inline double sample_von_mises_deg(Rng& rng, double mu_deg, double kappa) {
   const double u3 = rng.uniform();
   const double theta = (u3 > 0.5 ? 1.0 : -1.0) * std::acos(std::fmax(-1.0, std::fmin(1.0, f)));
   return wrap_deg(mu_deg + rad_to_deg(theta));
+}
+
+// responses[i] as the response of the model's i-th feature (ascending ids). Surplus responses get
+// ids no feature has, so that a wrong count reaches the learner's own check.
+inline Responses by_id(const FingerModel& m, const std::vector<FeatureResponse>& responses) {
+  const std::vector<int> ids = m.feature_ids();
+  Responses out;
+  for (size_t i = 0; i < responses.size(); ++i) {
+    out[i < ids.size() ? ids[i] : -1 - static_cast<int>(i)] = responses[i];
+  }
+  return out;
 }
 
 }  // namespace graspcue::learning::testing

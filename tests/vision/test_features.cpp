@@ -44,6 +44,43 @@ TEST(VisionFeatures, SamplingIsAPureFunctionOfTheStream) {
             sample_primitive(p, PrimitiveKind::kTexel, b, o).to_json());
 }
 
+TEST(VisionFeatures, WindowSamplingStaysInTheWindowAndFallsBackToTheWholeImage) {
+  VisionOptions o;
+  const ImagePlanes p = compute_planes(testing::rendered_like(160, 120, 1), o);
+  ASSERT_FALSE(p.salient().empty());
+  // A window around a salient pixel: every draw is salient and inside the radius.
+  const int centre = p.salient()[p.salient().size() / 2];
+  const double cx = centre % p.width(), cy = centre / p.width(), radius = 12.0;
+  for (uint64_t i = 0; i < 30; ++i) {
+    Rng rng(4, i, Purpose::kTest, 0);
+    int sx = -1, sy = -1;
+    sample_primitive_in_window(p, PrimitiveKind::kTexel, cx, cy, radius, rng, o, &sx, &sy);
+    EXPECT_TRUE(p.is_salient(sy * p.width() + sx));
+    EXPECT_LE(std::hypot(sx - cx, sy - cy), radius) << sx << "," << sy;
+  }
+  // No window (radius 0), or a window holding no salient pixel: the whole-image draw, from the
+  // same stream.
+  int far = -1;
+  for (int i = 0; i < p.width() * p.height() && far < 0; ++i) {
+    bool clear = true;
+    for (int s : p.salient()) {
+      const double dx = s % p.width() - i % p.width(), dy = s / p.width() - i / p.width();
+      if (dx * dx + dy * dy <= 4.0) clear = false;
+    }
+    if (clear) far = i;
+  }
+  ASSERT_GE(far, 0);
+  for (double r : {0.0, 2.0}) {
+    const double fx = r > 0 ? far % p.width() : cx, fy = r > 0 ? far / p.width() : cy;
+    Rng a(8, 1, Purpose::kTest, 0), b(8, 1, Purpose::kTest, 0);
+    int ax, ay, bx, by;
+    sample_primitive_in_window(p, PrimitiveKind::kTexel, fx, fy, r, a, o, &ax, &ay);
+    sample_primitive(p, PrimitiveKind::kTexel, b, o, &bx, &by);
+    EXPECT_EQ(ax, bx);
+    EXPECT_EQ(ay, by);
+  }
+}
+
 TEST(VisionFeatures, ExpandedCompoundMatchesItsSourceAndStopsAtMaxOrder) {
   VisionOptions o;
   const ImagePlanes p = compute_planes(testing::rendered_like(160, 120, 1), o);

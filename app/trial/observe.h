@@ -1,17 +1,25 @@
 #pragma once
-// What the camera tells the loop about one scene: the overhead image and the hand centre found by
-// visual servoing. Servoing uses only images: the object region is segmented by differencing the
-// scene image against an image of the empty table taken once per scene (same sensor noise), and
-// the hand is centred over the region's centroid. Neither the simulator's pose nor the renderer's
-// mask is used.
+// Stage 1 of a trial, observe: the overhead image of the scene and visual servoing. The object
+// region is segmented by differencing the scene image against an image of the empty table, and the
+// hand is centred over the region's centroid (docs/architecture.md, "One trial"). Neither the
+// simulator's pose nor the renderer's mask is used.
 #include <Eigen/Core>
+#include <cstdint>
 
 #include "core/image.h"
 #include "core/object.h"
 #include "core/segmentation.h"
 #include "render/renderer.h"
 
-namespace graspcue::app {
+namespace graspcue::trial {
+
+// One scene of a run: the object at its pose, and the keys of every random stream it uses.
+struct TrialScene {
+  uint64_t seed = 1;  // the run's master seed
+  int index = 0;      // the scene's "trial" key
+  ObjectPtr object;
+  Pose2D pose;
+};
 
 struct ServoOptions {
   // A pixel belongs to the object when its grey difference from the empty table exceeds
@@ -27,22 +35,23 @@ struct ServoOptions {
   }
 };
 
-// Largest 4-connected region of |grey - empty_grey| above the threshold (core/segmentation.h).
-Segmentation segment_by_difference(const ImageF& grey, const ImageF& empty_grey,
-                                   const ServoOptions& options);
-
 struct Observation {
   Image8 rgb;  // the degraded overhead image
   ImageF grey;
   Segmentation segmentation;
   Eigen::Vector2d hand_center_xy = Eigen::Vector2d::Zero();  // table point under the centroid
   double render_seconds = 0;
+  // The renderer's labels of the scene image, kept only when observe() is asked to (datasets):
+  // they are ground truth and never reach servoing, vision or learning.
+  Image16 depth_mm;
+  Image8 mask;
+
+  size_t bytes() const;  // memory held by the images
 };
 
 // Renders the scene and the empty table with the same (seed, scene) noise and servos on the
 // difference. When nothing is segmented the hand goes to the image centre (the table origin).
-Observation observe_scene(const render::Renderer& renderer, const ObjectPtr& object,
-                          const Pose2D& pose, uint64_t seed, uint64_t scene_index,
-                          const ServoOptions& options);
+Observation observe(const render::Renderer& renderer, const TrialScene& scene,
+                    const ServoOptions& options, bool keep_labels = false);
 
-}  // namespace graspcue::app
+}  // namespace graspcue::trial

@@ -1,0 +1,52 @@
+#include "app/trial/perceive.h"
+
+#include <utility>
+
+namespace graspcue::trial {
+
+void FeatureStore::add(int id, vision::Feature feature) {
+  features_.insert_or_assign(id, std::move(feature));
+}
+
+void FeatureStore::sync(const learning::FingerModel& model) {
+  std::map<int, vision::Feature> kept;
+  for (int id : model.feature_ids()) {
+    auto it = features_.find(id);
+    if (it != features_.end()) {
+      kept.emplace(id, std::move(it->second));
+    } else {
+      kept.emplace(id, vision::Feature::from_json(model.feature_definition(id)));
+    }
+  }
+  features_.swap(kept);
+}
+
+const vision::Feature& FeatureStore::at(int id) const { return features_.at(id); }
+
+learning::Responses ModelResponses::for_learner() const {
+  learning::Responses out;
+  for (const auto& [id, m] : matches)
+    out.emplace(id, learning::FeatureResponse{m.found ? m.strength : 0.0, m.orientation_deg});
+  return out;
+}
+
+vision::ImagePlanes perceive(const Observation& obs, const vision::VisionOptions& options) {
+  return vision::compute_planes(obs.grey, options);
+}
+
+ModelResponses respond(const FeatureStore& store, const vision::ImagePlanes& planes,
+                       const vision::VisionOptions& options) {
+  std::vector<vision::Feature> features;
+  std::vector<int> ids;
+  features.reserve(store.features().size());
+  for (const auto& [id, f] : store.features()) {
+    ids.push_back(id);
+    features.push_back(f);
+  }
+  const std::vector<vision::Match> matches = vision::evaluate_all(features, planes, options);
+  ModelResponses out;
+  for (size_t i = 0; i < ids.size(); ++i) out.matches.emplace(ids[i], matches[i]);
+  return out;
+}
+
+}  // namespace graspcue::trial

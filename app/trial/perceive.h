@@ -1,0 +1,47 @@
+#pragma once
+// Stage 2 of a trial, perceive: the filter bank on the observed image and the responses of a
+// model's features there. Feature definitions are kept parsed, by id, in a FeatureStore beside
+// each finger model (the learner stores them only as JSON, for its file), so the loop never
+// round-trips through JSON.
+#include <map>
+#include <vector>
+
+#include "app/trial/observe.h"
+#include "learning/learner.h"
+#include "vision/features.h"
+#include "vision/planes.h"
+
+namespace graspcue::trial {
+
+// The parsed features of one finger model, by id.
+class FeatureStore {
+ public:
+  // Adds a feature the model has just accepted under `id`.
+  void add(int id, vision::Feature feature);
+  // Makes the store hold exactly the model's features: drops the ones the model discarded
+  // (pruned, evicted), parses the ones it lacks from their stored definitions (a model loaded from
+  // a checkpoint).
+  void sync(const learning::FingerModel& model);
+  const vision::Feature& at(int id) const;  // throws std::out_of_range
+  const std::map<int, vision::Feature>& features() const { return features_; }
+
+ private:
+  std::map<int, vision::Feature> features_;
+};
+
+// How every feature of a model is present on one image, by feature id.
+struct ModelResponses {
+  std::map<int, vision::Match> matches;
+  // The learner's view: strength (0 when nothing could be evaluated) and orientation.
+  learning::Responses for_learner() const;
+};
+
+// The filter bank on the observed image.
+vision::ImagePlanes perceive(const Observation& obs, const vision::VisionOptions& options);
+
+// Every feature of `store` evaluated on `planes` (in parallel; any thread count gives the same
+// result).
+ModelResponses respond(const FeatureStore& store, const vision::ImagePlanes& planes,
+                       const vision::VisionOptions& options);
+
+}  // namespace graspcue::trial

@@ -1,0 +1,59 @@
+#include "app/trial/trial.h"
+
+#include <utility>
+
+namespace graspcue::trial {
+
+LearnedModel::LearnedModel(const learning::LearnerOptions& options)
+    : LearnedModel(learning::Learner(options)) {}
+
+LearnedModel::LearnedModel(learning::Learner learner) : learner_(std::move(learner)) {
+  for (int fingers : {2, 3}) stores_[fingers].sync(learner_.model(fingers));
+}
+
+ModelFeatures LearnedModel::finger(int fingers) {
+  return {&learner_.model(fingers), &stores_.at(fingers)};
+}
+
+const FeatureStore& LearnedModel::store(int fingers) const { return stores_.at(fingers); }
+
+TrialResult run_training_trial(const TrialSetup& setup, const TrialScene& scene,
+                               const Observation& obs, const vision::ImagePlanes& planes,
+                               LearnedModel& model, int fingers, uint64_t stream) {
+  const ModelFeatures mf = model.finger(fingers);
+  const ModelResponses responses = respond(*mf.store, planes, setup.vision);
+  TrialResult t;
+  t.model_features = mf.model->num_features();
+  t.decision = recommend(*mf.model, responses, scene);
+  t.grasp = act(scene, obs, t.decision, setup.grasp);
+  t.learned = learn(mf, responses, planes, obs, scene, t.decision, t.grasp, setup.training,
+                    setup.vision, stream);
+  return t;
+}
+
+TrialResult run_test_trial(const TrialSetup& setup, const TrialScene& scene, const Observation& obs,
+                           const LearnedModel& model, int fingers, int fallback_fingers) {
+  const vision::ImagePlanes planes = perceive(obs, setup.vision);
+  std::map<int, ModelResponses> responses;
+  for (int n : {2, 3}) {
+    if (fingers == 0 || fingers == n) responses[n] = respond(model.store(n), planes, setup.vision);
+  }
+  TrialResult t;
+  t.decision = fingers == 0
+                   ? choose_and_recommend(model.learner(), responses, fallback_fingers, scene)
+                   : recommend(model.model(fingers), responses.at(fingers), scene);
+  t.model_features = model.model(t.decision.fingers).num_features();
+  t.grasp = act(scene, obs, t.decision, setup.grasp);
+  return t;
+}
+
+TrialResult run_native_trial(const TrialSetup& setup, const TrialScene& scene,
+                             const Observation& obs, int fingers) {
+  TrialResult t;
+  t.decision.fingers = fingers;
+  t.decision.start_deg = random_start_deg(scene, fingers);
+  t.grasp = act(scene, obs, t.decision, setup.grasp);
+  return t;
+}
+
+}  // namespace graspcue::trial

@@ -1,0 +1,117 @@
+// The event loop in-process (no binary spawned): run_experiment on a few scenes with cheap
+// rendering. Checks cross-validation separation (against the scene plan, not against what the loop
+// says of itself), that training grows the model, and determinism across job counts.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <map>
+#include <set>
+#include <string>
+
+#include "app/lib/config.h"
+#include "app/lib/experiment.h"
+#include "app/lib/records.h"
+#include "app/lib/scene_plan.h"
+#include "core/atomic_file.h"
+#include "core/log.h"
+
+namespace graspcue::app {
+namespace {
+namespace fs = std::filesystem;
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d =
+      fs::temp_directory_path() / ("graspcue_loop_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+// Box only, 2 fingers, 6 scenes per fold, 48 x 36 pixels at 1 sample: a few seconds.
+ExperimentConfig small_config() {
+  ExperimentConfig c;
+  c.scene.objects = {"box"};
+  c.scene.trials_per_object = 6;
+  c.render.width = 96;
+  c.render.height = 72;
+  c.render.spp = 1;
+  c.fingers.value = 2;
+  c.compare.controllers = {"vision", "native2"};
+  return c;
+}
+
+struct RunOutput {
+  RunSummary summary;
+  std::string trials_csv, results_json;
+  std::vector<TrialRecord> records;
+};
+
+RunOutput run(const ExperimentConfig& c, const std::string& name, int jobs) {
+  RunOptions o;
+  o.out_dir = fresh_dir(name);
+  o.jobs = jobs;
+  RunOutput r;
+  r.summary = run_experiment(c, config_to_toml(c), o);
+  r.trials_csv = read_file(o.out_dir / "trials.csv", "test");
+  r.results_json = read_file(o.out_dir / "results.json", "test");
+  std::istringstream in(r.trials_csv);
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) r.records.push_back(parse_trials_csv_row(line, "trials.csv"));
+  fs::remove_all(o.out_dir);
+  return r;
+}
+
+TEST(EventLoop, CrossvalSeparatesFoldsLearnsAndIsDeterministic) {
+  set_log_level(LogLevel::kError);
+  const ExperimentConfig c = small_config();
+  const RunOutput a = run(c, "a", 1);
+  ASSERT_TRUE(a.summary.complete);
+  const std::vector<Scene> scenes = plan_scenes(c);
+  ASSERT_EQ(scenes.size(), 12u);
+  std::map<int, int> fold_of;
+  for (const Scene& s : scenes) fold_of[s.index] = s.fold;
+
+  // Every scene is trained on by the other fold only, and tested once per controller in its own.
+  std::map<std::string, int> seen;
+  for (const TrialRecord& r : a.records) {
+    ASSERT_TRUE(fold_of.count(r.trial)) << r.trial;
+    if (r.phase == "train") {
+      EXPECT_NE(fold_of[r.trial], r.fold)
+          << "fold " << r.fold << " trained on its test scene " << r.trial;
+      EXPECT_EQ(r.controller, "vision");
+    } else {
+      EXPECT_EQ(fold_of[r.trial], r.fold) << "scene " << r.trial << " tested in the wrong fold";
+    }
+    ++seen[r.phase + "/" + r.controller + "/" + std::to_string(r.trial)];
+  }
+  for (const Scene& s : scenes) {
+    const std::string k = std::to_string(s.index);
+    EXPECT_EQ(seen["train/vision/" + k], 1) << k;
+    EXPECT_EQ(seen["test/vision/" + k], 1) << k;
+    EXPECT_EQ(seen["test/native2/" + k], 1) << k;
+  }
+  EXPECT_EQ(a.records.size(), 36u);
+
+  // Learning: the training stream of a fold sees the model grow. Its first grasp starts from an
+  // empty model (nothing can fire), and the learner asks for features on a miss, so the model of
+  // a later training grasp holds features.
+  for (int fold : {0, 1}) {
+    int first_features = -1, last_features = -1;
+    for (const TrialRecord& r : a.records) {
+      if (r.phase != "train" || r.fold != fold) continue;
+      if (first_features < 0) first_features = r.model_features;
+      last_features = r.model_features;
+    }
+    EXPECT_EQ(first_features, 0) << fold;
+    EXPECT_GT(last_features, 0) << fold;
+  }
+
+  // Determinism: another job count gives the same bytes.
+  const RunOutput b = run(c, "b", 2);
+  EXPECT_EQ(a.trials_csv, b.trials_csv);
+  EXPECT_EQ(a.results_json, b.results_json);
+}
+
+}  // namespace
+}  // namespace graspcue::app
