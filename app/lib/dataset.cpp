@@ -1,7 +1,5 @@
 #include "app/lib/dataset.h"
 
-#include <fcntl.h>
-#include <sys/file.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -20,6 +18,7 @@
 
 #include "app/lib/config.h"
 #include "app/lib/observation.h"
+#include "app/lib/run_store.h"
 #include "app/lib/scene_plan.h"
 #include "app/version.h"
 #include "core/atomic_file.h"
@@ -104,36 +103,12 @@ void prepare_out_dir(const fs::path& out) {
   }
 }
 
-// Holds an exclusive flock on DIR/.graspcue/lock for the lifetime of the run; the kernel drops it
-// when the process dies (kill -9 included), so a stale lock never blocks a resume.
-class DirLock {
- public:
-  explicit DirLock(const fs::path& lock_path) {
-    fd_ = ::open(lock_path.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
-    if (fd_ < 0) {
-      throw RunFailure("cannot open lock file " + lock_path.string() + ": " + std::strerror(errno));
-    }
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      const int err = errno;
-      ::close(fd_);
-      fd_ = -1;
-      if (err == EWOULDBLOCK) {
-        throw BadInput("--out: " + lock_path.parent_path().parent_path().string() +
-                       " is in use by another running graspcue dataset (lock " +
-                       lock_path.string() + ")");
-      }
-      throw RunFailure("cannot lock " + lock_path.string() + ": " + std::strerror(err));
-    }
-  }
-  ~DirLock() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  DirLock(const DirLock&) = delete;
-  DirLock& operator=(const DirLock&) = delete;
-
- private:
-  int fd_ = -1;
-};
+// The dataset folder's lock (DIR/.graspcue/lock, run_store.h), held for the lifetime of the run.
+FolderLock lock_dataset(const fs::path& lock_path) {
+  return FolderLock(lock_path, "--out: " + lock_path.parent_path().parent_path().string() +
+                                   " is in use by another running graspcue dataset (lock " +
+                                   lock_path.string() + ")");
+}
 
 std::optional<std::string> read_if_exists(const fs::path& p) {
   std::error_code ec;
@@ -515,7 +490,7 @@ DatasetSummary write_dataset(const DatasetRequest& request) {
   prepare_out_dir(out);
   const fs::path state = out / kStateDir;
   make_dirs(state / "done");
-  const DirLock lock(state / "lock");
+  const FolderLock lock = lock_dataset(state / "lock");
   check_identity(out, ctx.identity);
   for (const char* sub : {"images", "depth", "masks"}) make_dirs(out / sub);
   remove_stale_temporaries(out);
@@ -528,9 +503,7 @@ DatasetSummary write_dataset(const DatasetRequest& request) {
 
   const int n = static_cast<int>(scenes.size());
   std::vector<ImageRecord> records(static_cast<size_t>(n));
-  int jobs = request.jobs > 0 ? request.jobs
-                              : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  jobs = std::max(1, std::min(jobs, n));
+  const int jobs = std::max(1, std::min(resolve_jobs(request.jobs), n));
 
   std::atomic<int> next{0};
   std::atomic<int> finished{0};

@@ -1,9 +1,5 @@
 #include "app/lib/experiment.h"
 
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
-
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -24,6 +20,7 @@
 #include "app/lib/observation.h"
 #include "app/lib/outputs.h"
 #include "app/lib/progress.h"
+#include "app/lib/run_store.h"
 #include "app/lib/scene_plan.h"
 #include "app/version.h"
 #include "core/angles.h"
@@ -273,8 +270,6 @@ struct TrainState {
   std::unique_ptr<learning::Learner> learner;
 };
 
-fs::path state_dir(const fs::path& out) { return out / ".state"; }
-
 nlohmann::json train_state_json(const TrainState& st, const std::string& id) {
   nlohmann::json j;
   j["unit"] = id;
@@ -286,144 +281,56 @@ nlohmann::json train_state_json(const TrainState& st, const std::string& id) {
 }
 
 bool load_train_state(const fs::path& file, const ExperimentConfig& c, TrainState* st) {
-  std::error_code ec;
-  if (!fs::exists(file, ec)) return false;
-  nlohmann::json j;
+  const std::optional<nlohmann::json> j = read_checkpoint(file);
+  if (!j) return false;
   try {
-    j = nlohmann::json::parse(read_file(file, "--resume"));
+    st->done = j->at("done").get<int>();
+    st->records.clear();
+    for (const auto& row : j->at("records")) {
+      st->records.push_back(parse_trials_csv_row(row.get<std::string>(), file.string()));
+    }
+    st->learner = std::make_unique<learning::Learner>(
+        learning::Learner::from_json(j->at("learner"), c.learning, file.string()));
   } catch (const nlohmann::json::exception& e) {
     throw BadInput("--resume: " + file.string() + ": damaged checkpoint (" + e.what() + ")");
   }
-  st->done = j.at("done").get<int>();
-  st->records.clear();
-  for (const auto& row : j.at("records")) {
-    st->records.push_back(parse_trials_csv_row(row.get<std::string>(), file.string()));
-  }
-  st->learner = std::make_unique<learning::Learner>(
-      learning::Learner::from_json(j.at("learner"), c.learning, file.string()));
   return true;
 }
 
-// The journal of single-grasp units: DIR/.state/journal, append-only, one line per unit:
-//   UNIT_ID <tab> CHECK <tab> CSV_ROW
-// with CHECK the first 16 hex digits of SHA-256(UNIT_ID <tab> CSV_ROW). A record is written with
-// one write(2) before the next unit starts, so a killed process (SIGKILL) loses nothing it
-// finished; fdatasync runs at most once per `sync_interval_s` (group commit), so a power loss can
-// lose at most that window, which --resume redoes. Loading stops at the first torn or corrupt line
-// and truncates the file there: a damaged record is redone, never trusted.
-class Journal {
+// The journal of single-grasp units (DIR/.state/journal, run_store.h): one trials.csv row per
+// unit id. A row that no longer parses counts as damaged, so the unit is redone.
+class TrialJournal {
  public:
-  Journal(fs::path path, double sync_interval_s, bool writable)
-      : path_(std::move(path)), sync_interval_s_(sync_interval_s) {
-    std::error_code ec;
-    if (fs::exists(path_, ec)) load();
-    if (writable) {
-      fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-      if (fd_ < 0) throw RunFailure("cannot write " + path_.string() + ": " + std::strerror(errno));
-      last_sync_ = Clock::now();
-    }
-  }
-  ~Journal() {
-    if (fd_ >= 0) {
-      ::fdatasync(fd_);
-      ::close(fd_);
-    }
-  }
-  Journal(const Journal&) = delete;
-  Journal& operator=(const Journal&) = delete;
+  TrialJournal(const fs::path& path, double sync_interval_s, bool writable)
+      : origin_(path.string()),
+        journal_(path, sync_interval_s, writable, [origin = origin_](const std::string& row) {
+          try {
+            parse_trials_csv_row(row, origin);
+            return true;
+          } catch (const BadInput&) {
+            return false;
+          }
+        }) {}
 
+  // As a resumed run reads it back, so results never depend on whether a unit was run by this
+  // process or loaded from the journal.
   std::optional<TrialRecord> find(const std::string& id) const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    auto it = records_.find(id);
-    if (it == records_.end()) return std::nullopt;
-    return it->second;
+    const std::optional<std::string> row = journal_.find(id);
+    if (!row) return std::nullopt;
+    return parse_trials_csv_row(*row, origin_);
   }
 
   void append(const std::string& id, const TrialRecord& r) {
     std::string row = trials_csv_row(r);
     row.pop_back();  // newline
-    const std::string line = id + "\t" + check(id, row) + "\t" + row + "\n";
-    std::lock_guard<std::mutex> lock(mutex_);
-    const char* p = line.data();
-    size_t left = line.size();
-    while (left > 0) {
-      const ssize_t n = ::write(fd_, p, left);
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) {
-        throw RunFailure("cannot write " + path_.string() + ": " + std::strerror(errno));
-      }
-      p += n;
-      left -= static_cast<size_t>(n);
-    }
-    // Keep what a resumed run would read back, so results never depend on whether a unit was
-    // run by this process or loaded from the journal.
-    records_[id] = parse_trials_csv_row(row, path_.string());
-    if (std::chrono::duration<double>(Clock::now() - last_sync_).count() >= sync_interval_s_) {
-      sync_locked();
-    }
+    journal_.append(id, row);
   }
 
-  void sync() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    sync_locked();
-  }
+  void sync() { journal_.sync(); }
 
  private:
-  static std::string check(const std::string& id, const std::string& row) {
-    return sha256_hex(id + "\t" + row).substr(0, 16);
-  }
-
-  void sync_locked() {
-    if (fd_ < 0) return;
-    if (::fdatasync(fd_) != 0) {
-      throw RunFailure("cannot write " + path_.string() + ": " + std::strerror(errno));
-    }
-    last_sync_ = Clock::now();
-  }
-
-  void load() {
-    const std::string text = read_file(path_, "--resume");
-    size_t pos = 0;
-    while (pos < text.size()) {
-      const size_t nl = text.find('\n', pos);
-      bool ok = nl != std::string::npos;
-      if (ok) {
-        const std::string line = text.substr(pos, nl - pos);
-        const size_t t1 = line.find('\t');
-        const size_t t2 = t1 == std::string::npos ? t1 : line.find('\t', t1 + 1);
-        ok = t2 != std::string::npos;
-        if (ok) {
-          const std::string id = line.substr(0, t1);
-          const std::string sum = line.substr(t1 + 1, t2 - t1 - 1);
-          const std::string row = line.substr(t2 + 1);
-          ok = sum == check(id, row);
-          if (ok) {
-            try {
-              records_[id] = parse_trials_csv_row(row, path_.string());
-            } catch (const BadInput&) {
-              ok = false;
-            }
-          }
-        }
-      }
-      if (!ok) {
-        log_warn(path_.string(), ": dropping a torn or damaged record at byte ", pos,
-                 " (the unit is redone)");
-        if (::truncate(path_.c_str(), static_cast<off_t>(pos)) != 0) {
-          throw RunFailure("cannot repair " + path_.string() + ": " + std::strerror(errno));
-        }
-        return;
-      }
-      pos = nl + 1;
-    }
-  }
-
-  fs::path path_;
-  double sync_interval_s_;
-  int fd_ = -1;
-  mutable std::mutex mutex_;
-  std::map<std::string, TrialRecord> records_;
-  Clock::time_point last_sync_;
+  std::string origin_;
+  Journal journal_;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -647,57 +554,12 @@ void parallel_for(int jobs, size_t n, const std::function<void(size_t)>& body) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The run folder: lock, configuration check, part description.
+// The run folder (its checks and files are in run_store.h): lock.
 
-class FolderLock {
- public:
-  explicit FolderLock(const fs::path& dir) {
-    const fs::path lock = dir / ".lock";
-    fd_ = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw RunFailure("cannot create " + lock.string());
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      ::close(fd_);
-      fd_ = -1;
-      throw BadInput("--out: " + dir.string() + " is in use by another graspcue process");
-    }
-  }
-  ~FolderLock() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  FolderLock(const FolderLock&) = delete;
-  FolderLock& operator=(const FolderLock&) = delete;
-
- private:
-  int fd_ = -1;
-};
-
-nlohmann::json part_json(const std::string& config_toml, int shard, int shards) {
-  return {{"schema", 1},
-          {"program_version", kVersion},
-          {"config_sha256", sha256_hex(config_toml)},
-          {"shard", shard + 1},
-          {"of", shards}};
-}
-
-void prepare_folder(const fs::path& dir, const std::string& config_toml, bool resume) {
-  make_dirs(dir);
-  make_dirs(state_dir(dir));
-  const fs::path cfg = dir / "config.toml";
-  std::error_code ec;
-  if (fs::exists(cfg, ec)) {
-    const std::string existing = read_file(cfg, "--out");
-    if (existing != config_toml) {
-      throw BadInput("--out: " + dir.string() +
-                     " holds a run of a different configuration (its config.toml differs); "
-                     "choose another --out");
-    }
-    if (!resume) {
-      throw BadInput("--out: " + dir.string() +
-                     " already holds this run; use --resume to continue it or another --out");
-    }
-  } else {
-    write_file_atomic(cfg, config_toml);
-  }
+// The run folder's lock (DIR/.lock), held while a process writes the folder.
+FolderLock lock_run_folder(const fs::path& dir) {
+  return FolderLock(dir / ".lock",
+                    "--out: " + dir.string() + " is in use by another graspcue process");
 }
 
 struct Collected {
@@ -707,7 +569,7 @@ struct Collected {
 
 // Reads the committed state of `units` from a run folder; returns false if any is missing.
 bool collect_state(const fs::path& dir, const ExperimentConfig& c, const std::vector<Unit>& units,
-                   const Journal& journal, Collected* out) {
+                   const TrialJournal& journal, Collected* out) {
   bool complete = true;
   for (const Unit& u : units) {
     if (u.kind == UnitKind::kTrain) {
@@ -765,38 +627,10 @@ RunSummary run_experiment(const ExperimentConfig& config, const std::string& con
     if (shard == options.shard_index) mine.push_back(u);
   }
 
-  prepare_folder(options.out_dir, config_toml, options.resume);
-  FolderLock lock(options.out_dir);
-  // A folder holds one part of one split (or the whole run): resuming it as another part would
-  // mix units of different shards.
-  {
-    const fs::path part_file = options.out_dir / "part.json";
-    std::error_code ec;
-    const bool has_part = fs::exists(part_file, ec);
-    nlohmann::json want = part_json(config_toml, options.shard_index, options.shard_count);
-    if (has_part) {
-      nlohmann::json have;
-      try {
-        have = nlohmann::json::parse(read_file(part_file, "--out"));
-      } catch (const nlohmann::json::exception&) {
-        throw BadInput("--out: " + part_file.string() + " is damaged");
-      }
-      if (have.value("shard", 0) != want["shard"] || have.value("of", 0) != want["of"]) {
-        throw BadInput("--shard: " + options.out_dir.string() + " holds shard " +
-                       std::to_string(have.value("shard", 0)) + "/" +
-                       std::to_string(have.value("of", 0)) + ", not " +
-                       std::to_string(options.shard_index + 1) + "/" +
-                       std::to_string(options.shard_count));
-      }
-    } else if (options.shard_count > 1 && options.resume) {
-      throw BadInput("--shard: " + options.out_dir.string() + " holds an unsharded run");
-    }
-  }
-  if (options.shard_count > 1) {
-    write_file_atomic(
-        options.out_dir / "part.json",
-        part_json(config_toml, options.shard_index, options.shard_count).dump(2) + "\n");
-  }
+  prepare_run_folder(options.out_dir, config_toml, options.resume);
+  const FolderLock lock = lock_run_folder(options.out_dir);
+  claim_part(options.out_dir, config_toml, options.shard_index, options.shard_count,
+             options.resume);
 
   int total = 0;
   for (const Unit& u : mine) total += unit_grasp_count(config, model.scenes(), u);
@@ -808,7 +642,7 @@ RunSummary run_experiment(const ExperimentConfig& config, const std::string& con
   for (const Unit& u : mine) (u.kind == UnitKind::kVisionTest ? stage2 : stage1).push_back(&u);
   FoldModels folds;
   std::mutex folds_mutex;
-  Journal journal(state_dir(options.out_dir) / "journal", options.sync_interval_s, true);
+  TrialJournal journal(state_dir(options.out_dir) / "journal", options.sync_interval_s, true);
   auto run_unit = [&](const Unit& u) {
     const fs::path file = state_dir(options.out_dir) / (u.id + ".json");
     if (u.kind == UnitKind::kTrain) {
@@ -853,46 +687,11 @@ RunSummary run_experiment(const ExperimentConfig& config, const std::string& con
 
 RunSummary merge_parts(const std::vector<fs::path>& parts, const fs::path& out_dir) {
   const auto t0 = Clock::now();
-  if (parts.empty()) throw BadInput("merge: no PART folders given");
-  std::string config_toml;
-  nlohmann::json first_part;
-  std::set<int> shards_seen;
-  int shard_count = 0;
-  for (const fs::path& p : parts) {
-    const std::string toml = read_file(p / "config.toml", "PART");
-    nlohmann::json part;
-    try {
-      part = nlohmann::json::parse(read_file(p / "part.json", "PART"));
-    } catch (const nlohmann::json::exception&) {
-      throw BadInput("PART: " + (p / "part.json").string() + " is not valid JSON");
-    }
-    if (config_toml.empty()) {
-      config_toml = toml;
-      first_part = part;
-      shard_count = part.value("of", 0);
-    } else if (toml != config_toml) {
-      throw BadInput("PART: " + p.string() + " was run with a different configuration");
-    }
-    if (part.value("program_version", std::string()) != kVersion) {
-      throw BadInput("PART: " + p.string() + " was written by graspcue " +
-                     part.value("program_version", std::string("?")) + ", this is " + kVersion);
-    }
-    if (part.value("of", 0) != shard_count) {
-      throw BadInput("PART: " + p.string() + " belongs to a split into " +
-                     std::to_string(part.value("of", 0)) + " shards, not " +
-                     std::to_string(shard_count));
-    }
-    if (!shards_seen.insert(part.value("shard", 0)).second) {
-      throw BadInput("PART: shard " + std::to_string(part.value("shard", 0)) + " given twice");
-    }
-  }
-  if (static_cast<int>(shards_seen.size()) != shard_count) {
-    throw BadInput("merge: " + std::to_string(shards_seen.size()) + " of " +
-                   std::to_string(shard_count) + " shards given; all are needed");
-  }
+  const PartSet set = read_parts(parts);
+  const std::string& config_toml = set.config_toml;
   ConfigSource src;
   src.text = config_toml;
-  src.origin = (parts[0] / "config.toml").string();
+  src.origin = set.config_origin.string();
   const ExperimentConfig config = resolve_config(src);
   RunModel model(config);
   const std::vector<Unit> units = plan_units(config, model.scenes());
@@ -900,7 +699,7 @@ RunSummary merge_parts(const std::vector<fs::path>& parts, const fs::path& out_d
   bool complete = true;
   for (const fs::path& p : parts) {
     Collected part;
-    const Journal journal(state_dir(p) / "journal", 0, false);
+    const TrialJournal journal(state_dir(p) / "journal", 0, false);
     collect_state(p, config, units, journal, &part);  // each part holds only its own units
     collected.records.insert(collected.records.end(), part.records.begin(), part.records.end());
     for (auto& [fold, m] : part.models) collected.models[fold] = m;
@@ -919,24 +718,10 @@ RunSummary merge_parts(const std::vector<fs::path>& parts, const fs::path& out_d
     throw BadInput("merge: the parts hold " + std::to_string(collected.records.size()) + " of " +
                    std::to_string(expected) + " grasps; finish every shard first");
   }
-  // The target is a new folder, or a previous merge of the same parts (merging again is
-  // idempotent); never a folder holding another run.
-  {
-    std::error_code ec;
-    const fs::path cfg = out_dir / "config.toml";
-    if (fs::exists(cfg, ec) && read_file(cfg, "--out") != config_toml) {
-      throw BadInput("--out: " + out_dir.string() + " holds a run of a different configuration");
-    }
-    if (fs::exists(out_dir / "part.json", ec)) {
-      throw BadInput("--out: " + out_dir.string() + " is a shard's folder, not a merge target");
-    }
-    if (!fs::exists(cfg, ec) && fs::is_directory(out_dir, ec) && !fs::is_empty(out_dir, ec)) {
-      throw BadInput("--out: " + out_dir.string() + " is not empty");
-    }
-  }
+  check_merge_target(out_dir, config_toml);
   make_dirs(out_dir);
   make_dirs(state_dir(out_dir));
-  FolderLock lock(out_dir);
+  const FolderLock lock = lock_run_folder(out_dir);
   write_file_atomic(out_dir / "config.toml", config_toml);
   sort_records(collected.records);
   write_final_outputs(out_dir, config, config_toml, collected.records, collected.models);

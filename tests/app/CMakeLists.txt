@@ -1,6 +1,7 @@
 graspcue_add_test(test_app_config SOURCES test_config.cpp test_records.cpp LIBS graspcue_app LABELS unit)
 graspcue_add_test(test_app_cli SOURCES test_cli.cpp LIBS graspcue_core LABELS cli)
 add_dependencies(test_app_cli graspcue)
+graspcue_add_test(test_app_run_store SOURCES test_run_store.cpp LIBS graspcue_app LABELS unit)
 graspcue_add_test(test_app_dataset_rle SOURCES test_dataset_rle.cpp LIBS graspcue_app LABELS unit)
 graspcue_add_test(test_app_dataset SOURCES test_dataset.cpp
   LIBS graspcue_core nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs LABELS cli)
