@@ -6,7 +6,6 @@
 #include <vector>
 
 #include "app/command.h"
-#include "app/default_experiment.h"
 #include "app/lib/config.h"
 #include "app/lib/dataset.h"
 #include "core/errors.h"
@@ -14,24 +13,14 @@
 namespace graspcue::app {
 namespace {
 
-struct DatasetArgs {
-  std::string config;
-  std::vector<std::string> sets;
-  std::string out;
-  bool resume = false;
-  int jobs = 0;
-  bool json = false;
-};
-
-void run_dataset(const DatasetArgs& a) {
+void run_dataset(const RunArgs& a) {
   if (a.jobs < 0 || a.jobs > 1024) throw BadInput("--jobs: must be in [0, 1024] (0 = all cores)");
   if (a.out.empty()) throw BadInput("--out: empty folder path");
-  const ConfigSource src =
-      make_config_source(a.config, a.sets, kDefaultExperimentToml, kDefaultExperimentName);
+  const RunConfig run = resolve_run_config(a);
   DatasetRequest req;
-  req.config = resolve_config(src);
+  req.config = run.config;
   req.config_toml = config_to_toml(req.config);
-  req.config_origin = src.origin;
+  req.config_origin = run.source.origin;
   req.out = a.out;
   req.resume = a.resume;
   req.jobs = a.jobs;
@@ -57,17 +46,14 @@ void add_dataset(CLI::App& root) {
       "dataset",
       "Write a labelled image dataset (images, depth, masks, labels.csv, COCO coco.json, "
       "manifest.json); without CONFIG, for the built-in default experiment's scenes");
-  auto a = std::make_shared<DatasetArgs>();
-  sub->add_option("CONFIG", a->config, "experiment configuration (TOML)");
-  sub->add_option("--set", a->sets, "override KEY=VALUE (VALUE is a TOML value); repeatable")
-      ->take_all();
-  sub->add_option("--out", a->out, "output folder (created if missing)")->required();
-  sub->add_flag("--resume", a->resume,
-                "continue an interrupted dataset in --out, keeping every finished image");
-  sub->add_option("--jobs", a->jobs,
-                  "scenes processed in parallel (0 = all cores); the output does not depend on it")
-      ->capture_default_str();
-  sub->add_flag("--json", a->json, "print one JSON object on stdout");
+  auto a = std::make_shared<RunArgs>();
+  const RunOptionHandles opts = add_run_options(
+      sub, a.get(),
+      {"output folder (created if missing)",
+       "continue an interrupted dataset in --out, keeping every finished image",
+       "scenes processed in parallel (0 = all cores); the output does not depend on it"});
+  opts.out->required();
+  opts.jobs->capture_default_str();
   sub->callback([a] { run_dataset(*a); });
 }
 

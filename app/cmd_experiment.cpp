@@ -6,23 +6,17 @@
 #include <memory>
 
 #include "app/command.h"
-#include "app/default_experiment.h"
 #include "app/lib/config.h"
 #include "app/lib/experiment.h"
+#include "app/lib/run_store.h"
 #include "core/errors.h"
 #include "core/log.h"
 
 namespace graspcue::app {
 namespace {
 
-struct ExperimentArgs {
-  std::string config;
-  std::vector<std::string> sets;
-  std::string out;
-  bool resume = false;
-  int jobs = 1;
+struct ExperimentArgs : RunArgs {
   std::string shard;
-  bool json = false;
 };
 
 nlohmann::json summary_json(const RunSummary& s, const std::string& out) {
@@ -43,18 +37,15 @@ void add_experiment(CLI::App& root) {
       "experiment",
       "Run an experiment (online, crossval or native); without CONFIG the built-in default");
   auto a = std::make_shared<ExperimentArgs>();
-  sub->add_option("CONFIG", a->config, "experiment configuration (TOML)");
-  sub->add_option("--set", a->sets, "override KEY=VALUE (VALUE is a TOML value); repeatable");
-  sub->add_option("--out", a->out, "run folder (default runs/<name>-<timestamp>)");
-  sub->add_flag("--resume", a->resume, "continue an interrupted run in --out");
-  sub->add_option("--jobs", a->jobs, "independent units (folds, scenes) run in parallel")
-      ->check(CLI::Range(1, 256));
+  a->jobs = 1;
+  add_run_options(
+      sub, a.get(),
+      {"run folder (default runs/<name>-<timestamp>)", "continue an interrupted run in --out",
+       "independent units (folds, scenes) run in parallel"})
+      .jobs->check(CLI::Range(1, 256));
   sub->add_option("--shard", a->shard, "run only part I of N (1-based), for merge");
-  sub->add_flag("--json", a->json, "print one JSON object on stdout");
   sub->callback([a] {
-    const ConfigSource src =
-        make_config_source(a->config, a->sets, kDefaultExperimentToml, kDefaultExperimentName);
-    const ExperimentConfig config = resolve_config(src);
+    const ExperimentConfig config = resolve_run_config(*a).config;
     RunOptions opt;
     parse_shard(a->shard.empty() ? "1/1" : a->shard, &opt.shard_index, &opt.shard_count);
     if (a->out.empty()) {
@@ -66,7 +57,7 @@ void add_experiment(CLI::App& root) {
     }
     opt.out_dir = a->out;
     opt.resume = a->resume;
-    opt.jobs = a->jobs;
+    opt.jobs = resolve_jobs(a->jobs);
     opt.progress_line = ::isatty(2) && log_level() >= LogLevel::kWarn;
     const RunSummary s = run_experiment(config, config_to_toml(config), opt);
     log_info("experiment finished in ", s.seconds, " s: ", a->out);

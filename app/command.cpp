@@ -3,6 +3,8 @@
 #include <iostream>
 #include <vector>
 
+#include "app/default_experiment.h"
+
 namespace graspcue::app {
 namespace {
 std::vector<CommandFactory>& registry() {
@@ -37,6 +39,25 @@ void emit_result(const nlohmann::json& result, bool json) {
     std::cout << "\n";
   }
   std::cout.flush();
+}
+
+RunOptionHandles add_run_options(CLI::App* sub, RunArgs* a, const RunOptionHelp& help) {
+  sub->add_option("CONFIG", a->config, "experiment configuration (TOML)");
+  sub->add_option("--set", a->sets, "override KEY=VALUE (VALUE is a TOML value); repeatable")
+      ->take_all();
+  RunOptionHandles h;
+  h.out = sub->add_option("--out", a->out, help.out);
+  sub->add_flag("--resume", a->resume, help.resume);
+  h.jobs = sub->add_option("--jobs", a->jobs, help.jobs);
+  sub->add_flag("--json", a->json, "print one JSON object on stdout");
+  return h;
+}
+
+RunConfig resolve_run_config(const RunArgs& a) {
+  RunConfig r;
+  r.source = make_config_source(a.config, a.sets, kDefaultExperimentToml, kDefaultExperimentName);
+  r.config = resolve_config(r.source);
+  return r;
 }
 
 }  // namespace graspcue::app
