@@ -37,11 +37,11 @@ void add_experiment(CLI::App& root) {
       "experiment",
       "Run an experiment (online, crossval or native); without CONFIG the built-in default");
   auto a = std::make_shared<ExperimentArgs>();
-  a->jobs = 1;
   add_run_options(
       sub, a.get(),
       {"run folder (default runs/<name>-<timestamp>)", "continue an interrupted run in --out",
-       "independent units (folds, scenes) run in parallel"})
+       "independent units (folds, scenes) run in parallel (default: all cores); the "
+       "results do not depend on it"})
       .jobs->check(CLI::Range(1, 256));
   sub->add_option("--shard", a->shard, "run only part I of N (1-based), for merge");
   sub->callback([a] {
@@ -61,7 +61,9 @@ void add_experiment(CLI::App& root) {
     opt.progress_line = ::isatty(2) && log_level() >= LogLevel::kWarn;
     const RunSummary s = run_experiment(config, config_to_toml(config), opt);
     log_info("experiment finished in ", s.seconds, " s: ", a->out);
-    emit_result(summary_json(s, a->out), a->json);
+    nlohmann::json result = summary_json(s, a->out);
+    result["jobs"] = opt.jobs;
+    emit_result(result, a->json);
   });
 }
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <map>
@@ -145,14 +146,24 @@ const std::vector<std::string> kSmall = {"--set", "scene.objects=[\"box\",\"tria
                                          "--set", "render.view_width_m=0.16"};
 
 TEST(Experiment, JobsDoNotChangeResultsAndRerunsAreIdentical) {
-  const fs::path a = fresh_dir("jobs1"), b = fresh_dir("jobs2");
-  ASSERT_EQ(run_binary(with({"experiment", "--out", a.string(), "--jobs", "1"}, kSmall)).code, 0);
+  const fs::path a = fresh_dir("jobs1"), b = fresh_dir("jobs2"), c = fresh_dir("jobsdefault");
+  ProcessResult r1 =
+      run_binary(with({"experiment", "--out", a.string(), "--jobs", "1", "--json"}, kSmall));
+  ASSERT_EQ(r1.code, 0) << r1.err;
+  EXPECT_EQ(nlohmann::json::parse(r1.out)["jobs"], 1);
   ASSERT_EQ(run_binary(with({"experiment", "--out", b.string(), "--jobs", "2"}, kSmall)).code, 0);
+  // Without --jobs: one worker per core.
+  ProcessResult rd = run_binary(with({"experiment", "--out", c.string(), "--json"}, kSmall));
+  ASSERT_EQ(rd.code, 0) << rd.err;
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  EXPECT_EQ(nlohmann::json::parse(rd.out)["jobs"], cores);
   for (const char* f : {"trials.csv", "results.json", "config.toml", "report.html"}) {
     EXPECT_EQ(slurp(a / f), slurp(b / f)) << f;
+    EXPECT_EQ(slurp(a / f), slurp(c / f)) << f << " (default --jobs)";
   }
   fs::remove_all(a);
   fs::remove_all(b);
+  fs::remove_all(c);
 }
 
 TEST(Experiment, RefusesAnotherConfigurationOrALiveRunAndResumes) {
