@@ -18,6 +18,7 @@
 
 #include "app/lib/config.h"
 #include "app/lib/observation.h"
+#include "app/lib/parallel.h"
 #include "app/lib/run_store.h"
 #include "app/lib/scene_plan.h"
 #include "app/version.h"
@@ -505,33 +506,14 @@ DatasetSummary write_dataset(const DatasetRequest& request) {
   std::vector<ImageRecord> records(static_cast<size_t>(n));
   const int jobs = std::max(1, std::min(resolve_jobs(request.jobs), n));
 
-  std::atomic<int> next{0};
   std::atomic<int> finished{0};
-  std::atomic<bool> stop{false};
-  std::mutex error_mutex;
-  std::exception_ptr error;
-  auto worker = [&] {
-    while (!stop.load()) {
-      const int i = next.fetch_add(1);
-      if (i >= n) return;
-      try {
-        std::optional<ImageRecord> kept;
-        if (request.resume) kept = load_record(out, i, ctx.identity);
-        records[static_cast<size_t>(i)] = kept ? std::move(*kept) : make_image(ctx, scenes[i]);
-        const int k = finished.fetch_add(1) + 1;
-        log_info("dataset: ", k, "/", n, " images");
-      } catch (...) {
-        std::lock_guard<std::mutex> g(error_mutex);
-        if (!error) error = std::current_exception();
-        stop.store(true);
-      }
-    }
-  };
-  std::vector<std::thread> threads;
-  for (int t = 1; t < jobs; ++t) threads.emplace_back(worker);
-  worker();
-  for (auto& t : threads) t.join();
-  if (error) std::rethrow_exception(error);
+  parallel_for(jobs, static_cast<size_t>(n), [&](size_t i) {
+    std::optional<ImageRecord> kept;
+    if (request.resume) kept = load_record(out, static_cast<int>(i), ctx.identity);
+    records[i] = kept ? std::move(*kept) : make_image(ctx, scenes[i]);
+    const int k = finished.fetch_add(1) + 1;
+    log_info("dataset: ", k, "/", n, " images");
+  });
 
   // Assemble labels.csv, coco.json and the manifest from the records, in scene order.
   DatasetSummary summary;

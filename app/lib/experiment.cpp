@@ -19,6 +19,7 @@
 #include "app/lib/config.h"
 #include "app/lib/observation.h"
 #include "app/lib/outputs.h"
+#include "app/lib/parallel.h"
 #include "app/lib/progress.h"
 #include "app/lib/run_store.h"
 #include "app/lib/scene_plan.h"
@@ -520,37 +521,6 @@ TrialRecord run_test_unit(const RunModel& model, const Unit& u, const FoldModels
   r.model_features = learner.model(fingers).num_features();
   set_error(&r, *model.object(s), c.learning.error_threshold_deg);
   return r;
-}
-
-// ---------------------------------------------------------------------------------------------
-// A fixed pool of workers over a list of jobs; the first exception is rethrown after all stop.
-
-void parallel_for(int jobs, size_t n, const std::function<void(size_t)>& body) {
-  std::atomic<size_t> next{0};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  auto worker = [&] {
-    for (;;) {
-      {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (error) return;
-      }
-      const size_t i = next++;
-      if (i >= n) return;
-      try {
-        body(i);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-      }
-    }
-  };
-  const int threads = std::max(1, std::min<int>(jobs, static_cast<int>(n)));
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -6,10 +6,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
+#include "app/lib/parallel.h"
 #include "app/lib/run_store.h"
 #include "app/version.h"
 #include "core/errors.h"
@@ -358,6 +362,33 @@ TEST(Merge, TargetIsNewOrAPreviousMergeOfTheSameRun) {
   spit(busy / "x", "");
   EXPECT_EQ(bad_input_of([&] { check_merge_target(busy, "a = 1\n"); }),
             "--out: " + busy.string() + " is not empty");
+}
+
+// ---- Worker pool ---------------------------------------------------------------------------
+
+TEST(ParallelFor, RunsEveryIndexExactlyOnceForAnyJobCount) {
+  for (int jobs : {1, 2, 3, 8}) {
+    std::vector<std::atomic<int>> hits(37);
+    parallel_for(jobs, hits.size(), [&](size_t i) { hits[i]++; });
+    for (size_t i = 0; i < hits.size(); ++i) EXPECT_EQ(hits[i].load(), 1) << i << " jobs " << jobs;
+  }
+  int calls = 0;
+  parallel_for(4, 0, [&](size_t) { ++calls; });
+  EXPECT_EQ(calls, 0);
+}
+
+TEST(ParallelFor, RethrowsTheErrorAndStartsNothingAfterItOnOneWorker) {
+  std::vector<int> ran;
+  try {
+    parallel_for(1, 10, [&](size_t i) {
+      ran.push_back(static_cast<int>(i));
+      if (i == 3) throw BadInput("unit 3");
+    });
+    FAIL() << "no exception";
+  } catch (const BadInput& e) {
+    EXPECT_STREQ(e.what(), "unit 3");
+  }
+  EXPECT_EQ(ran, (std::vector<int>{0, 1, 2, 3}));
 }
 
 }  // namespace
