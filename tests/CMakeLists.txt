@@ -26,3 +26,15 @@ foreach(dir core mesh physics render vision learning app)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# Source checks: the include arrows of docs/dependencies.txt. Each check also has a self-test that
+# plants violations in a scratch tree, so a checker that reports nothing cannot pass.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+foreach(check check_includes)
+  add_test(NAME ${check}
+           COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/${check}.py
+                   --root ${PROJECT_SOURCE_DIR})
+  add_test(NAME ${check}_self_test
+           COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/${check}.py --self-test)
+  set_tests_properties(${check} ${check}_self_test PROPERTIES LABELS unit TIMEOUT 60)
+endforeach()
