@@ -9,7 +9,7 @@
 // feature, in the order of FingerModel::feature_ids(). A feature's definition is stored only as a
 // JSON blob, for saving and loading. The learner never sees the object's identity or symmetry.
 //
-// Conventions (DESIGN.md section 7): image angles counterclockwise, equal to world yaw;
+// Conventions (docs/learning.md): image angles counterclockwise, equal to world yaw;
 // Delta theta = theta_H - theta_f; the recommendation is theta_h = theta_f + Delta theta_k; the
 // error of a prediction is the correction the haptic controller made, |theta_H - theta_h| wrapped
 // to [0, 180]; a prediction is correct when that error is below t_e.

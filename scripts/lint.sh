@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
-# Lint: the module include arrows of docs/dependencies.txt, clang-format (Google-based
-# .clang-format) on every C++ file of ours, and clang-tidy (.clang-tidy's small check set) on the
-# translation units of core/ and app/ using the release build's compile_commands.json. Fails on
-# any finding.
+# Lint: the module include arrows of docs/dependencies.txt, no citation of the design notes kept
+# outside the repository, clang-format (Google-based .clang-format) on every C++ file of ours, and
+# clang-tidy (.clang-tidy's small check set) on the translation units of core/ and app/ using the
+# release build's compile_commands.json. Fails on any finding.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 echo "lint: module include arrows"
 python3 scripts/check_includes.py
+echo "lint: citations of files outside the repository"
+python3 scripts/check_citations.py
 mapfile -t files < <(git ls-files -co --exclude-standard -- '*.cpp' '*.h' | grep -v '^build')
 echo "lint: clang-format on ${#files[@]} files"
 clang-format --dry-run --Werror "${files[@]}"

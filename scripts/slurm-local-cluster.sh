@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # A real single-node Slurm cluster on this machine, for tests and trying out scripts/slurm/
-# (DESIGN.md section 10). Needs root and Debian 12's slurm-wlm + munge
+# (docs/cluster.md). Needs root and Debian 12's slurm-wlm + munge
 # (GRASPCUE_WITH_SLURM=1 bash scripts/install-deps.sh). Nothing outside DIR is written or changed:
 # the munge key, sockets, slurm.conf, state, spool, pid and log files all live in DIR, and no
 # systemd unit is used.

@@ -27,10 +27,11 @@ foreach(dir core mesh physics render vision learning app)
   endif()
 endforeach()
 
-# Source checks: the include arrows of docs/dependencies.txt. Each check also has a self-test that
-# plants violations in a scratch tree, so a checker that reports nothing cannot pass.
+# Source checks: the include arrows of docs/dependencies.txt, and no citation of the design notes
+# kept outside the repository. Each check also has a self-test that plants violations in a scratch
+# tree, so a checker that reports nothing cannot pass.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
-foreach(check check_includes)
+foreach(check check_includes check_citations)
   add_test(NAME ${check}
            COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/${check}.py
                    --root ${PROJECT_SOURCE_DIR})

@@ -1,5 +1,5 @@
 #pragma once
-// Primitive and compound features (paper section 3, DESIGN.md section 6): definition, JSON form,
+// Primitive and compound features (paper section 3, docs/features.md): definition, JSON form,
 // matching against the planes of an image, sampling and expansion. Features are plain data; the
 // learner treats them as opaque and stores them through to_json()/from_json().
 #include <nlohmann/json.hpp>

@@ -1,5 +1,5 @@
 #pragma once
-// Gaussian-derivative kernels and exact steering (DESIGN.md section 6). Plain math, no images:
+// Gaussian-derivative kernels and exact steering (docs/features.md). Plain math, no images:
 // shared by the filter bank, the feature code, the tests and the figures.
 //
 // Basis order inside one scale (9 numbers): L_x, L_y, L_xx, L_xy, L_yy, L_xxx, L_xxy, L_xyy, L_yyy,
@@ -22,7 +22,7 @@ constexpr int order_offset(int n) { return n == 1 ? 0 : (n == 2 ? 2 : 5); }
 // Radius of the kernels of scale sigma: ceil(4 sigma).
 int kernel_radius(double sigma);
 
-// g_n(x) of DESIGN.md (n = 0..3): g = exp(-x^2/2s^2)/(sqrt(2 pi) s), g1 = -(x/s^2) g, ...
+// g_n(x) of docs/features.md (n = 0..3): g = exp(-x^2/2s^2)/(sqrt(2 pi) s), g1 = -(x/s^2) g, ...
 double gaussian_derivative(int n, double x, double sigma);
 
 // 1D taps k = -R..R (index k + R) for CORRELATION along columns (x) and along rows (image y up):

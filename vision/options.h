@@ -1,6 +1,6 @@
 #pragma once
 // Tunables of the vision module, bound to the [vision] TOML section (core/options.h protocol).
-// DESIGN.md section 6 gives the reasons for the defaults; docs/features.md documents them.
+// docs/features.md documents them and why they are defaults rather than the cited papers' values.
 #include <string>
 #include <vector>
 

@@ -1,5 +1,5 @@
 #pragma once
-// The experiment: the one event loop that owns the trial sequence (DESIGN.md section 1):
+// The experiment: the one event loop that owns the trial sequence (docs/architecture.md):
 //   scene -> overhead image -> features -> recommendation (orientation, fingers) -> probe-based
 //   grasp -> instance recorded -> learning step -> next trial.
 // Every kind (online, crossval, native) runs through the same loop. Work is split into units

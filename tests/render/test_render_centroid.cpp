@@ -1,5 +1,5 @@
-// Visual servoing needs the object's centre from the image alone within about 1 mm (DESIGN.md
-// section 3, "Centring matters"): segment by differencing against the empty table rendered with the
+// Visual servoing needs the object's centre from the image alone within about 1 mm
+// (docs/physics.md, "Centring"): segment by differencing against the empty table rendered with the
 // same seed, take the region's centroid, map it to the table, compare with the pose.
 #include <gtest/gtest.h>
 
