@@ -1,6 +1,8 @@
-// `graspcue features`: a primitive's steered response at one pixel (--at), or the strength,
-// location and orientation of a feature on an image (--match). CONTRACT.md fixes the outputs.
+// `graspcue features`: a primitive's steered response at one pixel (--at), with whether matching
+// can reach that pixel and the nearest pixel it can, or the strength, location and orientation of a
+// feature on an image (--match). CONTRACT.md fixes the outputs.
 #include <cmath>
+#include <iostream>
 #include <memory>
 #include <string>
 
@@ -96,6 +98,23 @@ void add_features(CLI::App& root) {
       nlohmann::json vec = nlohmann::json::array();
       for (float f : v) vec.push_back(static_cast<double>(f));
       out = {{"kind", vision::kind_name(kind)}, {"vector", vec}, {"orientation_deg", theta}};
+      // Matching scans salient pixels only: a feature taken elsewhere does not reach strength 1
+      // on this image. Not bad input (exit 0), but worth a line naming where to take it instead.
+      const bool salient = planes.is_salient(y * planes.width() + x);
+      const auto nearest = vision::nearest_salient(planes, x, y);
+      out["salient"] = salient;
+      out["nearest_salient"] = nearest ? nlohmann::json::array({nearest->first, nearest->second})
+                                       : nlohmann::json(nullptr);
+      if (!salient) {
+        const std::string pixel = "(" + std::to_string(x) + ", " + std::to_string(y) + ")";
+        std::cerr << "features: warning: pixel " << pixel
+                  << " is not salient: matching scans salient pixels only, so a feature taken "
+                     "there does not reach strength 1 on this image; "
+                  << (nearest ? "the nearest salient pixel is (" + std::to_string(nearest->first) +
+                                    ", " + std::to_string(nearest->second) + ")"
+                              : std::string("the image has no salient pixel"))
+                  << "\n";
+      }
     } else {
       const vision::Match m = vision::evaluate(feature, planes, options);
       out["strength"] = m.strength;

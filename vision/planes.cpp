@@ -239,6 +239,21 @@ bool ImagePlanes::is_salient(int index) const {
   return std::binary_search(salient_.begin(), salient_.end(), index);
 }
 
+std::optional<std::pair<int, int>> nearest_salient(const ImagePlanes& planes, int x, int y) {
+  std::optional<std::pair<int, int>> best;
+  long long best_d2 = 0;
+  for (int index : planes.salient()) {  // ascending: the first of equally near pixels wins
+    const int sx = index % planes.width(), sy = index / planes.width();
+    const long long dx = sx - x, dy = sy - y;
+    const long long d2 = dx * dx + dy * dy;
+    if (!best || d2 < best_d2) {
+      best = std::make_pair(sx, sy);
+      best_d2 = d2;
+    }
+  }
+  return best;
+}
+
 double ImagePlanes::orientation_deg(int x, int y) const {
   const int i = y * width_ + x;
   return wrap_deg(rad_to_deg(

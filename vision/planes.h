@@ -4,6 +4,7 @@
 // and the steered, unit-length texel vectors of the pixels that evaluation scans.
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -95,6 +96,12 @@ class ImagePlanes {
   FloatBuffer unit_texel_;  // 18 * eval_stride_
   std::vector<uint8_t> eval_has_gradient_;
 };
+
+// The salient pixel nearest to (x, y) in Euclidean distance, as (column, row); ties go to the first
+// in row-major order. (x, y) itself when it is salient; nullopt when nothing is salient. Matching
+// scans salient pixels only (VisionOptions::salient_only, the default), so a primitive taken at a
+// pixel that is not salient does not in general reach strength 1 on its own image.
+std::optional<std::pair<int, int>> nearest_salient(const ImagePlanes& planes, int x, int y);
 
 // Filters one grey image (values in grey levels, any range). Throws BadInput on an empty image or a
 // multi-channel one. Single-threaded (so the experiment loop can run trials in parallel).

@@ -69,6 +69,9 @@ TEST_F(FeaturesCli, AtPrintsTheSteeredVectorAndMatchFindsItAtStrengthOne) {
     ASSERT_EQ(r.code, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
     EXPECT_EQ(j.at("kind"), kind);
+    EXPECT_EQ(j.at("salient"), true);
+    EXPECT_EQ(j.at("nearest_salient"), nlohmann::json::array({sx, sy}));
+    EXPECT_TRUE(r.err.empty()) << r.err;
     double theta;
     const std::vector<float> want = response_at(planes_, sx, sy, parse_kind(kind, "test"), &theta);
     ASSERT_EQ(j.at("vector").size(), want.size());
@@ -107,6 +110,80 @@ TEST_F(FeaturesCli, MatchReadsASavedCompound) {
   const CliRun text = run("--image " + image_ + " --match " + write("c2.json", f.to_json().dump()));
   ASSERT_EQ(text.code, 0);
   EXPECT_NE(text.out.find("strength: "), std::string::npos);
+}
+
+// A flat image with one vertical edge (grey 50 left of column 80, 125 on it, 200 right of it):
+// the gradient peaks on column 80, and the border rows are never salient, so exactly the pixels
+// (80, 1..h-2) are salient and the nearest salient pixel to (x, y) is (80, clamp(y, 1, h-2)).
+TEST_F(FeaturesCli, AtAPixelThatIsNotSalientWarnsAndNamesTheNearestSalientPixel) {
+  const int w = 160, h = 120;
+  Image8 edge(w, h, 1);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      edge.data[static_cast<size_t>(y) * w + x] = x < 80 ? 50 : (x == 80 ? 125 : 200);
+  const std::string path = (dir_ / "edge.png").string();
+  write_file_atomic(path, encode_png(edge));
+  // The premise of the expected answers below.
+  const ImagePlanes planes = compute_planes(to_grey(read_image8(path, "test", 1)), VisionOptions{});
+  ASSERT_EQ(planes.salient().size(), static_cast<size_t>(h - 2));
+  for (int i : planes.salient()) ASSERT_EQ(i % w, 80) << "salient pixel off the edge: " << i;
+
+  struct Case {
+    int x, y, nx, ny;
+  };
+  for (const Case c :
+       {Case{20, 60, 80, 60}, Case{76, 33, 80, 33}, Case{150, 0, 80, 1}, Case{0, 119, 80, 118}}) {
+    const std::string at = std::to_string(c.x) + "," + std::to_string(c.y);
+    const CliRun r = run("--image " + path + " --at " + at + " --kind texel --json");
+    ASSERT_EQ(r.code, 0) << at << ": " << r.err;  // a warning, not bad input
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j.at("salient"), false) << at;
+    EXPECT_EQ(j.at("nearest_salient"), nlohmann::json::array({c.nx, c.ny})) << at;
+    // One warning line that names the pixel and the nearest salient pixel.
+    EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
+    EXPECT_NE(r.err.find("warning"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("(" + std::to_string(c.x) + ", " + std::to_string(c.y) + ")"),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("(" + std::to_string(c.nx) + ", " + std::to_string(c.ny) + ")"),
+              std::string::npos)
+        << r.err;
+    // The warning's claim: matched on its own image, the feature stays below strength 1.
+    const std::string f =
+        write("off_" + std::to_string(c.x) + "_" + std::to_string(c.y) + ".json", r.out);
+    const CliRun m = run("--image " + path + " --match " + f + " --json");
+    ASSERT_EQ(m.code, 0) << m.err;
+    EXPECT_LT(nlohmann::json::parse(m.out).at("strength").get<double>(), 0.999) << at;
+  }
+
+  // On the edge: salient, its own nearest salient pixel, no warning, and strength 1.
+  const CliRun on = run("--image " + path + " --at 80,60 --kind texel --json");
+  ASSERT_EQ(on.code, 0) << on.err;
+  EXPECT_TRUE(on.err.empty()) << on.err;
+  const auto oj = nlohmann::json::parse(on.out);
+  EXPECT_EQ(oj.at("salient"), true);
+  EXPECT_EQ(oj.at("nearest_salient"), nlohmann::json::array({80, 60}));
+  const CliRun om = run("--image " + path + " --match " + write("on.json", on.out) + " --json");
+  ASSERT_EQ(om.code, 0) << om.err;
+  EXPECT_NEAR(nlohmann::json::parse(om.out).at("strength").get<double>(), 1.0, 1e-5);
+
+  // Readable output carries the same two fields.
+  const CliRun text = run("--image " + path + " --at 20,60 --kind edgel");
+  ASSERT_EQ(text.code, 0) << text.err;
+  EXPECT_NE(text.out.find("salient: false"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("nearest_salient: [80,60]"), std::string::npos) << text.out;
+}
+
+// A flat image has no salient pixel: nearest_salient is null and the warning says so.
+TEST_F(FeaturesCli, AtOnAnImageWithoutSalientPixelsSaysSo) {
+  const std::string path = (dir_ / "flat.png").string();
+  write_file_atomic(path, encode_png(Image8(64, 48, 1, 90)));
+  const CliRun r = run("--image " + path + " --at 10,10 --kind edgel --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("salient"), false);
+  EXPECT_TRUE(j.at("nearest_salient").is_null());
+  EXPECT_NE(r.err.find("no salient pixel"), std::string::npos) << r.err;
 }
 
 TEST_F(FeaturesCli, BadInputIsExitTwoWithOneLine) {
