@@ -7,7 +7,7 @@ add_library(graspcue_vision STATIC
 target_include_directories(graspcue_vision PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(graspcue_vision
   PUBLIC graspcue_core nlohmann_json::nlohmann_json
-  PRIVATE graspcue_warnings opencv_core opencv_imgproc TBB::tbb)
+  PRIVATE graspcue_warnings TBB::tbb)
 # planes.cpp compiles its hot loops for AVX-512, AVX2 and baseline x86-64 (target_clones). GCC
 # contracts a * b + c into FMA by default in C++ (even with -std=c++17), and only where the target
 # has FMA, which would make the basis differ in the last bits between CPUs: keep every version to
