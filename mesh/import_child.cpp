@@ -359,6 +359,7 @@ RawSoup import_in_child(const std::string& path, const MeshLimits& limits) {
                                          std::to_string(limits.max_faces),
                                          std::to_string(::getpid())};
   std::vector<char*> argv;
+  argv.reserve(args.size() + 1);
   for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
 

@@ -135,7 +135,7 @@ class SolidGrid {
     const int nx = n_[0], ny = n_[1], nz = n_[2];
     prefix_.assign(static_cast<size_t>(nx + 1) * (ny + 1) * (nz + 1), 0);
     std::vector<double> hits;
-    std::vector<char> inside(static_cast<size_t>(nz));
+    std::vector<unsigned char> inside(static_cast<size_t>(nz));
     for (int i = 0; i < nx; ++i) {
       for (int j = 0; j < ny; ++j) {
         const Eigen::Vector2d q(origin_.x() + (i + 0.5) * h_ + eps_.x(),

@@ -40,6 +40,7 @@ Eigen::Vector3d moment_residual(const std::vector<Contact>& c) {
 
 std::optional<double> mu0_of(const std::vector<Contact>& c) {
   std::vector<ContactPoint> points;
+  points.reserve(c.size());
   for (const auto& k : c) points.push_back({k.p, k.n});
   const Mu0Result r = compute_mu0(points);
   if (!r.feasible || !std::isfinite(r.mu0)) return std::nullopt;

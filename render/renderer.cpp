@@ -341,7 +341,8 @@ struct Strata {
     inv_ny = 1.0f / ny;
     for (int c = 0; c < n; ++c) {
       u0.push_back(static_cast<float>(c % nx) * inv_nx);
-      v0.push_back(static_cast<float>(c / nx) * inv_ny);
+      // The stratum's row: the integer division is intended.
+      v0.push_back(static_cast<float>(c / nx) * inv_ny);  // NOLINT(bugprone-integer-division)
     }
   }
   // (u, v) in [0, 1)^2 for stratum index `cell` jittered by (ju, jv); cell < 0 (samples beyond the

@@ -239,7 +239,7 @@ Match make_match(const ImagePlanes& planes, int index, float strength) {
   m.found = true;
   m.strength = strength;
   m.x = index % planes.width();
-  m.y = index / planes.width();
+  m.y = index / planes.width();  // NOLINT(bugprone-integer-division): the row, intended
   m.orientation_deg = planes.orientation_deg(static_cast<int>(m.x), static_cast<int>(m.y));
   return m;
 }
