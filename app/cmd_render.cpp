@@ -54,14 +54,8 @@ void run_render(const RenderArgs& a) {
   opts.spp = a.spp;
   opts.noise = a.noise;
   opts.threads = a.threads;
-  if (a.width < 8 || a.width > 4096) throw BadInput("--width: must be in [8, 4096] pixels");
-  if (a.height < 8 || a.height > 4096) throw BadInput("--height: must be in [8, 4096] pixels");
-  if (a.spp < 1 || a.spp > 4096) throw BadInput("--spp: must be in [1, 4096] samples per pixel");
-  if (!(a.noise >= 0.0 && a.noise <= 64.0)) {
-    throw BadInput("--noise: must be in [0, 64] grey levels (0 = noise-free)");
-  }
-  if (a.threads < 0 || a.threads > 256) throw BadInput("--threads: must be in [0, 256] (0 = all)");
-  render::validate(opts, "--");  // e.g. "--spp: width x height x spp is above ..."
+  std::string error;
+  if (!opts.IsValid(&error, "--")) throw BadInput(error);  // e.g. "--spp: 0 is below 1"
   const Pose2D pose = parse_pose(a.pose, "--pose");
   const uint64_t seed = parse_seed(a.seed);
   if (a.up != "z" && a.up != "y") throw BadInput("--up: must be z or y, got '" + a.up + "'");

@@ -158,7 +158,10 @@ int choose_fingers(const Recommendation& two, const Recommendation& three) {
 // FingerModel
 
 FingerModel::FingerModel(int fingers, LearnerOptions options)
-    : fingers_(fingers), options_(options) {}
+    : fingers_(fingers), options_(options) {
+  std::string error;
+  if (!options_.IsValid(&error)) throw BadInput(error);
+}
 
 std::vector<int> FingerModel::feature_ids() const {
   std::vector<int> ids;

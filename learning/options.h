@@ -1,7 +1,11 @@
 #pragma once
-// The learner's tunables: TOML section [learning] (core/options.h protocol). The lead's config
-// layer adds training_signal_noise_deg and outlier_fraction to the same section; they belong to the
-// experiment, not to the learner.
+// The learner's tunables: TOML section [learning] (core/options.h protocol). The config layer adds
+// training_signal_noise_deg, outlier_fraction and sample_window_px to the same section; they belong
+// to the experiment, not to the learner.
+#include <string>
+
+#include "core/options.h"
+
 namespace graspcue::learning {
 
 struct LearnerOptions {
@@ -57,6 +61,13 @@ struct LearnerOptions {
             "feature's instances (the paper); k > 0 = mean mu0 of the k training grasps whose "
             "images gave the model's features the most similar strengths",
             0, 1000);
+  }
+
+  // The ranges of visit() and the rule kappa_min <= kappa_max (above the cap no mode could ever be
+  // usable). False with *error naming `prefix`key (docs/configuration.md, "Validation").
+  bool IsValid(std::string* error, const std::string& prefix = "learning.") const {
+    return check_ranges(*this, prefix, error) &&
+           check_not_above(prefix, "kappa_min", kappa_min, "kappa_max", kappa_max, error);
   }
 };
 

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "core/angles.h"
+#include "core/errors.h"
 #include "core/rng.h"
 #include "physics/hand_sim.h"
 #include "physics/mu0.h"
@@ -356,7 +357,9 @@ GraspResult Controller::run() {
 }  // namespace
 
 namespace {
-void check_request(const GraspRequest& request) {
+void check_request(const GraspRequest& request, const GraspOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw BadInput(error);
   if (!request.object) throw std::invalid_argument("run_grasp: no object");
   if (request.fingers != 2 && request.fingers != 3) {
     throw std::invalid_argument("run_grasp: fingers must be 2 or 3");
@@ -368,7 +371,7 @@ void check_request(const GraspRequest& request) {
 }  // namespace
 
 GraspResult run_grasp(const GraspRequest& request, const GraspOptions& options) {
-  check_request(request);
+  check_request(request, options);
   const std::shared_ptr<const ObjectSurface> surface = shared_surface(request.object);
   Controller controller(request, options, *surface);
   return controller.run();
@@ -376,7 +379,7 @@ GraspResult run_grasp(const GraspRequest& request, const GraspOptions& options) 
 
 GraspResult run_grasp_profiled(const GraspRequest& request, const GraspOptions& options,
                                double* bullet_seconds) {
-  check_request(request);
+  check_request(request, options);
   const std::shared_ptr<const ObjectSurface> surface = shared_surface(request.object);
   Controller controller(request, options, *surface, true);
   GraspResult result = controller.run();

@@ -50,8 +50,9 @@ struct GraspResult {
 };
 
 // Runs one trial. A fresh deterministic world per call, no globals: thread-safe, and the result is
-// a pure function of (request, options). Throws std::invalid_argument for a null object or a
-// finger count other than 2 or 3 (callers validate user input first and throw BadInput).
+// a pure function of (request, options). Throws BadInput naming the key ("grasp.min_step_m: ...")
+// unless options.IsValid, and std::invalid_argument for a null object or a finger count other
+// than 2 or 3 (callers validate user input first and throw BadInput).
 GraspResult run_grasp(const GraspRequest& request, const GraspOptions& options);
 
 // The contract's theta_H in [0, 360): 2 fingers, the direction from the finger-1 contact to the

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "core/options.h"
+
 namespace graspcue::physics {
 
 struct GraspOptions {
@@ -117,6 +119,16 @@ struct GraspOptions {
             1e-5, 0.01);
     v.field("max_motion_s", max_motion_s,
             "extra time a closing finger gets beyond reaching the palm axis (s)", 0.05, 10.0);
+  }
+
+  // The ranges of visit() and the rules between fields: min_step_m <= max_step_m (halving starts
+  // at the largest step and stops below the smallest), approach_speed_mps <= close_speed_mps (the
+  // approach slows down). False with *error naming `prefix`key (docs/configuration.md).
+  bool IsValid(std::string* error, const std::string& prefix = "grasp.") const {
+    return check_ranges(*this, prefix, error) &&
+           check_not_above(prefix, "min_step_m", min_step_m, "max_step_m", max_step_m, error) &&
+           check_not_above(prefix, "approach_speed_mps", approach_speed_mps, "close_speed_mps",
+                           close_speed_mps, error);
   }
 };
 

@@ -31,53 +31,26 @@ namespace graspcue::render {
 // ---------------------------------------------------------------------------------------------
 // Options and camera.
 
-void validate(const RenderOptions& o, const std::string& prefix) {
-  auto bad = [&](const std::string& key, const std::string& why) {
-    throw BadInput(prefix + key + ": " + why);
-  };
-  if (o.width < 8 || o.width > 4096) bad("width", "must be in [8, 4096] pixels");
-  if (o.height < 8 || o.height > 4096) bad("height", "must be in [8, 4096] pixels");
-  if (o.spp < 1 || o.spp > 4096) bad("spp", "must be in [1, 4096] samples per pixel");
-  if (static_cast<double>(o.width) * o.height * o.spp > 2.0e9) {
-    bad("spp", "width x height x spp is above 2e9 samples (hours of work)");
+bool RenderOptions::IsValid(std::string* error, const std::string& prefix) const {
+  if (!check_ranges(*this, prefix, error)) return false;
+  const double samples = static_cast<double>(width) * height * spp;
+  if (samples > 2.0e9) {
+    if (error) {
+      *error = prefix + "spp: " + prefix + "width x " + prefix + "height x " + prefix +
+               "spp = " + option_value_text(samples) + " is above 2e9 samples (hours of work)";
+    }
+    return false;
   }
-  if (o.max_bounces < 1 || o.max_bounces > 16) bad("max_bounces", "must be in [1, 16]");
-  if (o.threads < 0 || o.threads > 256) bad("threads", "must be in [0, 256] (0 = all)");
-  if (!(o.noise >= 0.0 && o.noise <= 64.0)) bad("noise", "must be in [0, 64] grey levels");
-  if (!(o.photon_gain >= 10.0 && o.photon_gain <= 1e8)) bad("photon_gain", "must be in [10, 1e8]");
-  if (!(o.blur_sigma_px >= 0.0 && o.blur_sigma_px <= 8.0))
-    bad("blur_sigma_px", "must be in [0, 8]");
-  if (!(o.exposure >= 0.01 && o.exposure <= 100.0)) bad("exposure", "must be in [0.01, 100]");
-  if (!(o.camera_height_m >= 0.1 && o.camera_height_m <= 10.0)) {
-    bad("camera_height_m", "must be in [0.1, 10] m");
-  }
-  if (!(o.view_width_m >= 0.01 && o.view_width_m <= 10.0))
-    bad("view_width_m", "must be in [0.01, 10] m");
-  if (!(std::fabs(o.principal_dx_px) <= 4096.0)) bad("principal_dx_px", "must be in [-4096, 4096]");
-  if (!(std::fabs(o.principal_dy_px) <= 4096.0)) bad("principal_dy_px", "must be in [-4096, 4096]");
-  if (!(o.light_height_m >= 0.2 && o.light_height_m <= 10.0))
-    bad("light_height_m", "must be in [0.2, 10] m");
-  if (!(o.light_size_m >= 0.01 && o.light_size_m <= 5.0))
-    bad("light_size_m", "must be in [0.01, 5] m");
-  if (!(std::fabs(o.light_x_m) <= 5.0)) bad("light_x_m", "must be in [-5, 5] m");
-  if (!(std::fabs(o.light_y_m) <= 5.0)) bad("light_y_m", "must be in [-5, 5] m");
-  if (!(o.light_radiance >= 0.0 && o.light_radiance <= 1e4))
-    bad("light_radiance", "must be in [0, 1e4]");
-  if (!(o.ambient_radiance >= 0.0 && o.ambient_radiance <= 100.0)) {
-    bad("ambient_radiance", "must be in [0, 100]");
-  }
-  if (o.table_texture != "wood" && o.table_texture != "cloth" && o.table_texture != "flat") {
-    bad("table_texture",
-        "must be \"wood\", \"cloth\" or \"flat\", got \"" + o.table_texture + "\"");
-  }
-  if (!(o.table_albedo >= 0.0 && o.table_albedo <= 1.0)) bad("table_albedo", "must be in [0, 1]");
-  if (!(o.texture_contrast >= 0.0 && o.texture_contrast <= 1.0))
-    bad("texture_contrast", "must be in [0, 1]");
-  if (!(o.object_gloss >= 0.0 && o.object_gloss <= 1.0)) bad("object_gloss", "must be in [0, 1]");
-  if (!(o.object_gloss_exponent >= 1.0 && o.object_gloss_exponent <= 10000.0)) {
-    bad("object_gloss_exponent", "must be in [1, 10000]");
-  }
+  return true;
 }
+
+namespace {
+const RenderOptions& checked(const RenderOptions& o) {
+  std::string error;
+  if (!o.IsValid(&error)) throw BadInput(error);
+  return o;
+}
+}  // namespace
 
 Camera::Camera(const RenderOptions& o)
     : height_m(o.camera_height_m),
@@ -404,7 +377,7 @@ struct Renderer::Impl {
 };
 
 Renderer::Renderer(const RenderOptions& options)
-    : options_((validate(options), options)),
+    : options_(checked(options)),
       camera_(options_),
       impl_(std::make_unique<Impl>(options_, camera_)) {}
 

@@ -19,6 +19,7 @@
 
 #include "core/image.h"
 #include "core/object.h"
+#include "core/options.h"
 
 namespace graspcue::render {
 
@@ -91,11 +92,11 @@ struct RenderOptions {
     v.field("object_gloss_exponent", object_gloss_exponent, "Phong exponent of the glossy lobe",
             1.0, 10000.0);
   }
-};
 
-// Throws BadInput naming `prefix`.key for a value out of range or inconsistent (e.g. a camera below
-// the light's plane); the CLI and config layer validate before rendering.
-void validate(const RenderOptions& options, const std::string& prefix = "render.");
+  // The ranges of visit() and the rules between fields (width x height x spp at most 2e9
+  // samples); false with *error naming `prefix`key (docs/configuration.md, "Validation").
+  bool IsValid(std::string* error, const std::string& prefix = "render.") const;
+};
 
 struct SceneDesc {
   ObjectPtr object;  // nullptr = the empty table
@@ -139,7 +140,7 @@ Image8 apply_sensor(const ImageF& linear, const RenderOptions& options, uint64_t
 
 class Renderer {
  public:
-  explicit Renderer(const RenderOptions& options);  // validates options (BadInput)
+  explicit Renderer(const RenderOptions& options);  // throws BadInput unless options.IsValid
   ~Renderer();
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;

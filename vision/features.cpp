@@ -456,6 +456,8 @@ Feature sample_primitive(const ImagePlanes& planes, PrimitiveKind kind, Rng& rng
 
 std::optional<Feature> expand(const Feature& feature, const Match& best_match,
                               const ImagePlanes& planes, Rng& rng, const VisionOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw BadInput(error);
   if (feature.order() >= options.max_order || feature.order() < 1 || !best_match.found) {
     return std::nullopt;
   }

@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "core/options.h"
+
 namespace graspcue::vision {
 
 struct VisionOptions {
@@ -47,6 +49,17 @@ struct VisionOptions {
             "smallest distance of a primitive added by expansion (px)", 1.0, 1000.0);
     v.field("expand_texel_probability", expand_texel_probability,
             "probability that an added primitive is a texel rather than an edgel", 0.0, 1.0);
+  }
+
+  // The ranges of visit() and the rules between fields: expand_min_radius_px <= expand_radius_px
+  // (the ring of expand() is not empty), sigma_fine_px <= sigma_coarse_px. False with *error
+  // naming `prefix`key (docs/configuration.md, "Validation").
+  bool IsValid(std::string* error, const std::string& prefix = "vision.") const {
+    return check_ranges(*this, prefix, error) &&
+           check_not_above(prefix, "expand_min_radius_px", expand_min_radius_px, "expand_radius_px",
+                           expand_radius_px, error) &&
+           check_not_above(prefix, "sigma_fine_px", sigma_fine_px, "sigma_coarse_px",
+                           sigma_coarse_px, error);
   }
 };
 

@@ -248,6 +248,8 @@ double ImagePlanes::orientation_deg(int x, int y) const {
 ImagePlanes compute_planes(const ImageF& grey, const VisionOptions& options) {
   if (grey.width <= 0 || grey.height <= 0 || grey.empty()) throw BadInput("vision: empty image");
   if (grey.channels != 1) throw BadInput("vision: expected a single-channel grey image");
+  std::string error;
+  if (!options.IsValid(&error)) throw BadInput(error);
   ImagePlanes p;
   const int w = grey.width, h = grey.height;
   p.width_ = w;

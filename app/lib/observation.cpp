@@ -4,10 +4,14 @@
 #include <cmath>
 #include <vector>
 
+#include "core/errors.h"
+
 namespace graspcue::app {
 
 Segmentation segment_by_difference(const ImageF& grey, const ImageF& empty_grey,
                                    const ServoOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw BadInput(error);
   return graspcue::segment_by_difference(grey, empty_grey, options.relative, options.min_diff);
 }
 

@@ -8,6 +8,7 @@
 
 #include "core/image.h"
 #include "core/object.h"
+#include "core/options.h"
 #include "core/segmentation.h"
 #include "render/renderer.h"
 
@@ -24,6 +25,10 @@ struct ServoOptions {
     v.field("relative", relative,
             "segmentation threshold as a share of the 99th-percentile difference", 0.01, 1.0);
     v.field("min_diff", min_diff, "smallest grey difference that can count as object", 0.0, 255.0);
+  }
+  // The ranges of visit() (no rules between the two fields); false with *error naming the key.
+  bool IsValid(std::string* error, const std::string& prefix = "servo.") const {
+    return check_ranges(*this, prefix, error);
   }
 };
 

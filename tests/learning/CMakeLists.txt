@@ -4,3 +4,4 @@ graspcue_add_test(test_learning_ks SOURCES test_ks.cpp LIBS graspcue_learning LA
 graspcue_add_test(test_learning_cli SOURCES test_cli.cpp LIBS nlohmann_json::nlohmann_json LABELS cli)
 graspcue_add_test(test_learning_recommender SOURCES test_recommender.cpp LIBS graspcue_learning LABELS unit)
 graspcue_add_test(test_learning_alternation SOURCES test_alternation.cpp LIBS graspcue_learning LABELS unit)
+graspcue_add_test(test_learning_options SOURCES test_learner_options.cpp LIBS graspcue_learning LABELS unit)

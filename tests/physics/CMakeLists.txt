@@ -14,3 +14,5 @@ graspcue_add_test(test_physics_grasp_stats SOURCES test_grasp_stats.cpp LIBS gra
                   LABELS slow TIMEOUT 900)
 graspcue_add_test(test_physics_convex_decomposition SOURCES test_convex_decomposition.cpp
                   LIBS graspcue_physics LABELS unit)
+graspcue_add_test(test_physics_grasp_options SOURCES test_grasp_options.cpp LIBS graspcue_physics
+                  LABELS unit)

@@ -6,3 +6,4 @@ graspcue_add_test(test_render_centroid SOURCES test_render_centroid.cpp LIBS gra
 graspcue_add_test(test_render_cli SOURCES test_render_cli.cpp
                   LIBS graspcue_core nlohmann_json::nlohmann_json LABELS cli)
 add_dependencies(test_render_cli graspcue)
+graspcue_add_test(test_render_options SOURCES test_render_options.cpp LIBS graspcue_render LABELS unit)

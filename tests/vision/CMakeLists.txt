@@ -34,3 +34,5 @@ target_compile_definitions(test_vision_isa_identity PRIVATE
   GRASPCUE_PROBE_AVX512="$<TARGET_FILE:vision_isa_probe_avx512>")
 add_dependencies(test_vision_isa_identity vision_isa_probe_baseline vision_isa_probe_avx2
                  vision_isa_probe_avx512)
+graspcue_add_test(test_vision_options SOURCES test_vision_options.cpp LIBS graspcue_vision
+                  LABELS unit)
