@@ -202,6 +202,26 @@ void apply(const FieldInfo& f, const toml::node& n, const std::string& origin) {
           } else {
             bad(origin, f.key, "must be 2, 3 or \"choose\", got " + node_type_name(n));
           }
+        } else if constexpr (std::is_same_v<T, EnumRef>) {
+          std::vector<std::string> names;
+          if (!p->list) {
+            auto s = n.as_string();
+            if (!s) bad(origin, f.key, "must be a string, got " + node_type_name(n));
+            names.push_back(s->get());
+          } else {
+            auto a = n.as_array();
+            if (!a) bad(origin, f.key, "must be an array of strings, got " + node_type_name(n));
+            for (const auto& e : *a) {
+              auto s = e.as_string();
+              if (!s) bad(origin, f.key, "must contain only strings, found " + node_type_name(e));
+              names.push_back(s->get());
+            }
+            if (names.size() < f.min_size) {
+              bad(origin, f.key, "needs at least " + std::to_string(f.min_size) + " element(s)");
+            }
+          }
+          for (const auto& name : names) check_choice(origin, f, name);
+          p->set(names);
         }
       },
       f.ref);
@@ -272,6 +292,32 @@ size_t edit_distance(const std::string& a, const std::string& b) {
   return prev[b.size()];
 }
 
+bool ExperimentConfig::IsValid(std::string* error) const {
+  if (!check_ranges(*this, "", error) || !render.IsValid(error) || !grasp.IsValid(error) ||
+      !servo.IsValid(error) || !vision.IsValid(error) || !learning.IsValid(error)) {
+    return false;
+  }
+  auto fail = [&](const std::string& what) {
+    if (error) *error = what;
+    return false;
+  };
+  const auto& ctrls = compare.controllers;
+  for (size_t i = 0; i < ctrls.size(); ++i) {
+    for (size_t j = 0; j < i; ++j) {
+      if (ctrls[i] == ctrls[j]) {
+        return fail("compare.controllers: \"" + to_string(ctrls[i]) + "\" is listed twice");
+      }
+    }
+  }
+  // A native run grasps with the native controllers only: without one it would run nothing.
+  if (kind == ExperimentKind::kNative && std::find_if(ctrls.begin(), ctrls.end(), [](Controller c) {
+                                           return c != Controller::kVision;
+                                         }) == ctrls.end()) {
+    return fail("compare.controllers: kind = \"native\" needs native2 or native3 in the list");
+  }
+  return true;
+}
+
 ExperimentConfig resolve_config(const ConfigSource& source) {
   ExperimentConfig config;
   const std::vector<FieldInfo> fields = collect(config);
@@ -307,6 +353,12 @@ ExperimentConfig resolve_config(const ConfigSource& source) {
       throw BadInput("--set " + key + ": '" + value + "' is not a single TOML value");
     }
     apply(*f, *t.get("v"), "--set");
+  }
+  // Each key is in range by now; what is left are the rules between keys (docs/configuration.md,
+  // "Validation").
+  std::string error;
+  if (!config.IsValid(&error)) {
+    throw BadInput(source.origin + (source.sets.empty() ? "" : " with --set") + ": " + error);
   }
   return config;
 }
@@ -344,29 +396,40 @@ std::string toml_value_text(const FieldInfo& f) {
           std::string out = "[";
           for (size_t i = 0; i < p->size(); ++i) out += (i ? ", " : "") + quote((*p)[i]);
           return out + "]";
-        } else {
+        } else if constexpr (std::is_same_v<T, FingerSetting>) {
           return p->choose() ? std::string("\"choose\"") : std::to_string(p->value);
+        } else {
+          const std::vector<std::string> names = p->get();
+          if (!p->list) return quote(names.at(0));
+          std::string out = "[";
+          for (size_t i = 0; i < names.size(); ++i) out += (i ? ", " : "") + quote(names[i]);
+          return out + "]";
         }
       },
       f.ref);
 }
 
 std::string field_type_name(const FieldInfo& f) {
-  switch (f.ref.index()) {
-    case 0:
-      return "float";
-    case 1:
-    case 2:
-      return "integer";
-    case 3:
-      return "boolean";
-    case 4:
-      return "string";
-    case 5:
-      return "array of strings";
-    default:
-      return "2, 3 or \"choose\"";
-  }
+  return std::visit(
+      [](auto* p) -> std::string {
+        using T = std::remove_pointer_t<decltype(p)>;
+        if constexpr (std::is_same_v<T, double>) {
+          return "float";
+        } else if constexpr (std::is_same_v<T, int> || std::is_same_v<T, int64_t>) {
+          return "integer";
+        } else if constexpr (std::is_same_v<T, bool>) {
+          return "boolean";
+        } else if constexpr (std::is_same_v<T, std::string>) {
+          return "string";
+        } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+          return "array of strings";
+        } else if constexpr (std::is_same_v<T, FingerSetting>) {
+          return "2, 3 or \"choose\"";
+        } else {
+          return p->list ? "array of strings" : "string";
+        }
+      },
+      f.ref);
 }
 
 std::string field_range_text(const FieldInfo& f) {

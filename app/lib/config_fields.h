@@ -1,13 +1,16 @@
 #pragma once
 // Field model of the configuration: the visitor protocol of core/options.h, turned into a flat list
 // of typed, documented, range-checked keys ("section.key"). Used by the TOML reader, the TOML
-// writer
-// (`config show`, the saved config.toml) and the documentation table.
+// writer (`config show`, the saved config.toml) and the documentation table.
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
+#include <type_traits>
 #include <variant>
 #include <vector>
+
+#include "core/options.h"
 
 namespace graspcue::app {
 
@@ -18,16 +21,32 @@ struct FingerSetting {
   bool choose() const { return value == 0; }
 };
 
+// The generated range check (core/options.h) of a finger setting: 0 ("choose"), 2 or 3.
+inline bool check_option_value(const FingerSetting& f, std::string* why) {
+  if (f.value == 0 || f.value == 2 || f.value == 3) return true;
+  *why = std::to_string(f.value) + " must be 2, 3 or \"choose\"";
+  return false;
+}
+
+// An enum field (or a list of them) seen through its names: in TOML it is a string (an array of
+// strings) restricted to FieldInfo::choices.
+struct EnumRef {
+  bool list = false;
+  std::function<std::vector<std::string>()> get;             // the name(s) of the current value(s)
+  std::function<void(const std::vector<std::string>&)> set;  // names already checked
+};
+
 using FieldRef = std::variant<double*, int*, int64_t*, bool*, std::string*,
-                              std::vector<std::string>*, FingerSetting*>;
+                              std::vector<std::string>*, FingerSetting*, EnumRef*>;
 
 struct FieldInfo {
   std::string key;  // dotted: "render.noise", or "seed" at top level
   std::string doc;
   FieldRef ref;
-  double lo = 0, hi = 0;             // numeric range, inclusive
-  std::vector<std::string> choices;  // strings / string lists: allowed values (empty: any)
-  size_t min_size = 0;               // string lists: minimum length
+  double lo = 0, hi = 0;              // numeric range, inclusive
+  std::vector<std::string> choices;   // strings / string lists: allowed values (empty: any)
+  size_t min_size = 0;                // string lists: minimum length
+  std::shared_ptr<EnumRef> enum_ref;  // owns what ref points to for enum fields
 };
 
 // Collects the fields of a visit()-able struct tree. Sections are set with section().
@@ -55,6 +74,36 @@ class FieldCollector {
     f.min_size = min_size;
   }
   void field(const char* key, FingerSetting& x, const char* doc) { add(key, doc, &x, 0, 0); }
+  template <class E, class = std::enable_if_t<std::is_enum_v<E>>>
+  void field(const char* key, E& x, const char* doc, const EnumNames<E>& names) {
+    auto r = std::make_shared<EnumRef>();
+    r->get = [&x, names] {
+      const char* n = enum_name(names, x);
+      return std::vector<std::string>{n ? n : "?"};
+    };
+    r->set = [&x, names](const std::vector<std::string>& v) { enum_parse(names, v.at(0), &x); };
+    add_enum(key, doc, std::move(r), enum_choices(names), 0);
+  }
+  template <class E, class = std::enable_if_t<std::is_enum_v<E>>>
+  void field(const char* key, std::vector<E>& x, const char* doc, const EnumNames<E>& names,
+             size_t min_size = 0) {
+    auto r = std::make_shared<EnumRef>();
+    r->list = true;
+    r->get = [&x, names] {
+      std::vector<std::string> out;
+      for (const E e : x) {
+        const char* n = enum_name(names, e);
+        out.emplace_back(n ? n : "?");
+      }
+      return out;
+    };
+    r->set = [&x, names](const std::vector<std::string>& v) {
+      std::vector<E> out(v.size());
+      for (size_t i = 0; i < v.size(); ++i) enum_parse(names, v[i], &out[i]);
+      x = std::move(out);
+    };
+    add_enum(key, doc, std::move(r), enum_choices(names), min_size);
+  }
 
   std::vector<FieldInfo>& fields() { return fields_; }
 
@@ -68,6 +117,13 @@ class FieldCollector {
     f.hi = hi;
     fields_.push_back(std::move(f));
     return fields_.back();
+  }
+  void add_enum(const char* key, const char* doc, std::shared_ptr<EnumRef> r,
+                std::vector<std::string> choices, size_t min_size) {
+    FieldInfo& f = add(key, doc, r.get(), 0, 0);
+    f.enum_ref = std::move(r);
+    f.choices = std::move(choices);
+    f.min_size = min_size;
   }
   std::string section_;
   std::vector<FieldInfo> fields_;

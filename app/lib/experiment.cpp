@@ -66,7 +66,7 @@ std::vector<int> finger_counts(const ExperimentConfig& c) {
   return {c.fingers.value};
 }
 
-bool has_controller(const ExperimentConfig& c, const std::string& name) {
+bool has_controller(const ExperimentConfig& c, Controller name) {
   for (const auto& k : c.compare.controllers) {
     if (k == name) return true;
   }
@@ -74,7 +74,7 @@ bool has_controller(const ExperimentConfig& c, const std::string& name) {
 }
 
 bool runs_vision(const ExperimentConfig& c) {
-  return c.kind != "native" && has_controller(c, "vision");
+  return c.kind != ExperimentKind::kNative && has_controller(c, Controller::kVision);
 }
 
 std::vector<Unit> plan_units(const ExperimentConfig& c, const std::vector<Scene>& scenes) {
@@ -92,7 +92,7 @@ std::vector<Unit> plan_units(const ExperimentConfig& c, const std::vector<Scene>
     }
     // Online runs predict-then-learn within the training stream; crossval tests every scene of
     // fold k with the model trained without it.
-    if (c.kind == "crossval") {
+    if (c.kind == ExperimentKind::kCrossval) {
       for (const Scene& s : scenes) {
         Unit u;
         u.kind = UnitKind::kVisionTest;
@@ -106,9 +106,10 @@ std::vector<Unit> plan_units(const ExperimentConfig& c, const std::vector<Scene>
       }
     }
   }
-  for (const std::string& ctrl : c.compare.controllers) {
-    if (ctrl == "vision") continue;
-    const int fingers = ctrl == "native2" ? 2 : 3;
+  for (const Controller controller : c.compare.controllers) {
+    if (controller == Controller::kVision) continue;
+    const int fingers = controller == Controller::kNative2 ? 2 : 3;
+    const std::string ctrl = to_string(controller);
     for (const Scene& s : scenes) {
       Unit u;
       u.kind = UnitKind::kNative;
@@ -133,7 +134,7 @@ int shard_of(const Unit& u, int group_count, int native_ordinal, int shards) {
 // Whether fold `fold`'s training stream learns from scene `s`: every scene, except in
 // cross-validation the fold's own (test) scenes.
 bool trains_on(const ExperimentConfig& c, const Scene& s, int fold) {
-  return c.kind != "crossval" || s.fold != fold;
+  return c.kind != ExperimentKind::kCrossval || s.fold != fold;
 }
 
 // Grasps a unit records: a training unit grasps each of its scenes once per finger count, every

@@ -7,6 +7,7 @@
 
 #include "app/lib/config_fields.h"
 #include "app/lib/observation.h"
+#include "core/options.h"
 #include "learning/options.h"
 #include "physics/grasp_options.h"
 #include "render/renderer.h"
@@ -34,10 +35,12 @@ struct SceneOptions {
   }
 };
 
-// Experiment-level parts of [learning]: how the training signal is degraded (Fig. 8).
+// Experiment-level parts of [learning]: how the training signal is degraded (Fig. 8) and where new
+// texels are sampled.
 struct TrainingSignalOptions {
   double training_signal_noise_deg = 0.0;
   double outlier_fraction = 0.0;
+  // Attention window (docs/reproduction.md, "Attention window"): 0 samples anywhere in the image.
   double sample_window_px = 70.0;
   template <class V>
   void visit(V& v) {
@@ -46,6 +49,10 @@ struct TrainingSignalOptions {
     v.field("outlier_fraction", outlier_fraction,
             "share of training grasps whose recorded theta_H is replaced by a random one", 0.0,
             1.0);
+    v.field("sample_window_px", sample_window_px,
+            "new texels are sampled at salient pixels within this distance of the servoing "
+            "centroid (px; 0 = anywhere in the image)",
+            0.0, 10000.0);
   }
 };
 
@@ -57,19 +64,44 @@ struct CrossvalOptions {
   }
 };
 
+// The controllers compared on the same scenes; their names are those of the TOML text and of the
+// result files (trials.csv's controller column, results.json's "controllers").
+enum class Controller { kNative2, kNative3, kVision };
+
+inline const EnumNames<Controller>& controller_names() {
+  static const EnumNames<Controller> names = {{Controller::kNative2, "native2"},
+                                              {Controller::kNative3, "native3"},
+                                              {Controller::kVision, "vision"}};
+  return names;
+}
+inline std::string to_string(Controller c) { return enum_name(controller_names(), c); }
+
+// online: predict-then-learn on one stream; crossval: train on k-1 folds, test on the held-out
+// one; native: only the native controllers, nothing is learned.
+enum class ExperimentKind { kOnline, kCrossval, kNative };
+
+inline const EnumNames<ExperimentKind>& experiment_kind_names() {
+  static const EnumNames<ExperimentKind> names = {{ExperimentKind::kOnline, "online"},
+                                                  {ExperimentKind::kCrossval, "crossval"},
+                                                  {ExperimentKind::kNative, "native"}};
+  return names;
+}
+inline std::string to_string(ExperimentKind k) { return enum_name(experiment_kind_names(), k); }
+
 struct CompareOptions {
-  std::vector<std::string> controllers = {"native2", "native3", "vision"};
+  std::vector<Controller> controllers = {Controller::kNative2, Controller::kNative3,
+                                         Controller::kVision};
   template <class V>
   void visit(V& v) {
     v.field("controllers", controllers, "controllers run on the same scenes (Fig. 9)",
-            {"native2", "native3", "vision"}, 1);
+            controller_names(), 1);
   }
 };
 
 struct ExperimentConfig {
   std::string name = "default";
   int64_t seed = 1;
-  std::string kind = "crossval";
+  ExperimentKind kind = ExperimentKind::kCrossval;
   SceneOptions scene;
   render::RenderOptions render;
   physics::GraspOptions grasp;
@@ -87,7 +119,7 @@ struct ExperimentConfig {
     v.field("name", name, "experiment name (used in the default output folder)");
     // 2^53 - 1: every seed is exactly representable in JSON readers that use doubles.
     v.field("seed", seed, "master seed of every random stream", 0, 9007199254740991);
-    v.field("kind", kind, "experiment kind", {"online", "crossval", "native"});
+    v.field("kind", kind, "experiment kind", experiment_kind_names());
     v.section("scene");
     scene.visit(v);
     v.section("render");
@@ -109,6 +141,10 @@ struct ExperimentConfig {
     v.section("compare");
     compare.visit(v);
   }
+
+  // Every key in its declared range, every module's own rules (their IsValid), and the rules
+  // between sections (docs/configuration.md, "Validation"). False with *error naming the key.
+  bool IsValid(std::string* error) const;
 };
 
 }  // namespace graspcue::app

@@ -29,7 +29,7 @@ std::vector<const TrialRecord*> select(const std::vector<TrialRecord>& records,
 // stream itself (each trial is predicted before it is learned from).
 bool is_vision_eval(const ExperimentConfig& c, const TrialRecord& r) {
   if (r.controller != "vision") return false;
-  return c.kind == "online" ? r.phase == "train" : r.phase == "test";
+  return c.kind == ExperimentKind::kOnline ? r.phase == "train" : r.phase == "test";
 }
 
 }  // namespace
@@ -44,7 +44,7 @@ nlohmann::json make_results(const ExperimentConfig& c, const std::vector<TrialRe
   nlohmann::json j;
   j["schema"] = 1;
   j["name"] = c.name;
-  j["kind"] = c.kind;
+  j["kind"] = to_string(c.kind);
   j["folds"] = nlohmann::json::array();
   std::set<int> fold_ids;
   for (const auto& r : records) {
@@ -90,10 +90,11 @@ nlohmann::json make_results(const ExperimentConfig& c, const std::vector<TrialRe
   }
   j["summary"] = summary;
   nlohmann::json ctrls = nlohmann::json::object();
-  for (const std::string& ctrl : c.compare.controllers) {
+  for (const Controller controller : c.compare.controllers) {
+    const std::string ctrl = to_string(controller);
     auto keep = [&](const TrialRecord& r) {
       if (r.controller != ctrl) return false;
-      return ctrl == "vision" ? is_vision_eval(c, r) : true;
+      return controller == Controller::kVision ? is_vision_eval(c, r) : true;
     };
     const auto rows = select(records, keep);
     if (rows.empty()) continue;
@@ -127,7 +128,7 @@ void write_final_outputs(const fs::path& dir, const ExperimentConfig& config,
   manifest["program_version"] = kVersion;
   manifest["name"] = config.name;
   manifest["seed"] = config.seed;
-  manifest["kind"] = config.kind;
+  manifest["kind"] = to_string(config.kind);
   manifest["config_sha256"] = sha256_hex(config_toml);
   char host[256] = {0};
   ::gethostname(host, sizeof host - 1);

@@ -174,8 +174,9 @@ bool example_image(const ExperimentConfig& config, const std::vector<TrialRecord
                    const std::map<int, nlohmann::json>& models, const std::string& object,
                    Image8* out, std::string* caption) {
   for (const auto& r : records) {
-    const bool eval = r.controller == "vision" &&
-                      (config.kind == "online" ? r.phase == "train" : r.phase == "test");
+    const bool eval =
+        r.controller == "vision" &&
+        (config.kind == ExperimentKind::kOnline ? r.phase == "train" : r.phase == "test");
     if (!eval || r.object != object || !r.recommended_orientation_deg || r.feature_id < 0) continue;
     auto mit = models.find(r.fold);
     if (mit == models.end()) continue;
@@ -327,8 +328,9 @@ std::vector<std::string> write_report(const fs::path& dir, const ExperimentConfi
     for (const std::string& obj : objs) {
       std::vector<double> e;
       for (const auto& r : records) {
-        const bool eval = r.controller == "vision" &&
-                          (config.kind == "online" ? r.phase == "train" : r.phase == "test");
+        const bool eval =
+            r.controller == "vision" &&
+            (config.kind == ExperimentKind::kOnline ? r.phase == "train" : r.phase == "test");
         if (eval && r.object == obj && r.error_deg) e.push_back(*r.error_deg);
       }
       std::sort(e.begin(), e.end());
@@ -359,14 +361,15 @@ std::vector<std::string> write_report(const fs::path& dir, const ExperimentConfi
     int x = 0;
     std::ostringstream labels;
     for (const std::string& obj : config.scene.objects) {
-      for (const std::string& ctrl : config.compare.controllers) {
+      for (const Controller controller : config.compare.controllers) {
+        const std::string ctrl = to_string(controller);
         std::vector<double> m, p;
         for (const auto& r : records) {
-          const bool eval =
-              ctrl == "vision"
-                  ? (r.controller == "vision" &&
-                     (config.kind == "online" ? r.phase == "train" : r.phase == "test"))
-                  : r.controller == ctrl;
+          const bool eval = controller == Controller::kVision
+                                ? (r.controller == "vision" &&
+                                   (config.kind == ExperimentKind::kOnline ? r.phase == "train"
+                                                                           : r.phase == "test"))
+                                : r.controller == ctrl;
           if (!eval || r.object != obj) continue;
           if (r.mu0) m.push_back(*r.mu0);
           p.push_back(r.probes);
@@ -495,8 +498,8 @@ std::vector<std::string> write_report(const fs::path& dir, const ExperimentConfi
        "solid #bbb;padding:3px 8px;text-align:right}th{background:#eee}figure{margin:2em 0}"
        "figcaption{color:#555;max-width:640px}</style></head><body>\n"
     << "<h1>graspcue experiment &ldquo;" << html_escape(config.name) << "&rdquo;</h1>\n"
-    << "<p>kind <b>" << html_escape(config.kind) << "</b>, seed " << config.seed << ", objects "
-    << html_escape(nlohmann::json(config.scene.objects).dump()) << ", "
+    << "<p>kind <b>" << html_escape(to_string(config.kind)) << "</b>, seed " << config.seed
+    << ", objects " << html_escape(nlohmann::json(config.scene.objects).dump()) << ", "
     << config.scene.trials_per_object << " trials per object and fold, t_e = " << fmt(t_e, 1)
     << " deg, training noise " << fmt(config.training.training_signal_noise_deg, 1)
     << " deg, outliers " << fmt(config.training.outlier_fraction, 2) << ".</p>\n";

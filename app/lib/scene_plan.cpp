@@ -8,7 +8,7 @@
 namespace graspcue::app {
 
 int fold_count(const ExperimentConfig& config) {
-  return config.kind == "crossval" ? config.crossval.folds : 1;
+  return config.kind == ExperimentKind::kCrossval ? config.crossval.folds : 1;
 }
 
 std::vector<Scene> plan_scenes(const ExperimentConfig& config) {

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 #include "app/default_experiment.h"
@@ -31,15 +32,18 @@ TEST(Config, DefaultsMatchTheContract) {
   ExperimentConfig c = resolve_config(text(""));
   EXPECT_EQ(c.name, "default");
   EXPECT_EQ(c.seed, 1);
-  EXPECT_EQ(c.kind, "crossval");
+  EXPECT_EQ(c.kind, ExperimentKind::kCrossval);
   EXPECT_EQ(c.scene.objects, (std::vector<std::string>{"box", "triangle", "cylinder"}));
   EXPECT_EQ(c.scene.trials_per_object, 40);
   EXPECT_DOUBLE_EQ(c.scene.pose_jitter_m, 0.02);
   EXPECT_TRUE(c.fingers.choose());
   EXPECT_EQ(c.crossval.folds, 2);
-  EXPECT_EQ(c.compare.controllers, (std::vector<std::string>{"native2", "native3", "vision"}));
+  EXPECT_EQ(
+      c.compare.controllers,
+      (std::vector<Controller>{Controller::kNative2, Controller::kNative3, Controller::kVision}));
   EXPECT_DOUBLE_EQ(c.training.training_signal_noise_deg, 0.0);
   EXPECT_DOUBLE_EQ(c.training.outlier_fraction, 0.0);
+  EXPECT_DOUBLE_EQ(c.training.sample_window_px, 70.0);
 }
 
 TEST(Config, FileThenSetOverrides) {
@@ -130,8 +134,131 @@ TEST(Config, PrintedTomlResolvesToTheSameConfiguration) {
 
 TEST(Config, BuiltInDefaultExperimentResolves) {
   ExperimentConfig c = resolve_config(text(kDefaultExperimentToml));
-  EXPECT_EQ(c.kind, "crossval");
+  EXPECT_EQ(c.kind, ExperimentKind::kCrossval);
   EXPECT_EQ(c.scene.objects.size(), 3u);
+}
+
+TEST(Config, CrossFieldRulesAreNamed) {
+  struct Case {
+    std::vector<std::string> sets;
+    std::string error;
+  };
+  const Case cases[] = {
+      {{"grasp.min_step_m=0.02"},
+       "test.toml with --set: grasp.min_step_m: 0.02 is above grasp.max_step_m = 0.01"},
+      {{"grasp.approach_speed_mps=0.3"},
+       "test.toml with --set: grasp.approach_speed_mps: 0.3 is above grasp.close_speed_mps = "
+       "0.15"},
+      {{"vision.expand_min_radius_px=31"},
+       "test.toml with --set: vision.expand_min_radius_px: 31 is above vision.expand_radius_px = "
+       "30"},
+      {{"vision.sigma_fine_px=4.5"},
+       "test.toml with --set: vision.sigma_fine_px: 4.5 is above vision.sigma_coarse_px = 4"},
+      {{"learning.kappa_min=501"},
+       "test.toml with --set: learning.kappa_min: 501 is above learning.kappa_max = 500"},
+      {{"render.width=4096", "render.height=4096", "render.spp=200"},
+       "test.toml with --set: render.spp: render.width x render.height x render.spp = "
+       "3355443200 is above 2e9 samples (hours of work)"},
+      {{"compare.controllers=[\"vision\", \"native2\", \"vision\"]"},
+       "test.toml with --set: compare.controllers: \"vision\" is listed twice"},
+      {{"kind=\"native\"", "compare.controllers=[\"vision\"]"},
+       "test.toml with --set: compare.controllers: kind = \"native\" needs native2 or native3 "
+       "in the list"},
+  };
+  for (const Case& c : cases) EXPECT_EQ(error_of(text("", c.sets)), c.error);
+  // The rules apply to the file as well, and a pair that is in order passes.
+  EXPECT_EQ(error_of(text("[grasp]\nmin_step_m = 0.02\n")),
+            "test.toml: grasp.min_step_m: 0.02 is above grasp.max_step_m = 0.01");
+  EXPECT_EQ(error_of(text("", {"grasp.min_step_m=0.02", "grasp.max_step_m=0.02"})), "");
+  EXPECT_EQ(error_of(text("", {"kind=\"native\"", "compare.controllers=[\"native3\"]"})), "");
+}
+
+TEST(Config, GeneratedRangeCheckNamesTheKey) {
+  // The same ranges that the TOML reader enforces, checked on the struct itself (a library caller
+  // that never went through TOML).
+  struct Case {
+    std::function<void(ExperimentConfig&)> edit;
+    std::string error;
+  };
+  const Case cases[] = {
+      {[](ExperimentConfig& c) { c.seed = -1; }, "seed: -1 is below 0"},
+      {[](ExperimentConfig& c) { c.kind = static_cast<ExperimentKind>(5); },
+       "kind: value 5 is not one of: online, crossval, native"},
+      {[](ExperimentConfig& c) { c.scene.trials_per_object = 0; },
+       "scene.trials_per_object: 0 is below 1"},
+      {[](ExperimentConfig& c) { c.scene.pose_jitter_m = 0.1; },
+       "scene.pose_jitter_m: 0.1 is above 0.08"},
+      {[](ExperimentConfig& c) { c.render.spp = 0; }, "render.spp: 0 is below 1"},
+      {[](ExperimentConfig& c) { c.render.noise = 65; }, "render.noise: 65 is above 64"},
+      {[](ExperimentConfig& c) { c.fingers.value = 4; },
+       "grasp.fingers: 4 must be 2, 3 or \"choose\""},
+      {[](ExperimentConfig& c) { c.grasp.max_probes = 1001; },
+       "grasp.max_probes: 1001 is above 1000"},
+      {[](ExperimentConfig& c) { c.servo.relative = 0; }, "servo.relative: 0 is below 0.01"},
+      {[](ExperimentConfig& c) { c.vision.match_radius_px = 5; },
+       "vision.match_radius_px: 5 is above 4"},
+      {[](ExperimentConfig& c) { c.learning.kmax = 21; }, "learning.kmax: 21 is above 20"},
+      {[](ExperimentConfig& c) { c.training.sample_window_px = -1; },
+       "learning.sample_window_px: -1 is below 0"},
+      {[](ExperimentConfig& c) { c.crossval.folds = 1; }, "crossval.folds: 1 is below 2"},
+      {[](ExperimentConfig& c) { c.compare.controllers.clear(); },
+       "compare.controllers: needs at least 1 element(s), got 0"},
+  };
+  std::string error;
+  EXPECT_TRUE(ExperimentConfig{}.IsValid(&error)) << error;
+  for (const Case& k : cases) {
+    ExperimentConfig c;
+    k.edit(c);
+    error.clear();
+    EXPECT_FALSE(c.IsValid(&error)) << k.error;
+    EXPECT_EQ(error, k.error);
+  }
+}
+
+TEST(Config, SampleWindowIsASettableKey) {
+  EXPECT_DOUBLE_EQ(
+      resolve_config(text("", {"learning.sample_window_px=25"})).training.sample_window_px, 25.0);
+  EXPECT_DOUBLE_EQ(
+      resolve_config(text("[learning]\nsample_window_px = 0\n")).training.sample_window_px, 0.0);
+  EXPECT_EQ(error_of(text("", {"learning.sample_window_px=-3"})),
+            "--set: key 'learning.sample_window_px' = -3.0 is out of range [0.0, 1e+04]");
+  EXPECT_NE(config_reference_markdown().find("| `learning.sample_window_px` | float | `7e+01` | "),
+            std::string::npos);
+}
+
+TEST(Config, EnumKeysKeepTheirNames) {
+  EXPECT_EQ(resolve_config(text("kind = \"online\"\n")).kind, ExperimentKind::kOnline);
+  EXPECT_EQ(resolve_config(text("", {"kind=\"native\""})).kind, ExperimentKind::kNative);
+  const ExperimentConfig c =
+      resolve_config(text("", {"compare.controllers=[\"vision\", \"native3\"]"}));
+  EXPECT_EQ(c.compare.controllers,
+            (std::vector<Controller>{Controller::kVision, Controller::kNative3}));
+  const std::string printed = config_to_toml(c);
+  EXPECT_NE(printed.find("\nkind = \"crossval\"\n"), std::string::npos) << printed;
+  EXPECT_NE(printed.find("\ncontrollers = [\"vision\", \"native3\"]\n"), std::string::npos)
+      << printed;
+  // Unknown values name the allowed ones; wrong types are named too.
+  EXPECT_EQ(
+      error_of(text("", {"compare.controllers=[\"native4\"]"})),
+      "--set: key 'compare.controllers' = \"native4\" is not one of: native2, native3, vision");
+  EXPECT_EQ(error_of(text("", {"kind=\"batch\""})),
+            "--set: key 'kind' = \"batch\" is not one of: online, crossval, native");
+  EXPECT_EQ(error_of(text("kind = 3\n")), "test.toml: key 'kind' must be a string, got an integer");
+  EXPECT_EQ(error_of(text("", {"compare.controllers=\"vision\""})),
+            "--set: key 'compare.controllers' must be an array of strings, got a string");
+  EXPECT_EQ(error_of(text("", {"compare.controllers=[]"})),
+            "--set: key 'compare.controllers' needs at least 1 element(s)");
+}
+
+// `config show` of the built-in default experiment, against an expected text written from the
+// branch point's output (before kinds and controllers became enums) plus the one key added since,
+// learning.sample_window_px. The test data is not produced by the code under test.
+TEST(Config, ShowOfTheDefaultExperimentIsUnchanged) {
+  std::ifstream in(std::string(GRASPCUE_SOURCE_DIR) + "/tests/app/data/default_config_show.toml");
+  ASSERT_TRUE(in) << "missing tests/app/data/default_config_show.toml";
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_EQ(config_to_toml(resolve_config(text(kDefaultExperimentToml))), ss.str());
 }
 
 TEST(Config, EditDistance) {
