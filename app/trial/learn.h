@@ -14,10 +14,11 @@
 
 namespace graspcue::trial {
 
-// How the training signal is degraded (Fig. 8), and where new primitives are sampled.
+// How the training signal is degraded (Fig. 8), and where new texels are sampled.
 struct TrainingSignalOptions {
   double training_signal_noise_deg = 0.0;
   double outlier_fraction = 0.0;
+  // Attention window (docs/reproduction.md, "Attention window"): 0 samples anywhere in the image.
   double sample_window_px = 70.0;
   template <class V>
   void visit(V& v) {
@@ -26,6 +27,10 @@ struct TrainingSignalOptions {
     v.field("outlier_fraction", outlier_fraction,
             "share of training grasps whose recorded theta_H is replaced by a random one", 0.0,
             1.0);
+    v.field("sample_window_px", sample_window_px,
+            "new texels are sampled at salient pixels within this distance of the servoing "
+            "centroid (px; 0 = anywhere in the image)",
+            0.0, 10000.0);
   }
 };
 

@@ -1,6 +1,9 @@
 #include "app/trial/observe.h"
 
+#include <string>
 #include <utility>
+
+#include "core/errors.h"
 
 namespace graspcue::trial {
 
@@ -11,6 +14,8 @@ size_t Observation::bytes() const {
 
 Observation observe(const render::Renderer& renderer, const TrialScene& scene,
                     const ServoOptions& options, bool keep_labels) {
+  std::string error;
+  if (!options.IsValid(&error)) throw BadInput(error);
   Observation obs;
   render::RenderOutput img =
       renderer.render({scene.object, scene.pose}, scene.seed, static_cast<uint64_t>(scene.index));
