@@ -8,7 +8,7 @@
 namespace graspcue::physics {
 
 struct GraspOptions {
-  // --- Controller (DESIGN.md section 3) -------------------------------------------------------
+  // --- Controller (docs/physics.md, "The controller") ----------------------------------------
   int max_probes = 40;              // a trial needing more probes ends unstable
   double max_step_m = 0.01;         // largest finger step along the surface per probe
   double min_step_m = 0.001;        // smaller proposed steps do not count; halving stops below it
@@ -41,7 +41,7 @@ struct GraspOptions {
   double azimuth_speed_dps = 360.0;   // peak azimuth speed of a finger
   double touch_distance_m = 0.0003;   // manifold distance that counts as a touch
 
-  // --- Simulation (DESIGN.md section 2) --------------------------------------------------------
+  // --- Simulation (docs/physics.md, "The scene") ---------------------------------------------
   double time_step_s = 1.0 / 480.0;  // fixed step; small steps keep grasped objects still
   int solver_iterations = 20;        // sequential-impulse iterations per step
   bool friction_anchors = true;      // keep friction anchored at the first touch point

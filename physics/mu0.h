@@ -1,5 +1,5 @@
 #pragma once
-// Grasp quality mu0 (CONTRACT.md `graspcue mu0`, DESIGN.md section 4): the smallest Coulomb
+// Grasp quality mu0 (docs/objects.md, "Grasp quality mu0"): the smallest Coulomb
 // friction coefficient with which 2 or 3 point contacts hold an object in equilibrium when every
 // finger pushes with the SAME force magnitude, as the grasp controller does.
 //

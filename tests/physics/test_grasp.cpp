@@ -1,4 +1,4 @@
-// The probe-based grasp in Bullet (DESIGN.md section 3, docs/physics.md): known outcomes that
+// The probe-based grasp in Bullet (docs/physics.md, "The controller"): known outcomes that
 // follow from the objects' geometry and the contract's definitions, never snapshots.
 //  - Box, 2 fingers: antipodal face grasps exist (mu0 = 0), so the controller must reach a low
 //    mu0 and end with theta_H perpendicular to a pair of faces (a multiple of 90 deg from the yaw).
@@ -145,9 +145,10 @@ TEST(GraspPose, MovedAndTurnedObjectIsGraspedRelativeToItsPose) {
   EXPECT_LT(*r.mu0, 0.15);
 }
 
-// DESIGN.md section 2: a closed two-finger grasp of the box at friction 0.5 must hold it lifted
-// for 2 s. The negative control (friction 0.05: 2 x 0.05 x 4 N < its weight 0.94 N) must drop it,
-// which shows the check can fail.
+// Bullet lets grasped objects slip unless set up against it (docs/physics.md, "Measured
+// behaviour"): a closed two-finger grasp of the box at friction 0.5 must hold it lifted for 2 s.
+// The negative control (friction 0.05: 2 x 0.05 x 4 N < its weight 0.94 N) must drop it, which
+// shows the check can fail.
 TEST(GraspHold, TwoFingerBoxHoldsTwoSecondsAndSlipsWithoutFriction) {
   GraspOptions options;
   options.hold_s = 2.0;

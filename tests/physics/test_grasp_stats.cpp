@@ -1,7 +1,8 @@
 // Native-controller statistics over random starts and poses (slow; docs/physics.md "Measured
-// behaviour" is this test's table). The checks are the paper's contrast and DESIGN.md's prototype
-// bounds: where a zero-mu0 grasp exists (box/cube with 2 fingers, triangle with 3, cylinder) the
-// controller gets close to it; where the best possible is tan 30 = 0.577 it cannot go below it.
+// behaviour" is this test's table). The checks are the paper's contrast and bounds like those
+// of the planar prototype described there: where a zero-mu0 grasp exists (box/cube with 2 fingers,
+// triangle with 3, cylinder) the controller gets close to it; where the best possible is tan 30 =
+// 0.577 it cannot go below it.
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -1,6 +1,6 @@
-// mu0 known answers (DESIGN.md section 4), invariances, infeasible sets, degenerate sets, and a
-// brute-force reference that scans the star rotation psi densely and finds the zero-moment
-// rotations numerically from the 3D moment vector (no closed form).
+// mu0 known answers (docs/objects.md, "Grasp quality mu0"), invariances, infeasible sets,
+// degenerate sets, and a brute-force reference that scans the star rotation psi densely and finds
+// the zero-moment rotations numerically from the 3D moment vector (no closed form).
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>

@@ -1,5 +1,6 @@
-// The tactile sensor's surface model (DESIGN.md section 4): faces of the convex hull, the face a
-// fingertip touches (not Bullet's pseudo-normal at an edge), centres of mass.
+// The tactile sensor's surface model (docs/physics.md, "Touch and the tactile sensor"): faces of
+// the convex hull, the face a fingertip touches (not Bullet's pseudo-normal at an edge), centres of
+// mass.
 #include <gtest/gtest.h>
 
 #include <cmath>
