@@ -5,6 +5,7 @@ add_library(graspcue_physics STATIC
   grasp.cpp
   hand_sim.cpp
   object_surface.cpp
+  sim_health.cpp
   convex_hull.cpp
 )
 target_include_directories(graspcue_physics PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,4 +1,4 @@
-// The probe-based grasp controller (DESIGN.md section 3, docs/physics.md). It sees only what a
+// The probe-based grasp controller (docs/physics.md, "The controller"). It sees only what a
 // real hand sees: its joint positions and the tactile contacts (point and normal, with noise).
 // Object shape and pose stay inside the simulation (HandSim) and the sensor model (ObjectSurface).
 #include "physics/grasp.h"
@@ -53,8 +53,9 @@ Eigen::Vector3d tangent_of(const Contact& c) {
   return len > 1e-9 ? Eigen::Vector3d(t / len) : Eigen::Vector3d::Zero();
 }
 
-// The step along finger j's tangent that zeroes the linearised moment (DESIGN.md section 3):
-// moving p_j by s t_j changes m by s (t_j x n_j - t_j x sum(n) / N); least squares for s.
+// The step along finger j's tangent that zeroes the linearised moment (docs/physics.md, "The
+// controller", item 3): moving p_j by s t_j changes m by s (t_j x n_j - t_j x sum(n) / N); least
+// squares for s.
 double proposed_step(const std::vector<Contact>& c, size_t j, double max_step) {
   const Eigen::Vector3d t = tangent_of(c[j]);
   if (t.isZero()) return 0;
@@ -77,10 +78,19 @@ class Controller {
 
   GraspResult run();
   double bullet_seconds() const { return sim_ ? sim_->step_seconds() : 0.0; }
+  double health_seconds() const { return sim_ ? sim_->health_seconds() : 0.0; }
 
  private:
+  // Thrown by step() when the state became non-finite: the trial ends at once.
+  struct NonFiniteState {};
+
+  void run_trial(GraspResult* result);
+
   // --- motion primitives (each steps the simulation until done) ---
-  void step() { sim_->step(); }
+  void step() {
+    sim_->step();
+    if (sim_->health_issue().check == HealthCheck::kNonFinite) throw NonFiniteState{};
+  }
   // A planned move ends when its trajectory does (the servo is then within a fraction of a mm).
   void wait_motion(int dof) {
     while (!sim_->motion_done(dof)) step();
@@ -215,6 +225,7 @@ void Controller::close_all_first_probe(std::vector<std::optional<Contact>>* out)
 }
 
 void Controller::squeeze_lift_hold(GraspResult* result) {
+  sim_->set_object_held(true);
   for (int f : active_)
     sim_->squeeze_finger(f, opt_.squeeze_force_n, opt_.squeeze_depth_m, opt_.squeeze_s / 2);
   const int64_t squeeze_steps = static_cast<int64_t>(std::ceil(opt_.squeeze_s / sim_->dt()));
@@ -242,13 +253,34 @@ GraspResult Controller::run() {
   GraspResult result;
   result.initial_orientation_deg = wrap_deg(req_.initial_orientation_deg);
   result.final_orientation_deg = result.initial_orientation_deg;
-  const ObjectModel& obj = *req_.object;
-
-  const HandSimSetup setup = grasp_setup(obj, surface_, req_.object_pose, req_.hand_center_xy,
-                                         req_.initial_orientation_deg, req_.fingers, opt_);
+  const HandSimSetup setup =
+      grasp_setup(*req_.object, surface_, req_.object_pose, req_.hand_center_xy,
+                  req_.initial_orientation_deg, req_.fingers, opt_);
   open_radius_ = setup.open_radius;
   sim_ = std::make_unique<HandSim>(setup, opt_);
   if (timed_) sim_->enable_step_timer();
+  if (req_.fault) sim_->set_fault(*req_.fault);
+  try {
+    run_trial(&result);
+  } catch (const NonFiniteState&) {
+    // Stopped early: nothing computed from a non-finite state is kept.
+  }
+  result.sim_steps = sim_->steps();
+  result.health_peaks = sim_->health_peaks();
+  const HealthIssue& issue = sim_->health_issue();
+  if (issue.check != HealthCheck::kNone) {
+    // Never scored as a normal grasp.
+    result.health_check = issue.check;
+    result.health_step = sim_->health_step();
+    result.health_warning = describe_health_issue(issue, sim_->health_step());
+    result.stable = false;
+    result.mu0.reset();
+  }
+  return result;
+}
+
+void Controller::run_trial(GraspResult* out) {
+  GraspResult& result = *out;
   const Eigen::Vector3d object_start = sim_->world_from_object().translation();
 
   // Probe 1: all fingers close at once.
@@ -265,11 +297,7 @@ GraspResult Controller::run() {
       complete = false;
     }
   }
-  if (!complete) {
-    // Nothing to grasp between the fingers: no contact set, no lift.
-    result.sim_steps = sim_->steps();
-    return result;
-  }
+  if (!complete) return;  // nothing to grasp between the fingers: no contact set, no lift
 
   const size_t n = good.size();
   std::vector<bool> sitting_out(n, false);
@@ -349,8 +377,6 @@ GraspResult Controller::run() {
   moved.z() = 0;
   result.probe_disturbance_m = moved.norm();
   if (!result.hit_probe_limit) squeeze_lift_hold(&result);
-  result.sim_steps = sim_->steps();
-  return result;
 }
 
 }  // namespace
@@ -364,23 +390,33 @@ void check_request(const GraspRequest& request) {
   if (!std::isfinite(request.initial_orientation_deg) || !request.hand_center_xy.allFinite()) {
     throw std::invalid_argument("run_grasp: non-finite orientation or hand centre");
   }
+  if (request.surface && !request.surface->built_from(*request.object)) {
+    throw std::invalid_argument("run_grasp: the surface was built from another object");
+  }
+}
+
+// The request's surface, or one built for this call.
+std::shared_ptr<const ObjectSurface> surface_for(const GraspRequest& request) {
+  if (request.surface) return request.surface;
+  return build_object_surface(*request.object);
 }
 }  // namespace
 
 GraspResult run_grasp(const GraspRequest& request, const GraspOptions& options) {
   check_request(request);
-  const std::shared_ptr<const ObjectSurface> surface = shared_surface(request.object);
+  const std::shared_ptr<const ObjectSurface> surface = surface_for(request);
   Controller controller(request, options, *surface);
   return controller.run();
 }
 
 GraspResult run_grasp_profiled(const GraspRequest& request, const GraspOptions& options,
-                               double* bullet_seconds) {
+                               double* bullet_seconds, double* health_seconds) {
   check_request(request);
-  const std::shared_ptr<const ObjectSurface> surface = shared_surface(request.object);
+  const std::shared_ptr<const ObjectSurface> surface = surface_for(request);
   Controller controller(request, options, *surface, true);
   GraspResult result = controller.run();
   if (bullet_seconds) *bullet_seconds = controller.bullet_seconds();
+  if (health_seconds) *health_seconds = controller.health_seconds();
   return result;
 }
 

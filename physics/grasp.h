@@ -1,18 +1,26 @@
 #pragma once
-// One haptically guided, probe-based grasp in a fresh Bullet world (DESIGN.md sections 2-4,
-// docs/physics.md). Plain data in and out; Bullet stays inside physics/*.cpp.
+// One haptically guided, probe-based grasp in a fresh Bullet world (docs/physics.md). Plain data
+// in and out; Bullet stays inside physics/*.cpp.
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "core/object.h"
 #include "physics/grasp_options.h"
+#include "physics/object_surface.h"
+#include "physics/sim_health.h"
 
 namespace graspcue::physics {
 
 struct GraspRequest {
   ObjectPtr object;
+  // The object's simulated surface, built once by build_object_surface(*object) and shared by
+  // every grasp of that object (a mesh's decomposition costs milliseconds to seconds). When null,
+  // run_grasp builds one for this call. It must have been built from `object` (checked).
+  std::shared_ptr<const ObjectSurface> surface;
   Pose2D object_pose;
   int fingers = 2;                     // 2 (thumb + finger 1) or 3
   double initial_orientation_deg = 0;  // hand orientation at the start (world yaw of the thumb)
@@ -21,6 +29,8 @@ struct GraspRequest {
   Eigen::Vector2d hand_center_xy = Eigen::Vector2d::Zero();
   uint64_t seed = 1;
   uint64_t trial = 0;
+  // Test hook only (sim_health.h): overwrite the object's state at one step.
+  std::optional<SimFault> fault;
 };
 
 // A tactile contact as the hand measured it (with the configured noise): world frame, normal a
@@ -47,11 +57,22 @@ struct GraspResult {
   std::vector<FingerContact> contacts;  // final contacts, one per finger in finger order
   bool hit_probe_limit = false;
   bool converged = false;  // stopped because mu0 fell below grasp.mu0_target
+  // Health of the simulation (docs/physics.md, "Health checks"), checked after every step. When a
+  // check failed, health_check names the first failure, health_step its step and health_warning
+  // says it in one line (check, step, quantity, value and bound); the grasp is then never scored
+  // as a normal grasp: stable is false and mu0 empty (the other fields are kept for diagnosis).
+  // A non-finite state also ends the trial at once. health_warning is empty when healthy.
+  HealthCheck health_check = HealthCheck::kNone;
+  int64_t health_step = -1;
+  std::string health_warning;
+  HealthPeaks health_peaks;  // the largest values the checks saw
 };
 
-// Runs one trial. A fresh deterministic world per call, no globals: thread-safe, and the result is
-// a pure function of (request, options). Throws std::invalid_argument for a null object or a
-// finger count other than 2 or 3 (callers validate user input first and throw BadInput).
+// Runs one trial. A fresh deterministic world per call and no state of this module outside the
+// call (no globals, no caches; the only shared input is the immutable request.surface):
+// thread-safe, and the result is a pure function of (request, options). Throws
+// std::invalid_argument for a null object, a finger count other than 2 or 3, or a surface built
+// from another object (callers validate user input first and throw BadInput).
 GraspResult run_grasp(const GraspRequest& request, const GraspOptions& options);
 
 // The contract's theta_H in [0, 360): 2 fingers, the direction from the finger-1 contact to the

@@ -28,7 +28,7 @@ namespace {
 // spring stiffness (N/m) and damping (N s/m) are unchanged. Only this file sees Bullet units.
 constexpr double kS = 100.0;
 
-constexpr int kLinks = 10;  // x, y, z, yaw, then (azimuth, radial) per finger
+constexpr int kLinks = kHandJoints;  // x, y, z, yaw, then (azimuth, radial) per finger
 constexpr int kObjectGroup = 1 << 6;
 constexpr int kTableGroup = 1 << 7;
 constexpr int kHandGroup = 1 << 8;
@@ -210,7 +210,8 @@ HandSim::HandSim(const HandSimSetup& setup, const GraspOptions& options)
 
   // Table: a thick static slab whose top is z = 0.
   {
-    auto* shape = s.keep(new btBoxShape(to_bt(Eigen::Vector3d(0.5, 0.5, 0.05))));
+    auto* shape =
+        s.keep(new btBoxShape(to_bt(Eigen::Vector3d(kTableHalfExtentM, kTableHalfExtentM, 0.05))));
     shape->setMargin(0.001 * kS);
     btTransform t;
     t.setIdentity();
@@ -353,6 +354,7 @@ HandSim::~HandSim() = default;
 
 void HandSim::step() {
   Impl& s = *impl_;
+  if (fault_ && fault_->at_step == steps_) apply_fault(*fault_);
   const double t = time();
   const double kp = kServoGain * dt_;
   for (int j = 0; j < kLinks; ++j) {
@@ -390,6 +392,69 @@ void HandSim::step() {
     s.world->stepSimulation(dt_, 0, dt_);
   }
   ++steps_;
+  if (timing_) {
+    const auto t0 = std::chrono::steady_clock::now();
+    check_health();
+    health_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  } else {
+    check_health();
+  }
+}
+
+HealthSample HandSim::health_sample() const {
+  const Impl& s = *impl_;
+  HealthSample out;
+  const btRigidBody& o = *s.object;
+  out.object_position = from_bt(o.getCenterOfMassPosition());
+  const btQuaternion q = o.getOrientation();
+  out.object_orientation = Eigen::Vector4d(q.x(), q.y(), q.z(), q.w());
+  out.object_velocity = from_bt(o.getLinearVelocity());
+  const btVector3& w = o.getAngularVelocity();  // rad/s: angles do not scale
+  out.object_angular_velocity = Eigen::Vector3d(w.x(), w.y(), w.z());
+  for (int j = 0; j < kLinks; ++j) {
+    out.joints[j].position = s.q(j);
+    out.joints[j].velocity = s.qd(j);
+    out.joints[j].prismatic = s.prismatic[j];
+  }
+  // Every manifold of this world involves the object (the table and the hand collide only with
+  // it; the shapeless links' colliders collide with nothing).
+  double min_distance = 0;
+  bool any = false;
+  const int n = s.dispatcher->getNumManifolds();
+  for (int i = 0; i < n; ++i) {
+    const btPersistentManifold* m = s.dispatcher->getInternalManifoldPointer()[i];
+    for (int k = 0; k < m->getNumContacts(); ++k) {
+      const double d = m->getContactPoint(k).getDistance() / kS;
+      if (!any || d < min_distance || !std::isfinite(d)) min_distance = d;
+      any = true;
+      if (!std::isfinite(d)) break;
+    }
+  }
+  out.min_contact_distance_m = min_distance;
+  out.held = held_;
+  return out;
+}
+
+void HandSim::check_health() {
+  const HealthSample sample = health_sample();
+  update_peaks(sample, &health_peaks_);
+  if (health_issue_.check != HealthCheck::kNone) return;  // the first failure is the one kept
+  health_issue_ = check_state(sample);
+  if (health_issue_.check != HealthCheck::kNone) health_step_ = steps_;
+}
+
+void HandSim::apply_fault(const SimFault& fault) {
+  btRigidBody& o = *impl_->object;
+  if (fault.object_velocity) o.setLinearVelocity(to_bt(*fault.object_velocity));
+  if (fault.object_angular_velocity) {
+    const Eigen::Vector3d& w = *fault.object_angular_velocity;
+    o.setAngularVelocity(btVector3(w.x(), w.y(), w.z()));
+  }
+  if (!fault.object_translation.isZero()) {
+    btTransform t = o.getCenterOfMassTransform();
+    t.setOrigin(t.getOrigin() + to_bt(fault.object_translation));
+    o.setCenterOfMassTransform(t);
+  }
 }
 
 double HandSim::finger_radius(int f) const { return impl_->q(radial_dof(f)); }

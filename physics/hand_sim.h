@@ -12,10 +12,12 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 
 #include "core/object.h"
 #include "physics/grasp_options.h"
 #include "physics/object_surface.h"
+#include "physics/sim_health.h"
 
 namespace graspcue::physics {
 
@@ -42,8 +44,8 @@ struct RawTouch {
 int64_t raw_step_world(const HandSimSetup& setup, const GraspOptions& options, int64_t steps,
                        bool squeeze);
 
-// The start of a grasp trial (DESIGN.md section 3): the hand centred on hand_xy, turned to the
-// start orientation, fingertips at the object's mid-height (higher on objects too tall for the
+// The start of a grasp trial (docs/physics.md, "The scene"): the hand centred on hand_xy, turned to
+// the start orientation, fingertips at the object's mid-height (higher on objects too tall for the
 // fingers, so the palm clears the top), open wide enough to clear the footprint wherever the hand
 // is centred; 2 fingers: thumb at 0 and finger 1 at 180 deg (finger 2 parked at 90 deg, unused),
 // 3 fingers: 0, +120, -120 deg in the hand frame.
@@ -58,12 +60,25 @@ class HandSim {
   HandSim(const HandSim&) = delete;
   HandSim& operator=(const HandSim&) = delete;
 
+  // One Bullet step, then the health checks (sim_health.h) on the new state.
   void step();
   int64_t steps() const { return steps_; }
+  // The first failed health check since the start (check kNone while healthy), the step count at
+  // which it failed, and the largest values the checks saw.
+  const HealthIssue& health_issue() const { return health_issue_; }
+  int64_t health_step() const { return health_step_; }
+  const HealthPeaks& health_peaks() const { return health_peaks_; }
+  // The state the checks see, now.
+  HealthSample health_sample() const;
+  // While held (squeeze, lift, hold) the table's edges are not checked.
+  void set_object_held(bool held) { held_ = held; }
+  // Test hook: applies `fault` at the start of step fault.at_step.
+  void set_fault(const SimFault& fault) { fault_ = fault; }
   // For benchmarks: time spent inside Bullet's stepSimulation (off unless enabled: the clock
   // reads cost ~40 ns a step).
   void enable_step_timer() { timing_ = true; }
   double step_seconds() const { return step_seconds_; }
+  double health_seconds() const { return health_seconds_; }  // inside the health checks
   double time() const { return static_cast<double>(steps_) * dt_; }
   double dt() const { return dt_; }
 
@@ -100,14 +115,22 @@ class HandSim {
   int64_t steps_ = 0;
   bool timing_ = false;
   double step_seconds_ = 0;
+  double health_seconds_ = 0;
+  bool held_ = false;
+  std::optional<SimFault> fault_;
+  HealthIssue health_issue_;
+  int64_t health_step_ = -1;
+  HealthPeaks health_peaks_;
+  void check_health();
+  void apply_fault(const SimFault& fault);
 };
 
 struct GraspRequest;
 struct GraspResult;
-// run_grasp (grasp.h) that also reports the time spent inside Bullet's stepSimulation, for the
-// controller-overhead benchmark.
+// run_grasp (grasp.h) that also reports the time spent inside Bullet's stepSimulation and inside
+// the health checks, for the controller-overhead benchmark.
 GraspResult run_grasp_profiled(const GraspRequest& request, const GraspOptions& options,
-                               double* bullet_seconds);
+                               double* bullet_seconds, double* health_seconds = nullptr);
 
 // For the raw-stepping benchmark: builds the same world and calls Bullet's stepSimulation
 // `steps` times with no controller and no queries. With `squeeze` the fingers close on the object

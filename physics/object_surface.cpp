@@ -2,14 +2,13 @@
 
 #include <cmath>
 #include <limits>
-#include <map>
-#include <mutex>
 #include <stdexcept>
 #include <utility>
 
 namespace graspcue::physics {
 
-ObjectSurface::ObjectSurface(const ObjectModel& object, const DecompositionOptions& options) {
+ObjectSurface::ObjectSurface(const ObjectModel& object, const DecompositionOptions& options)
+    : kind_(object.kind), size_(object.size), vertex_count_(object.mesh.vertices.size()) {
   const auto& vertices = object.mesh.vertices;
   if (vertices.size() < 4) throw std::invalid_argument("object mesh has fewer than 4 vertices");
   if (object.kind == ShapeKind::kMesh) {
@@ -93,23 +92,13 @@ SurfaceContact ObjectSurface::touch(const Eigen::Vector3d& contact,
   return out;
 }
 
-std::shared_ptr<const ObjectSurface> shared_surface(const ObjectPtr& object) {
-  if (!object) throw std::invalid_argument("shared_surface: no object");
-  struct Entry {
-    std::weak_ptr<const ObjectModel> object;
-    std::shared_ptr<const ObjectSurface> surface;
-  };
-  static std::mutex mutex;
-  static std::map<const ObjectModel*, Entry> cache;
-  std::lock_guard<std::mutex> lock(mutex);
-  for (auto it = cache.begin(); it != cache.end();) {
-    it = it->second.object.expired() ? cache.erase(it) : std::next(it);
-  }
-  auto it = cache.find(object.get());
-  if (it != cache.end() && it->second.object.lock() == object) return it->second.surface;
-  auto surface = std::make_shared<const ObjectSurface>(*object);
-  cache[object.get()] = Entry{object, surface};
-  return surface;
+bool ObjectSurface::built_from(const ObjectModel& object) const {
+  return object.kind == kind_ && object.size == size_ &&
+         object.mesh.vertices.size() == vertex_count_;
+}
+
+std::shared_ptr<const ObjectSurface> build_object_surface(const ObjectModel& object) {
+  return std::make_shared<const ObjectSurface>(object);
 }
 
 }  // namespace graspcue::physics

@@ -1,11 +1,15 @@
 #pragma once
-// The simulated object's surface as the tactile sensor interprets it (DESIGN.md section 4): the
-// face a fingertip touches is the face whose plane the fingertip is most in front of, and the
-// contact normal is that face's normal, not Bullet's pseudo-normal at an edge. Polyhedra (box,
-// cube, triangle, near-convex meshes) use the planar faces of their convex hull, which is exactly
-// the shape Bullet simulates; far-from-convex meshes use the faces of the convex part the
-// fingertip is nearest (convex_hull.h: the same parts Bullet simulates as a compound); the cylinder
-// uses its exact radial normal. Object frame (core/object.h).
+// The simulated object's surface as the tactile sensor interprets it (docs/physics.md, "Touch
+// and the tactile sensor"): the face a fingertip touches is the face whose plane the fingertip is
+// most in front of, and the contact normal is that face's normal, not Bullet's pseudo-normal at
+// an edge. Polyhedra (box, cube, triangle, near-convex meshes) use the planar faces of their
+// convex hull, which is exactly the shape Bullet simulates; far-from-convex meshes use the faces
+// of the convex part the fingertip is nearest (convex_hull.h: the same parts Bullet simulates as a
+// compound); the cylinder uses its exact radial normal. Object frame (core/object.h).
+//
+// An ObjectSurface is an immutable value: built once per object (a decomposition costs
+// milliseconds to seconds) by whoever owns the object, typically once per run, and shared by every
+// trial of that object through GraspRequest::surface (physics/grasp.h). Nothing here is cached.
 #include <Eigen/Core>
 #include <memory>
 #include <vector>
@@ -32,6 +36,9 @@ class ObjectSurface {
   SurfaceContact touch(const Eigen::Vector3d& contact, const Eigen::Vector3d& tip_centre) const;
 
   bool is_cylinder() const { return cylinder_; }
+  // Whether this surface was built from a model of `object`'s shape: same kind, size and mesh
+  // vertex count (a cheap guard against passing one object's surface with another object).
+  bool built_from(const ObjectModel& object) const;
   // The faces of the whole object's convex hull.
   const std::vector<FacePlane>& faces() const { return hull_.faces; }
   const std::vector<Eigen::Vector3d>& hull_vertices() const { return hull_.vertices; }
@@ -44,6 +51,9 @@ class ObjectSurface {
   double height() const { return height_; }
 
  private:
+  ShapeKind kind_ = ShapeKind::kBox;
+  Eigen::Vector3d size_ = Eigen::Vector3d::Zero();
+  size_t vertex_count_ = 0;
   bool cylinder_ = false;
   double radius_ = 0;  // cylinder
   double height_ = 0;
@@ -53,8 +63,9 @@ class ObjectSurface {
   double footprint_radius_ = 0;
 };
 
-// The surface of `object`, built once per object and shared (a decomposition costs milliseconds
-// to seconds; a grasp needs it every trial). Thread-safe; entries die with their objects.
-std::shared_ptr<const ObjectSurface> shared_surface(const ObjectPtr& object);
+// The surface of `object` as an immutable shared value, to build once per object and pass to every
+// grasp of it (GraspRequest::surface). A pure function of the model: thread-safe, no cache.
+// Throws std::invalid_argument as the constructor does.
+std::shared_ptr<const ObjectSurface> build_object_surface(const ObjectModel& object);
 
 }  // namespace graspcue::physics

@@ -5,12 +5,14 @@
 //  - BM_RawStep: Bullet's stepSimulation alone on the same bodies (hand, arm, table, object) with
 //    the fingers squeezing the object, no controller and no queries: the cost of a loaded step.
 //  - BM_GraspOverhead: the trial again, timing the calls to stepSimulation inside it; the
-//    counter overhead = trial time / time inside Bullet (1.0 = no controller cost at all).
+//    counter overhead = trial time / time inside Bullet (1.0 = no controller cost at all), and
+//    health_pct = the share of the trial spent in the per-step health checks (sim_health.h), in %.
 //  - BM_ConvexDecomposition: decomposing the U block of the tests (6 x 5 x 3 cm,
 //    tests/support/cell_solid.h) tessellated into cells of 1/r cm (r = range(0); triangles grow as
 //    r^2), straight or turned 30 degrees (range(1)); once per object and run. Counters: triangles,
 //    parts, parts_volume (m^3), excess_pct.
-//  - BM_GraspDecomposedMesh: a grasp trial of that U block (r = 1), as BM_GraspTrial.
+//  - BM_GraspDecomposedMesh: a grasp trial of that U block (r = 1), as BM_GraspTrial, with its
+//    surface (the decomposition) built once outside the loop, as a run does.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -54,8 +56,9 @@ void BM_GraspDecomposedMesh(benchmark::State& state) {
   req.object = u;
   req.fingers = 2;
   req.initial_orientation_deg = 41.0;
+  req.surface = build_object_surface(*u);  // the decomposition, once
   const GraspOptions options;
-  GraspResult r = run_grasp(req, options);  // builds and caches the decomposition
+  GraspResult r;
   for (auto _ : state) {
     r = run_grasp(req, options);
     benchmark::DoNotOptimize(r.sim_steps);
@@ -106,15 +109,17 @@ void BM_GraspOverhead(benchmark::State& state) {
   req.fingers = static_cast<int>(state.range(1));
   req.initial_orientation_deg = 41.0;
   const GraspOptions options;
-  double total = 0, inside = 0;
+  double total = 0, inside = 0, health = 0;
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
-    double bullet = 0;
-    benchmark::DoNotOptimize(run_grasp_profiled(req, options, &bullet).sim_steps);
+    double bullet = 0, checks = 0;
+    benchmark::DoNotOptimize(run_grasp_profiled(req, options, &bullet, &checks).sim_steps);
     total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     inside += bullet;
+    health += checks;
   }
   state.counters["overhead"] = inside > 0 ? total / inside : 0.0;
+  state.counters["health_pct"] = total > 0 ? 100.0 * health / total : 0.0;
   state.SetLabel(name + "/" + std::to_string(req.fingers));
 }
 

@@ -227,14 +227,18 @@ double distance_to_mesh(const TriangleMesh& mesh, const Eigen::Vector3d& p) {
 TEST(GraspDecomposedMesh, UBlockThumbReachesTheNotchFloor) {
   const ObjectPtr u = u_block();
   EXPECT_NEAR(u->mass_kg, (0.06 * 0.03 + 2 * 0.015 * 0.02) * 0.03 * 600.0, 1e-9);
-  EXPECT_GE(shared_surface(u)->parts().size(), 3u);
-  EXPECT_EQ(shared_surface(u).get(), shared_surface(u).get());  // built once per object
+  const auto surface = build_object_surface(*u);  // once, for every grasp below
+  EXPECT_GE(surface->parts().size(), 3u);
   // Thumb towards +y: it comes down the notch; finger 1 meets the base's outer face (y = -2.5 cm).
   GraspRequest req;
   req.object = u;
   req.fingers = 2;
   req.initial_orientation_deg = 90.0;
+  const GraspResult built_here = run_grasp(req, GraspOptions{});  // surface built for the call
+  req.surface = surface;
   const GraspResult r = run_grasp(req, GraspOptions{});
+  EXPECT_EQ(r.sim_steps, built_here.sim_steps);  // the same surface either way
+  EXPECT_EQ(r.final_orientation_deg, built_here.final_orientation_deg);
   ASSERT_EQ(r.contacts.size(), 2u);
   EXPECT_TRUE(r.stable);
   ASSERT_TRUE(r.mu0.has_value());
