@@ -76,6 +76,8 @@ void run_grasp_command(const GraspArgs& a) {
   out["hit_probe_limit"] = g.hit_probe_limit;
   out["pose"] = {pose.x, pose.y, pose.yaw_deg};
   out["seed"] = a.seed;
+  // The simulation's health (docs/physics.md, "Health checks"): "" when every check passed.
+  out["sim_warning"] = g.health_warning;
   emit_result(out, a.json);
 }
 

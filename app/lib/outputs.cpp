@@ -45,6 +45,9 @@ nlohmann::json make_results(const ExperimentConfig& c, const std::vector<TrialRe
   j["schema"] = 1;
   j["name"] = c.name;
   j["kind"] = c.kind;
+  int warnings = 0;  // trials whose simulation failed a health check (docs/physics.md)
+  for (const auto& r : records) warnings += !r.sim_warning.empty();
+  j["sim_warnings"] = warnings;
   j["folds"] = nlohmann::json::array();
   std::set<int> fold_ids;
   for (const auto& r : records) {

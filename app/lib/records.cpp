@@ -36,7 +36,8 @@ const char* kColumns[] = {"fold",
                           "model_features",
                           "hand_center_error_m",
                           "sim_steps",
-                          "new_features"};
+                          "new_features",
+                          "sim_warning"};
 constexpr int kNumColumns = sizeof(kColumns) / sizeof(kColumns[0]);
 
 std::string num(double x, int decimals) {
@@ -109,7 +110,7 @@ std::string trials_csv_row(const TrialRecord& r) {
     << opt(r.mu0, 6) << ',' << r.probes << ',' << (r.stable ? 1 : 0) << ',' << (r.outlier ? 1 : 0)
     << ',' << opt(r.recorded_orientation_deg, 4) << ',' << r.feature_id << ',' << r.model_features
     << ',' << num(r.hand_center_error_m, 6) << ',' << r.sim_steps << ',' << (r.new_features ? 1 : 0)
-    << '\n';
+    << ',' << field(r.sim_warning) << '\n';
   return o.str();
 }
 
@@ -186,6 +187,7 @@ TrialRecord parse_trials_csv_row(const std::string& line_in, const std::string& 
   r.hand_center_error_m = number(21);
   r.sim_steps = integer(22, 0, 1000000000000000LL);
   r.new_features = flag(23);
+  r.sim_warning = f[24];
   return r;
 }
 
@@ -238,8 +240,14 @@ nlohmann::json error_stats(const std::vector<const TrialRecord*>& rows) {
 
 nlohmann::json controller_stats(const std::vector<const TrialRecord*>& rows) {
   std::vector<double> mu0s, probes;
-  int single = 0, over20 = 0, stable = 0, infeasible = 0;
+  int single = 0, over20 = 0, stable = 0, infeasible = 0, warnings = 0;
+  size_t scored = 0;
   for (const TrialRecord* r : rows) {
+    if (!r->sim_warning.empty()) {
+      ++warnings;  // never scored as a normal grasp
+      continue;
+    }
+    ++scored;
     if (r->mu0) {
       mu0s.push_back(*r->mu0);
     } else {
@@ -250,17 +258,18 @@ nlohmann::json controller_stats(const std::vector<const TrialRecord*>& rows) {
     over20 += r->probes > 20;
     stable += r->stable;
   }
-  const double n = static_cast<double>(rows.size());
+  const double n = static_cast<double>(scored);
+  const bool none = scored == 0;
   nlohmann::json j;
-  j["trials"] = rows.size();
+  j["trials"] = scored;
+  j["sim_warnings"] = warnings;
   j["mu0_median"] = number_or_null(median(mu0s));
   j["mu0_p90"] = number_or_null(quantile(mu0s, 0.9));
   j["probes_median"] = number_or_null(median(probes));
-  j["single_probe_fraction"] = rows.empty() ? nlohmann::json(nullptr) : number_or_null(single / n);
-  j["over20_fraction"] = rows.empty() ? nlohmann::json(nullptr) : number_or_null(over20 / n);
-  j["stable_fraction"] = rows.empty() ? nlohmann::json(nullptr) : number_or_null(stable / n);
-  j["infeasible_fraction"] =
-      rows.empty() ? nlohmann::json(nullptr) : number_or_null(infeasible / n);
+  j["single_probe_fraction"] = none ? nlohmann::json(nullptr) : number_or_null(single / n);
+  j["over20_fraction"] = none ? nlohmann::json(nullptr) : number_or_null(over20 / n);
+  j["stable_fraction"] = none ? nlohmann::json(nullptr) : number_or_null(stable / n);
+  j["infeasible_fraction"] = none ? nlohmann::json(nullptr) : number_or_null(infeasible / n);
   return j;
 }
 

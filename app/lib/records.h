@@ -35,6 +35,10 @@ struct TrialRecord {
   double hand_center_error_m = 0;                  // servoing error (diagnostic only)
   long long sim_steps = 0;
   bool new_features = false;  // the learner asked for new features after this trial
+  // The simulation's health warning (physics::GraspResult::health_warning; docs/physics.md,
+  // "Health checks"), empty when healthy. Last column of trials.csv. A warned trial is counted
+  // in results.json ("sim_warnings") and left out of the controller statistics.
+  std::string sim_warning;
 };
 
 std::string trials_csv_header();
@@ -49,7 +53,8 @@ void sort_records(std::vector<TrialRecord>& records);
 // {"trials", "median_error_deg", "correct_rate", "mean_abs_error_deg"} over rows with an error.
 nlohmann::json error_stats(const std::vector<const TrialRecord*>& rows);
 // {"mu0_median", "mu0_p90", "probes_median", "single_probe_fraction", "over20_fraction",
-//  "trials", "stable_fraction", "infeasible_fraction"}.
+//  "trials", "stable_fraction", "infeasible_fraction", "sim_warnings"}: rows with a sim_warning
+// are only counted in "sim_warnings"; every other statistic, "trials" included, is over the rest.
 nlohmann::json controller_stats(const std::vector<const TrialRecord*>& rows);
 
 double median(std::vector<double> v);

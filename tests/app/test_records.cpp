@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "app/lib/outputs.h"
 #include "app/lib/records.h"
 #include "core/errors.h"
 
@@ -49,6 +50,25 @@ TEST(Records, RowRoundTripsThroughTheParser) {
   empty.mu0.reset();
   EXPECT_EQ(trials_csv_row(parse_trials_csv_row(trials_csv_row(empty), "t")),
             trials_csv_row(empty));
+}
+
+TEST(Records, SimWarningIsTheLastColumnAndRoundTrips) {
+  const std::string header = trials_csv_header();
+  const std::string tail = ",new_features,sim_warning\n";
+  ASSERT_GE(header.size(), tail.size());
+  EXPECT_EQ(header.substr(header.size() - tail.size()), tail);
+  TrialRecord r = sample();
+  const std::string healthy = trials_csv_row(r);
+  EXPECT_EQ(healthy.substr(healthy.size() - 4), ",0,\n");  // new_features 0, no warning
+  r.sim_warning = "runaway at step 41: object speed 20, then more \"quoted\"";
+  const std::string row = trials_csv_row(r);
+  const TrialRecord back = parse_trials_csv_row(row, "test");
+  EXPECT_EQ(back.sim_warning, r.sim_warning);
+  EXPECT_EQ(trials_csv_row(back), row);
+  // A row without the column (one field short) is malformed.
+  std::string short_row = trials_csv_row(sample());
+  short_row.erase(short_row.size() - 2);  // drop ",\n"
+  EXPECT_THROW(parse_trials_csv_row(short_row, "t"), BadInput);
 }
 
 TEST(Records, FuzzRegressionsAreRejectedOrRoundTrip) {
@@ -104,6 +124,62 @@ TEST(Records, StatsOnKnownRows) {
   EXPECT_DOUBLE_EQ(c["infeasible_fraction"].get<double>(), 0.25);
   EXPECT_DOUBLE_EQ(c["mu0_median"].get<double>(), 0.012);
   EXPECT_DOUBLE_EQ(quantile({1, 2, 3, 4}, 0.9), 3.7);
+  EXPECT_EQ(c["sim_warnings"].get<int>(), 0);
+  EXPECT_EQ(c["trials"].get<int>(), 4);
+}
+
+// Trials with a simulation warning are counted, and left out of the mu0 / probe statistics.
+TEST(Records, WarnedTrialsAreCountedAndNotScored) {
+  std::vector<TrialRecord> rows(4, sample());
+  rows[0].mu0 = 0.01;
+  rows[1].mu0 = 0.03;
+  rows[2].mu0 = 0.9;  // a diverged simulation's numbers: must not count
+  rows[2].probes = 40;
+  rows[2].sim_warning = "non_finite at step 9: object velocity is nan";
+  rows[3].mu0.reset();
+  rows[3].probes = 1;
+  rows[3].stable = false;
+  rows[3].sim_warning = "left_table at step 50: object height above the table -0.1 m is below 0";
+  std::vector<const TrialRecord*> p;
+  for (const auto& r : rows) p.push_back(&r);
+  const auto c = controller_stats(p);
+  EXPECT_EQ(c["trials"].get<int>(), 2);
+  EXPECT_EQ(c["sim_warnings"].get<int>(), 2);
+  EXPECT_DOUBLE_EQ(c["mu0_median"].get<double>(), 0.02);
+  EXPECT_DOUBLE_EQ(c["probes_median"].get<double>(), 2.0);
+  EXPECT_DOUBLE_EQ(c["single_probe_fraction"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(c["infeasible_fraction"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(c["stable_fraction"].get<double>(), 1.0);
+
+  // results.json: at the top level and per controller and object.
+  ExperimentConfig config;
+  config.kind = "native";
+  config.scene.objects = {"box", "triangle"};
+  config.compare.controllers = {"native2", "native3"};
+  std::vector<TrialRecord> records;
+  for (int t = 0; t < 6; ++t) {
+    TrialRecord r = sample();
+    r.phase = "test";
+    r.trial = t;
+    r.controller = t < 4 ? "native2" : "native3";
+    r.object = t % 2 ? "triangle" : "box";
+    r.mu0 = 0.01 * (t + 1);
+    if (t == 1 || t == 4) r.sim_warning = "runaway at step 3: object speed 9 m/s exceeds 5 m/s";
+    records.push_back(r);
+  }
+  const nlohmann::json j = make_results(config, records);
+  EXPECT_EQ(j["sim_warnings"].get<int>(), 2);
+  const auto& n2 = j["controllers"]["native2"];
+  EXPECT_EQ(n2["sim_warnings"].get<int>(), 1);
+  EXPECT_EQ(n2["trials"].get<int>(), 3);
+  EXPECT_DOUBLE_EQ(n2["mu0_median"].get<double>(), 0.03);  // of 0.01, 0.03, 0.04
+  EXPECT_EQ(n2["per_object"]["triangle"]["sim_warnings"].get<int>(), 1);
+  EXPECT_EQ(n2["per_object"]["triangle"]["trials"].get<int>(), 1);
+  EXPECT_EQ(n2["per_object"]["box"]["sim_warnings"].get<int>(), 0);
+  const auto& n3 = j["controllers"]["native3"];
+  EXPECT_EQ(n3["sim_warnings"].get<int>(), 1);
+  EXPECT_EQ(n3["trials"].get<int>(), 1);
+  EXPECT_DOUBLE_EQ(n3["mu0_median"].get<double>(), 0.06);
 }
 
 }  // namespace

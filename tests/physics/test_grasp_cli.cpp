@@ -51,6 +51,7 @@ TEST(GraspCli, ContractFieldsAndByteIdenticalRepeats) {
   EXPECT_GE(j.at("probes").get<int>(), 1);
   EXPECT_TRUE(j.at("stable").get<bool>());
   EXPECT_LT(j.at("mu0").get<double>(), 0.1);
+  EXPECT_EQ(j.at("sim_warning"), "");  // a healthy simulation
   const double final_deg = j.at("final_orientation_deg").get<double>();
   EXPECT_GE(final_deg, 0.0);
   EXPECT_LT(final_deg, 360.0);
