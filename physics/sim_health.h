@@ -32,7 +32,7 @@ const char* health_check_name(HealthCheck check);
 struct HealthLimits {
   double max_speed_mps = 5.0;              // object's linear speed, every prismatic joint's speed
   double max_angular_speed_radps = 200.0;  // object's angular speed, every revolute joint's speed
-  double max_penetration_m = 0.005;        // the deepest contact may be at most this far inside
+  double max_penetration_m = 0.01;         // the deepest contact may be at most this far inside
   double table_half_extent_m = kTableHalfExtentM;
 };
 

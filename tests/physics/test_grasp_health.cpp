@@ -1,8 +1,8 @@
 // Health checks inside real grasps (docs/physics.md, "Health checks"): normal grasps of box,
 // triangle and cylinder at several seeds pass every check with a wide margin; a fault injected
 // through the test hook (a non-finite or runaway velocity, a teleport into or off the table) makes
-// exactly the matching check fire at the step after the fault, and such a grasp is never scored
-// (stable false, mu0 empty) although the same grasp without the fault is. Also the explicit
+// exactly the matching check fire right after the step the fault began, and such a grasp is never
+// scored (stable false, mu0 empty) although the same grasp without the fault is. Also the explicit
 // object surface: a prebuilt one gives the same result as one built for the call, and one built
 // from another object is rejected.
 #include <gtest/gtest.h>
@@ -137,9 +137,10 @@ TEST(GraspHealth, RunawayVelocityIsReported) {
 }
 
 TEST(GraspHealth, TeleportIntoTheTableIsADeepPenetration) {
-  // The box's centre of mass is 2 cm up: 1 cm down is deep inside the table, still above its top.
+  // The box's centre of mass is 2 cm up: 1.5 cm down is deep inside the table (the bound is
+  // 1 cm), still above its top.
   SimFault f;
-  f.object_translation = Eigen::Vector3d(0, 0, -0.01);
+  f.object_translation = Eigen::Vector3d(0, 0, -0.015);
   const GraspResult r = with_fault(f);
   expect_not_scored(r, HealthCheck::kPenetration, "penetration at step 41: contact penetration ");
 }

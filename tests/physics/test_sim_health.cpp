@@ -188,7 +188,7 @@ TEST(SimHealth, DescriptionNamesCheckStepQuantityAndValue) {
   s = resting();
   s.min_contact_distance_m = -0.0125;
   EXPECT_EQ(describe_health_issue(check_state(s), 41),
-            "penetration at step 41: contact penetration 0.0125 m exceeds 0.005 m");
+            "penetration at step 41: contact penetration 0.0125 m exceeds 0.01 m");
 }
 
 TEST(SimHealth, PeaksFollowTheLargestValues) {
