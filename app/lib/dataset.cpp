@@ -174,9 +174,10 @@ struct Context {
   const DatasetRequest* request = nullptr;
   std::string identity;
   std::unique_ptr<render::Renderer> renderer;
-  std::vector<ObjectPtr> objects;  // by scene.object_index
-  std::vector<int> category_ids;   // by scene.object_index
-  std::vector<int> finger_counts;  // 2, 3 or both
+  std::vector<ObjectPtr> objects;                                       // by scene.object_index
+  std::vector<std::shared_ptr<const physics::ObjectSurface>> surfaces;  // by scene.object_index
+  std::vector<int> category_ids;                                        // by scene.object_index
+  std::vector<int> finger_counts;                                       // 2, 3 or both
   trial::TrialSetup setup;
 };
 
@@ -234,7 +235,8 @@ ImageRecord make_image(const Context& ctx, const Scene& scene) {
   // The trial's observe stage (keeping the renderer's labels) and a native trial per finger
   // count.
   auto t0 = std::chrono::steady_clock::now();
-  const trial::TrialScene ts{seed, scene.index, object, scene.pose};
+  const trial::TrialScene ts{seed, scene.index, object, scene.pose,
+                             ctx.surfaces[scene.object_index]};
   trial::Observation obs = trial::observe(*ctx.renderer, ts, config.servo, true);
   const Segmentation& seg = obs.segmentation;
   const double hand_x = obs.hand_center_xy.x(), hand_y = obs.hand_center_xy.y();
@@ -458,6 +460,7 @@ DatasetSummary write_dataset(const DatasetRequest& request) {
     const std::string& name = config.scene.objects[i];
     const double scale = is_builtin_object(name) ? 1.0 : config.scene.mesh_scale;
     ctx.objects.push_back(mesh::resolve_object(name, scale, up, "scene.objects"));
+    ctx.surfaces.push_back(physics::build_object_surface(*ctx.objects.back()));
     // One category per distinct configured object, ids from 1 in configuration order.
     auto it = std::find(category_names.begin(), category_names.end(), name);
     if (it == category_names.end()) {

@@ -158,6 +158,7 @@ class RunModel {
     for (const std::string& name : config.scene.objects) {
       objects_.push_back(mesh::resolve_object(name, config.scene.mesh_scale,
                                               config.scene.mesh_up[0], "scene.objects"));
+      surfaces_.push_back(physics::build_object_surface(*objects_.back()));
     }
     setup_ = trial_setup(config);
   }
@@ -167,7 +168,8 @@ class RunModel {
   const std::vector<Scene>& scenes() const { return scenes_; }
   const ObjectPtr& object(const Scene& s) const { return objects_[s.object_index]; }
   trial::TrialScene trial_scene(const Scene& s) const {
-    return {static_cast<uint64_t>(config_.seed), s.index, object(s), s.pose};
+    return {static_cast<uint64_t>(config_.seed), s.index, object(s), s.pose,
+            surfaces_[s.object_index]};
   }
 
   // Thread-safe. Every use planned with expect_use() ends with done_with().
@@ -184,6 +186,7 @@ class RunModel {
   render::Renderer renderer_;
   std::vector<Scene> scenes_;
   std::vector<ObjectPtr> objects_;
+  std::vector<std::shared_ptr<const physics::ObjectSurface>> surfaces_;  // by object index
   trial::TrialSetup setup_;
   mutable ObservationCache cache_;
 };
@@ -205,6 +208,7 @@ TrialRecord record_of(const Scene& s, const trial::Observation& obs, const trial
   r.probes = g.probes;
   r.stable = g.stable;
   r.sim_steps = g.sim_steps;
+  r.sim_warning = g.health_warning;
   r.hand_center_error_m =
       std::hypot(obs.hand_center_xy.x() - s.pose.x, obs.hand_center_xy.y() - s.pose.y);
   const learning::Recommendation& rec = t.decision.recommendation;
@@ -219,7 +223,9 @@ TrialRecord record_of(const Scene& s, const trial::Observation& obs, const trial
   return r;
 }
 
+// A grasp whose simulation failed a health check has no meaningful end state: no error.
 void set_error(TrialRecord* r, const ObjectModel& object, double t_e) {
+  if (!r->sim_warning.empty()) return;
   r->error_deg = symmetric_error_deg(r->initial_orientation_deg, r->final_orientation_deg,
                                      object.symmetry_period_deg);
   r->correct = *r->error_deg < t_e;

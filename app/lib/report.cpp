@@ -194,7 +194,7 @@ bool example_image(const ExperimentConfig& config, const std::vector<TrialRecord
                                                config.scene.mesh_up[0], "scene.objects");
     const render::Renderer renderer(config.render);
     Pose2D pose{r.object_x_m, r.object_y_m, r.object_yaw_deg};
-    const trial::TrialScene scene{static_cast<uint64_t>(config.seed), r.trial, obj, pose};
+    const trial::TrialScene scene{static_cast<uint64_t>(config.seed), r.trial, obj, pose, nullptr};
     const trial::Observation obs = trial::observe(renderer, scene, config.servo);
     const vision::ImagePlanes planes = trial::perceive(obs, config.vision);
     const vision::Match m = vision::evaluate(feature, planes, config.vision);

@@ -6,6 +6,7 @@ physics::GraspResult act(const TrialScene& scene, const Observation& obs, int fi
                          double start_deg, const physics::GraspOptions& options) {
   physics::GraspRequest req;
   req.object = scene.object;
+  req.surface = scene.surface;
   req.object_pose = scene.pose;
   req.fingers = fingers;
   req.initial_orientation_deg = start_deg;

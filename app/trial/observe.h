@@ -5,14 +5,18 @@
 // simulator's pose nor the renderer's mask is used.
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <string>
 
 #include "core/image.h"
 #include "core/object.h"
 #include "core/options.h"
-#include "core/options.h"
 #include "core/segmentation.h"
 #include "render/renderer.h"
+
+namespace graspcue::physics {
+class ObjectSurface;
+}
 
 namespace graspcue::trial {
 
@@ -22,6 +26,9 @@ struct TrialScene {
   int index = 0;      // the scene's "trial" key
   ObjectPtr object;
   Pose2D pose;
+  // The object's simulated surface, built once per run (physics::build_object_surface); null: the
+  // grasp builds its own.
+  std::shared_ptr<const physics::ObjectSurface> surface;
 };
 
 struct ServoOptions {

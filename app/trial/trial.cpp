@@ -26,6 +26,8 @@ TrialResult run_training_trial(const TrialSetup& setup, const TrialScene& scene,
   t.model_features = mf.model->num_features();
   t.decision = recommend(*mf.model, responses, scene);
   t.grasp = act(scene, obs, t.decision, setup.grasp);
+  // A grasp whose simulation failed a health check teaches nothing (docs/physics.md).
+  if (!t.grasp.health_warning.empty()) return t;
   t.learned = learn(mf, responses, planes, obs, scene, t.decision, t.grasp, setup.training,
                     setup.vision, stream);
   return t;

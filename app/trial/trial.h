@@ -57,7 +57,8 @@ struct TrialResult {
 };
 
 // A training trial of one finger model: perceive, recommend, act, learn. `planes` is
-// perceive(obs); `stream` keys the learning step's random stream (see learn.h).
+// perceive(obs); `stream` keys the learning step's random stream (see learn.h). A grasp that
+// failed a simulation health check is not learned from (`learned` stays empty).
 TrialResult run_training_trial(const TrialSetup& setup, const TrialScene& scene,
                                const Observation& obs, const vision::ImagePlanes& planes,
                                LearnedModel& model, int fingers, uint64_t stream);

@@ -18,6 +18,7 @@ struct TrialBench {
   std::unique_ptr<render::Renderer> renderer;
   std::vector<Scene> scenes;
   ObjectPtr box = make_builtin_object("box");
+  std::shared_ptr<const physics::ObjectSurface> surface = physics::build_object_surface(*box);
   trial::TrialSetup setup;
   trial::LearnedModel model{learning::LearnerOptions{}};
 
@@ -34,7 +35,7 @@ struct TrialBench {
   // Returns the grasp's sim steps (kept observable).
   int64_t run_one(int i) {
     const Scene& s = scenes[static_cast<size_t>(i) % scenes.size()];
-    const trial::TrialScene scene{1, s.index, box, s.pose};
+    const trial::TrialScene scene{1, s.index, box, s.pose, surface};
     const trial::Observation obs = trial::observe(*renderer, scene, setup.servo);
     const vision::ImagePlanes planes = trial::perceive(obs, setup.vision);
     const trial::TrialResult t = trial::run_training_trial(setup, scene, obs, planes, model, 2, 2);

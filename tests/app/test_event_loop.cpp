@@ -36,7 +36,7 @@ ExperimentConfig small_config() {
   c.render.height = 72;
   c.render.spp = 1;
   c.fingers.value = 2;
-  c.compare.controllers = {"vision", "native2"};
+  c.compare.controllers = {Controller::kVision, Controller::kNative2};
   return c;
 }
 

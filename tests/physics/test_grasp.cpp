@@ -145,9 +145,10 @@ TEST(GraspPose, MovedAndTurnedObjectIsGraspedRelativeToItsPose) {
   EXPECT_LT(*r.mu0, 0.15);
 }
 
-// Bullet can let grasped objects slip (docs/physics.md, "Measured behaviour"): a closed two-finger
-// grasp of the box at friction 0.5 must hold it lifted for 2 s. The negative control (friction
-// 0.05: 2 x 0.05 x 4 N < its weight 0.94 N) must drop it, which shows the check can fail.
+// Bullet lets grasped objects slip unless set up against it (docs/physics.md, "Measured
+// behaviour"): a closed two-finger grasp of the box at friction 0.5 must hold it lifted for 2 s.
+// The negative control (friction 0.05: 2 x 0.05 x 4 N < its weight 0.94 N) must drop it, which
+// shows the check can fail.
 TEST(GraspHold, TwoFingerBoxHoldsTwoSecondsAndSlipsWithoutFriction) {
   GraspOptions options;
   options.hold_s = 2.0;

@@ -24,7 +24,7 @@ render::RenderOptions cheap_render() {
 
 TEST(Observe, CentresTheHandOnTheObjectAndFindsNothingOnAnEmptyTable) {
   const render::Renderer renderer(cheap_render());
-  const TrialScene scene{3, 7, make_builtin_object("box"), Pose2D{0.02, -0.015, 30.0}};
+  const TrialScene scene{3, 7, make_builtin_object("box"), Pose2D{0.02, -0.015, 30.0}, nullptr};
   const Observation obs = observe(renderer, scene, ServoOptions{});
   ASSERT_TRUE(obs.segmentation.found);
   // The box's footprint is centred on its pose; its image region (a symmetric top face seen from
@@ -36,7 +36,7 @@ TEST(Observe, CentresTheHandOnTheObjectAndFindsNothingOnAnEmptyTable) {
   EXPECT_FALSE(labelled.mask.empty());
   EXPECT_EQ(labelled.rgb.data, obs.rgb.data);  // the same exposure either way
 
-  const TrialScene empty{3, 7, nullptr, Pose2D{}};
+  const TrialScene empty{3, 7, nullptr, Pose2D{}, nullptr};
   const Observation none = observe(renderer, empty, ServoOptions{});
   EXPECT_FALSE(none.segmentation.found);
   EXPECT_EQ(none.hand_center_xy.x(), 0.0);
@@ -45,7 +45,7 @@ TEST(Observe, CentresTheHandOnTheObjectAndFindsNothingOnAnEmptyTable) {
 
 TEST(Recommend, EmptyModelStartsFromTheNativeStartStream) {
   const learning::FingerModel model(3, learning::LearnerOptions{});
-  const TrialScene scene{11, 4, make_builtin_object("box"), Pose2D{}};
+  const TrialScene scene{11, 4, make_builtin_object("box"), Pose2D{}, nullptr};
   const Decision d = recommend(model, ModelResponses{}, scene);
   EXPECT_FALSE(d.recommendation.has_value);
   EXPECT_EQ(d.fingers, 3);
@@ -62,7 +62,8 @@ TEST(Learn, FulfilsRequestsAndKeepsTheStoreInStepWithTheModel) {
   LearnedModel model{learning::LearnerOptions{}};
   int64_t instances = 0;
   for (int i = 0; i < 3; ++i) {
-    const TrialScene scene{5, i, make_builtin_object("triangle"), Pose2D{0.0, 0.0, 40.0 * i}};
+    const TrialScene scene{5, i, make_builtin_object("triangle"), Pose2D{0.0, 0.0, 40.0 * i},
+                           nullptr};
     const Observation obs = observe(renderer, scene, setup.servo);
     const vision::ImagePlanes planes = perceive(obs, setup.vision);
     const TrialResult t = run_training_trial(setup, scene, obs, planes, model, 2, 2);
@@ -92,7 +93,7 @@ TEST(Learn, FulfilsRequestsAndKeepsTheStoreInStepWithTheModel) {
 }
 
 TEST(Learn, TrainingSignalIsTheFinalOrientationWithoutNoiseOrOutliers) {
-  const TrialScene scene{1, 2, nullptr, Pose2D{}};
+  const TrialScene scene{1, 2, nullptr, Pose2D{}, nullptr};
   TrainingSignalOptions clean;
   const TrainingSignal s = training_signal(scene, 2, 123.5, clean);
   EXPECT_EQ(s.recorded_deg, 123.5);
