@@ -17,22 +17,7 @@ CITED = 'DESIGN' + '.md'
 
 SKIP_DIRS = {'.git', 'build'}
 
-# Files whose owners are rewriting them at the moment: their citations are to be replaced when that
-# work lands, and then these entries removed. A folder ends in "/".
-NOT_YET = (
-    'app/lib/experiment.cpp',
-    'app/lib/dataset.cpp',
-    'app/lib/report.cpp',
-    'bench/app/bench_trial.cpp',
-    'physics/',
-)
-
-
-def excluded(rel):
-    return any(rel.startswith(p) if p.endswith('/') else rel == p for p in NOT_YET)
-
-
-def scan(root, honour_exclusions=True):
+def scan(root):
     found = []
     for folder, dirs, names in os.walk(root):
         dirs[:] = sorted(d for d in dirs
@@ -40,8 +25,6 @@ def scan(root, honour_exclusions=True):
         for name in sorted(names):
             path = os.path.join(folder, name)
             rel = os.path.relpath(path, root).replace(os.sep, '/')
-            if honour_exclusions and excluded(rel):
-                continue
             try:
                 with open(path, encoding='utf-8') as f:
                     lines = f.readlines()
@@ -59,7 +42,6 @@ def self_test():
         'docs/b.md': f'As {CITED} measured, ...\n',
         'scripts/c.sh': f'# ({CITED} section 10)\n',
         'vision/fine.h': '// See docs/features.md.\n',
-        'physics/excluded.h': f'// {CITED} section 3\n',
     }
     with tempfile.TemporaryDirectory() as root:
         for rel, text in plants.items():
@@ -71,7 +53,7 @@ def self_test():
     if found != expected:
         print(f'self-test: expected citations in {expected}, found {found}')
         return 1
-    print(f'self-test: the {len(expected)} planted citations were found, the excluded one skipped')
+    print(f'self-test: the {len(expected)} planted citations were found, the clean file passed')
     return 0
 
 
@@ -80,16 +62,9 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--root', default=os.path.dirname(here))
     parser.add_argument('--self-test', action='store_true')
-    parser.add_argument('--list-excluded', action='store_true',
-                        help='list the citations still left in the excluded files')
     args = parser.parse_args()
     if args.self_test:
         return self_test()
-    if args.list_excluded:
-        for line in scan(args.root, honour_exclusions=False):
-            if excluded(line.split(':', 1)[0]):
-                print(line)
-        return 0
     found = scan(args.root)
     for line in found:
         print(line)
