@@ -1,10 +1,10 @@
 #pragma once
-// The experiment: the one event loop that owns the trial sequence (docs/architecture.md):
-//   scene -> overhead image -> features -> recommendation (orientation, fingers) -> probe-based
-//   grasp -> instance recorded -> learning step -> next trial.
-// Every kind (online, crossval, native) runs through the same loop. Work is split into units
-// (a fold's training stream with its checkpoint; single test or native grasps), each committed
-// durably before the next, so a run can be resumed, sharded and merged with identical results.
+// The experiment: the one event loop of a run (docs/architecture.md). Every kind (online,
+// crossval, native) runs through it. Work is split into units (run_plan.h: a fold's training
+// stream with its checkpoint; single test or native grasps), run by run_units.h through the trial
+// pipeline (app/trial: observe -> perceive -> recommend -> act -> learn), each committed durably
+// (run_store.h) before the next, so a run can be resumed, sharded and merged with identical
+// results.
 #include <cstddef>
 #include <filesystem>
 #include <nlohmann/json.hpp>

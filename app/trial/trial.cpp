@@ -17,6 +17,10 @@ ModelFeatures LearnedModel::finger(int fingers) {
 
 const FeatureStore& LearnedModel::store(int fingers) const { return stores_.at(fingers); }
 
+void LearnedModel::set_max_threads(int threads) {
+  for (int fingers : {2, 3}) learner_.model(fingers).set_max_threads(threads);
+}
+
 TrialResult run_training_trial(const TrialSetup& setup, const TrialScene& scene,
                                const Observation& obs, const vision::ImagePlanes& planes,
                                LearnedModel& model, int fingers, uint64_t stream) {

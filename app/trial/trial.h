@@ -42,6 +42,8 @@ class LearnedModel {
   ModelFeatures finger(int fingers);  // 2 or 3
   const learning::FingerModel& model(int fingers) const { return learner_.model(fingers); }
   const FeatureStore& store(int fingers) const;
+  // Caps the threads of the learner's re-estimation (FingerModel::set_max_threads).
+  void set_max_threads(int threads);
 
  private:
   learning::Learner learner_;

@@ -1,1 +1,2 @@
 graspcue_add_bench(bench_app_trial SOURCES bench_trial.cpp LIBS graspcue_app)
+graspcue_add_bench(bench_app_long_run SOURCES bench_long_run.cpp LIBS graspcue_app)

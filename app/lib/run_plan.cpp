@@ -1,0 +1,100 @@
+#include "app/lib/run_plan.h"
+
+#include <algorithm>
+
+namespace graspcue::app {
+namespace {
+
+bool has_controller(const ExperimentConfig& c, Controller name) {
+  for (const auto& k : c.compare.controllers) {
+    if (k == name) return true;
+  }
+  return false;
+}
+
+int shard_of(const Unit& u, int group_count, int native_ordinal, int shards) {
+  if (u.group >= 0) return u.group % shards;
+  return (group_count + native_ordinal) % shards;
+}
+
+}  // namespace
+
+std::vector<int> finger_counts(const ExperimentConfig& c) {
+  if (c.fingers.choose()) return {2, 3};
+  return {c.fingers.value};
+}
+
+bool runs_vision(const ExperimentConfig& c) {
+  return c.kind != ExperimentKind::kNative && has_controller(c, Controller::kVision);
+}
+
+std::vector<Unit> plan_units(const ExperimentConfig& c, const std::vector<Scene>& scenes) {
+  std::vector<Unit> units;
+  const int folds = fold_count(c);
+  if (runs_vision(c)) {
+    for (int k = 0; k < folds; ++k) {
+      Unit u;
+      u.kind = UnitKind::kTrain;
+      u.fold = k;
+      u.controller = "vision";
+      u.id = "train-fold" + std::to_string(k);
+      u.group = k;
+      units.push_back(u);
+    }
+    // Online runs predict-then-learn within the training stream; crossval tests every scene of
+    // fold k with the model trained without it.
+    if (c.kind == ExperimentKind::kCrossval) {
+      for (const Scene& s : scenes) {
+        Unit u;
+        u.kind = UnitKind::kVisionTest;
+        u.fold = s.fold;
+        u.scene = s.index;
+        u.fingers = c.fingers.value;
+        u.controller = "vision";
+        u.id = "test-fold" + std::to_string(s.fold) + "-vision-" + std::to_string(s.index);
+        u.group = s.fold;
+        units.push_back(u);
+      }
+    }
+  }
+  for (const Controller controller : c.compare.controllers) {
+    if (controller == Controller::kVision) continue;
+    const int fingers = controller == Controller::kNative2 ? 2 : 3;
+    const std::string ctrl = to_string(controller);
+    for (const Scene& s : scenes) {
+      Unit u;
+      u.kind = UnitKind::kNative;
+      u.fold = s.fold;
+      u.scene = s.index;
+      u.fingers = fingers;
+      u.controller = ctrl;
+      u.id = "test-fold" + std::to_string(s.fold) + "-" + ctrl + "-" + std::to_string(s.index);
+      units.push_back(u);
+    }
+  }
+  return units;
+}
+
+bool trains_on(const ExperimentConfig& c, const Scene& s, int fold) {
+  return c.kind != ExperimentKind::kCrossval || s.fold != fold;
+}
+
+int unit_grasp_count(const ExperimentConfig& c, const std::vector<Scene>& scenes, const Unit& u) {
+  if (u.kind != UnitKind::kTrain) return 1;
+  int n = 0;
+  for (const Scene& s : scenes) n += trains_on(c, s, u.fold) ? 1 : 0;
+  return n * static_cast<int>(finger_counts(c).size());
+}
+
+std::vector<Unit> units_of_shard(const std::vector<Unit>& units, int index, int count) {
+  int groups = 0;
+  for (const Unit& u : units) groups = std::max(groups, u.group + 1);
+  std::vector<Unit> mine;
+  int native_ordinal = 0;
+  for (const Unit& u : units) {
+    if (shard_of(u, groups, u.group < 0 ? native_ordinal++ : 0, count) == index) mine.push_back(u);
+  }
+  return mine;
+}
+
+}  // namespace graspcue::app

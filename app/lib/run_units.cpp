@@ -1,0 +1,206 @@
+#include "app/lib/run_units.h"
+
+#include <cmath>
+#include <utility>
+
+#include "app/lib/run_store.h"
+#include "core/angles.h"
+#include "core/atomic_file.h"
+#include "core/errors.h"
+#include "learning/learner.h"
+#include "mesh/mesh_loader.h"
+#include "vision/planes.h"
+
+namespace graspcue::app {
+namespace fs = std::filesystem;
+namespace {
+
+// The row of one grasp of a trial.
+TrialRecord record_of(const Scene& s, const trial::Observation& obs, const trial::TrialResult& t) {
+  const physics::GraspResult& g = t.grasp;
+  TrialRecord r;
+  r.fold = s.fold;
+  r.trial = s.index;
+  r.object = s.object;
+  r.object_x_m = s.pose.x;
+  r.object_y_m = s.pose.y;
+  r.object_yaw_deg = s.pose.yaw_deg;
+  r.fingers = t.decision.fingers;
+  r.initial_orientation_deg = wrap_deg(t.decision.start_deg);
+  r.final_orientation_deg = g.final_orientation_deg;
+  r.mu0 = g.mu0;
+  r.probes = g.probes;
+  r.stable = g.stable;
+  r.sim_steps = g.sim_steps;
+  r.sim_warning = g.health_warning;
+  r.hand_center_error_m =
+      std::hypot(obs.hand_center_xy.x() - s.pose.x, obs.hand_center_xy.y() - s.pose.y);
+  const learning::Recommendation& rec = t.decision.recommendation;
+  if (rec.has_value) r.recommended_orientation_deg = wrap_deg(rec.theta_hand_deg);
+  r.feature_id = rec.feature_id;
+  r.model_features = t.model_features;
+  if (t.learned) {
+    r.recorded_orientation_deg = t.learned->signal.recorded_deg;
+    r.outlier = t.learned->signal.outlier;
+    r.new_features = !t.learned->outcome.new_features.empty();
+  }
+  return r;
+}
+
+// A grasp whose simulation failed a health check has no meaningful end state: no error.
+void set_error(TrialRecord* r, const ObjectModel& object, double t_e) {
+  if (!r->sim_warning.empty()) return;
+  r->error_deg = symmetric_error_deg(r->initial_orientation_deg, r->final_orientation_deg,
+                                     object.symmetry_period_deg);
+  r->correct = *r->error_deg < t_e;
+}
+
+// The event loop of one training stream (the train fold(s) of fold k, or the online stream).
+class TrainLoop {
+ public:
+  TrainLoop(const RunModel& model, int fold, Progress* progress)
+      : model_(model), c_(model.config()), fold_(fold), progress_(progress) {}
+
+  void run(TrainState* st, const fs::path& checkpoint, int checkpoint_every) {
+    if (!st->model) st->model = std::make_unique<trial::LearnedModel>(c_.learning);
+    std::vector<const Scene*> stream;
+    for (const Scene& s : model_.scenes()) {
+      if (trains_on(c_, s, fold_)) stream.push_back(&s);
+    }
+    const int per_scene = static_cast<int>(finger_counts(c_).size());
+    progress_->add_done(st->done * per_scene);
+    for (size_t i = 0; i < static_cast<size_t>(st->done) && i < stream.size(); ++i) {
+      model_.done_with(stream[i]->index);  // resumed from the checkpoint
+    }
+    for (size_t i = static_cast<size_t>(st->done); i < stream.size(); ++i) {
+      learn_from(*stream[i], st);
+      model_.done_with(stream[i]->index);
+      st->done = static_cast<int>(i) + 1;
+      progress_->add_done(per_scene);
+      if (st->done % checkpoint_every == 0 || st->done == static_cast<int>(stream.size())) {
+        write_checkpoint(checkpoint, train_state_json(*st, checkpoint.stem().string()));
+      }
+    }
+  }
+
+ private:
+  // One scene: observed and perceived once, then a training trial of each finger count's model
+  // (with fingers = "choose" both models learn from their own grasp).
+  void learn_from(const Scene& s, TrainState* st) {
+    const std::shared_ptr<const trial::Observation> obs = model_.observation(s.index);
+    const trial::TrialScene scene = model_.trial_scene(s);
+    const vision::ImagePlanes planes = trial::perceive(*obs, c_.vision);
+    for (int fingers : finger_counts(c_)) {
+      const uint64_t stream = static_cast<uint64_t>(fold_) * 16 + static_cast<uint64_t>(fingers);
+      const trial::TrialResult t = trial::run_training_trial(model_.setup(), scene, *obs, planes,
+                                                             *st->model, fingers, stream);
+      TrialRecord r = record_of(s, *obs, t);
+      r.fold = fold_;
+      r.phase = "train";
+      r.controller = "vision";
+      set_error(&r, *model_.object(s), c_.learning.error_threshold_deg);
+      st->records.push_back(r);
+    }
+  }
+
+  const RunModel& model_;
+  const ExperimentConfig& c_;
+  int fold_;
+  Progress* progress_;
+};
+
+}  // namespace
+
+RunModel::RunModel(const ExperimentConfig& config, size_t observation_budget_bytes)
+    : config_(config),
+      renderer_(config.render),
+      scenes_(plan_scenes(config)),
+      cache_(scenes_.size(), observation_budget_bytes) {
+  for (const std::string& name : config.scene.objects) {
+    objects_.push_back(mesh::resolve_object(name, config.scene.mesh_scale, config.scene.mesh_up[0],
+                                            "scene.objects"));
+    surfaces_.push_back(physics::build_object_surface(*objects_.back()));
+  }
+  setup_ = trial_setup(config);
+}
+
+void plan_observation_uses(const RunModel& model, const std::vector<Unit>& units) {
+  for (const Unit& u : units) {
+    if (u.kind != UnitKind::kTrain) {
+      model.expect_use(u.scene);
+      continue;
+    }
+    for (const Scene& s : model.scenes()) {
+      if (trains_on(model.config(), s, u.fold)) model.expect_use(s.index);
+    }
+  }
+}
+
+nlohmann::json train_state_json(const TrainState& st, const std::string& id) {
+  nlohmann::json j;
+  j["unit"] = id;
+  j["done"] = st.done;
+  j["records"] = nlohmann::json::array();
+  for (const auto& r : st.records) j["records"].push_back(trials_csv_row(r));
+  j["learner"] = st.model->learner().to_json();
+  return j;
+}
+
+bool load_train_state(const fs::path& file, const ExperimentConfig& c, TrainState* st) {
+  const std::optional<nlohmann::json> j = read_checkpoint(file);
+  if (!j) return false;
+  try {
+    st->done = j->at("done").get<int>();
+    st->records.clear();
+    for (const auto& row : j->at("records")) {
+      st->records.push_back(parse_trials_csv_row(row.get<std::string>(), file.string()));
+    }
+    st->model = std::make_unique<trial::LearnedModel>(
+        learning::Learner::from_json(j->at("learner"), c.learning, file.string()));
+  } catch (const nlohmann::json::exception& e) {
+    throw BadInput("--resume: " + file.string() + ": damaged checkpoint (" + e.what() + ")");
+  }
+  return true;
+}
+
+void run_training_unit(const RunModel& model, int fold, TrainState* st, const fs::path& checkpoint,
+                       int checkpoint_every, Progress* progress) {
+  TrainLoop(model, fold, progress).run(st, checkpoint, checkpoint_every);
+}
+
+int fallback_fingers(const std::vector<TrialRecord>& train) {
+  double sum[4] = {0, 0, 0, 0};
+  int n[4] = {0, 0, 0, 0};
+  for (const auto& r : train) {
+    if (r.mu0 && (r.fingers == 2 || r.fingers == 3)) {
+      sum[r.fingers] += *r.mu0;
+      n[r.fingers]++;
+    }
+  }
+  if (n[3] > 0 && (n[2] == 0 || sum[3] / n[3] < sum[2] / n[2])) return 3;
+  return 2;
+}
+
+TrialRecord run_test_unit(const RunModel& model, const Unit& u, const FoldModels& folds) {
+  const ExperimentConfig& c = model.config();
+  const Scene& s = model.scenes()[u.scene];
+  const std::shared_ptr<const trial::Observation> obs = model.observation(s.index);
+  const trial::TrialScene scene = model.trial_scene(s);
+  if (u.kind == UnitKind::kNative) {
+    TrialRecord r =
+        record_of(s, *obs, trial::run_native_trial(model.setup(), scene, *obs, u.fingers));
+    r.phase = "test";
+    r.controller = u.controller;
+    return r;
+  }
+  const trial::TrialResult t =
+      trial::run_test_trial(model.setup(), scene, *obs, *folds.models.at(u.fold), c.fingers.value,
+                            folds.fallback_fingers.at(u.fold));
+  TrialRecord r = record_of(s, *obs, t);
+  r.phase = "test";
+  r.controller = "vision";
+  set_error(&r, *model.object(s), c.learning.error_threshold_deg);
+  return r;
+}
+
+}  // namespace graspcue::app

@@ -1,0 +1,92 @@
+#pragma once
+// What runs an experiment's units (run_plan.h): the immutable run model (MuJoCo style:
+// configuration, objects and their simulated surfaces, renderer, scenes, the trial stages'
+// options) with the observations in flight, a training stream's event loop with its checkpoint
+// state, and the test and native grasps. Each trial goes through the pipeline of app/trial.
+#include <cstddef>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "app/lib/experiment_config.h"
+#include "app/lib/observation_cache.h"
+#include "app/lib/progress.h"
+#include "app/lib/records.h"
+#include "app/lib/run_plan.h"
+#include "app/lib/scene_plan.h"
+#include "app/trial/trial.h"
+#include "physics/object_surface.h"
+#include "render/renderer.h"
+
+namespace graspcue::app {
+
+// The immutable part of a run, plus the observations in flight (observation_cache.h).
+class RunModel {
+ public:
+  // Resolves every object (a bad mesh fails here) and builds its simulated surface once.
+  RunModel(const ExperimentConfig& config, size_t observation_budget_bytes);
+
+  const ExperimentConfig& config() const { return config_; }
+  const trial::TrialSetup& setup() const { return setup_; }
+  const std::vector<Scene>& scenes() const { return scenes_; }
+  const ObjectPtr& object(const Scene& s) const { return objects_[s.object_index]; }
+  trial::TrialScene trial_scene(const Scene& s) const {
+    return {static_cast<uint64_t>(config_.seed), s.index, object(s), s.pose,
+            surfaces_[s.object_index]};
+  }
+
+  // Thread-safe. Every use planned with expect_use() ends with done_with().
+  std::shared_ptr<const trial::Observation> observation(int scene) const {
+    return cache_.get(scene, [&] {
+      return trial::observe(renderer_, trial_scene(scenes_[scene]), config_.servo);
+    });
+  }
+  void expect_use(int scene) const { cache_.expect(scene); }
+  void done_with(int scene) const { cache_.release(scene); }
+
+ private:
+  ExperimentConfig config_;
+  render::Renderer renderer_;
+  std::vector<Scene> scenes_;
+  std::vector<ObjectPtr> objects_;
+  std::vector<std::shared_ptr<const physics::ObjectSurface>> surfaces_;  // by object index
+  trial::TrialSetup setup_;
+  mutable ObservationCache cache_;
+};
+
+// Plans the observation uses of `units`: a training unit uses each scene its stream learns from,
+// every other unit its one scene.
+void plan_observation_uses(const RunModel& model, const std::vector<Unit>& units);
+
+// A training stream's durable state (DIR/.state/train-foldK.json).
+struct TrainState {
+  int done = 0;  // training scenes finished
+  std::vector<TrialRecord> records;
+  std::unique_ptr<trial::LearnedModel> model;
+};
+
+nlohmann::json train_state_json(const TrainState& st, const std::string& id);
+// False when there is no checkpoint; BadInput naming the file when it is damaged.
+bool load_train_state(const std::filesystem::path& file, const ExperimentConfig& c, TrainState* st);
+
+// Runs (or continues) fold `fold`'s training stream, checkpointing every `checkpoint_every` scenes
+// and at the end.
+void run_training_unit(const RunModel& model, int fold, TrainState* st,
+                       const std::filesystem::path& checkpoint, int checkpoint_every,
+                       Progress* progress);
+
+// The trained models the vision tests use.
+struct FoldModels {
+  std::map<int, std::unique_ptr<trial::LearnedModel>> models;  // by fold
+  std::map<int, int> fallback_fingers;  // by fold: finger count with the lower mean training mu0
+};
+// The finger count whose training grasps had the lower mean mu0 (2 on a tie or without data).
+int fallback_fingers(const std::vector<TrialRecord>& train);
+
+// One vision test or native grasp.
+TrialRecord run_test_unit(const RunModel& model, const Unit& u, const FoldModels& folds);
+
+}  // namespace graspcue::app
