@@ -1,0 +1,142 @@
+// The dataset's output folder (docs/datasets.md): checks before any work, the lock, the
+// configuration identity, and the per-image done records that --resume trusts.
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "app/lib/config.h"
+#include "app/lib/dataset_parts.h"
+#include "app/version.h"
+#include "core/atomic_file.h"
+#include "core/errors.h"
+#include "core/sha256.h"
+
+namespace graspcue::app::dataset_parts {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::optional<std::string> read_if_exists(const fs::path& p) {
+  std::error_code ec;
+  if (!fs::is_regular_file(p, ec)) return std::nullopt;
+  try {
+    return read_file(p, "--out");
+  } catch (const BadInput&) {
+    return std::nullopt;
+  }
+}
+
+std::string record_path(const fs::path& out, int index) {
+  return (out / kStateDir / "done" / (dataset_image_stem(index) + ".json")).string();
+}
+
+}  // namespace
+
+std::string identity_of(ExperimentConfig config) {
+  config.render.threads = 0;
+  return sha256_hex(std::string("graspcue ") + kVersion + "\n" + config_to_toml(std::move(config)));
+}
+
+void prepare_out_dir(const fs::path& out) {
+  if (out.empty()) throw BadInput("--out: empty folder path");
+  std::error_code ec;
+  if (fs::exists(out, ec) && !fs::is_directory(out, ec)) {
+    throw BadInput("--out: " + out.string() + " exists and is not a folder");
+  }
+  fs::create_directories(out, ec);
+  if (ec || !fs::is_directory(out)) {
+    throw BadInput("--out: cannot create folder " + out.string() + ": " +
+                   (ec ? ec.message() : std::string("not a folder")));
+  }
+  if (::access(out.c_str(), W_OK | X_OK) != 0) {
+    throw BadInput("--out: folder " + out.string() + " is not writable");
+  }
+}
+
+// The dataset folder's lock (DIR/.graspcue/lock, run_store.h), held for the lifetime of the run.
+FolderLock lock_dataset(const fs::path& lock_path) {
+  return FolderLock(lock_path, "--out: " + lock_path.parent_path().parent_path().string() +
+                                   " is in use by another running graspcue dataset (lock " +
+                                   lock_path.string() + ")");
+}
+
+void check_identity(const fs::path& out, const std::string& identity) {
+  const fs::path state_file = out / kStateDir / "config.sha256";
+  if (auto old = read_if_exists(state_file)) {
+    std::string old_id = *old;
+    while (!old_id.empty() && (old_id.back() == '\n' || old_id.back() == ' ')) old_id.pop_back();
+    if (old_id != identity) {
+      throw BadInput("--out: " + out.string() +
+                     " holds a dataset of another configuration; choose another --out");
+    }
+    return;
+  }
+  // No state (e.g. copied without the hidden folder): the manifest tells.
+  if (auto text = read_if_exists(out / "manifest.json")) {
+    const json m = json::parse(*text, nullptr, false);
+    if (m.is_object() && m.value("kind", "") == kKind &&
+        m.value("config_identity_sha256", "") != identity) {
+      throw BadInput("--out: " + out.string() +
+                     " holds a dataset of another configuration; choose another --out");
+    }
+  }
+}
+
+// Temporary files of write_file_atomic (".NAME.tmp.XXXXXX") that a killed run left behind; safe to
+// remove while we hold the lock.
+void remove_stale_temporaries(const fs::path& out) {
+  for (const fs::path& dir : {out, out / "images", out / "depth", out / "masks", out / kStateDir,
+                              out / kStateDir / "done"}) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      const std::string name = e.path().filename().string();
+      if (name.size() > 12 && name[0] == '.' && name.find(".tmp.") == name.size() - 11) {
+        fs::remove(e.path(), ec);
+      }
+    }
+  }
+}
+
+std::optional<ImageRecord> load_record(const fs::path& out, int index,
+                                       const std::string& identity) {
+  const auto text = read_if_exists(record_path(out, index));
+  if (!text) return std::nullopt;
+  const json j = json::parse(*text, nullptr, false);
+  if (!j.is_object() || j.value("schema", 0) != kDatasetSchema ||
+      j.value("image_id", -1) != index || j.value("config_identity_sha256", "") != identity ||
+      !j.contains("label_row") || !j["label_row"].is_string() || !j.contains("files") ||
+      !j["files"].is_object() || !j.contains("annotation") ||
+      !(j["annotation"].is_null() || j["annotation"].is_object())) {
+    return std::nullopt;
+  }
+  ImageRecord r;
+  for (const auto& [rel, sha] : j["files"].items()) {
+    if (!sha.is_string()) return std::nullopt;
+    const auto bytes = read_if_exists(out / rel);
+    if (!bytes || sha256_hex(*bytes) != sha.get<std::string>()) return std::nullopt;
+    r.files.emplace_back(rel, sha.get<std::string>());
+  }
+  if (r.files.size() != 3) return std::nullopt;
+  r.label_row = j["label_row"].get<std::string>();
+  r.annotation = j["annotation"].is_null() ? std::string() : j["annotation"].dump();
+  r.done = true;
+  r.resumed = true;
+  return r;
+}
+
+void write_record(const fs::path& out, int index, const std::string& identity,
+                  const ImageRecord& rec) {
+  json r;
+  r["schema"] = kDatasetSchema;
+  r["image_id"] = index;
+  r["config_identity_sha256"] = identity;
+  r["label_row"] = rec.label_row;
+  r["annotation"] = rec.annotation.empty() ? json() : json::parse(rec.annotation);
+  json files = json::object();
+  for (const auto& [rel, sha] : rec.files) files[rel] = sha;
+  r["files"] = files;
+  write_file_atomic(record_path(out, index), r.dump() + "\n");
+}
+
+}  // namespace graspcue::app::dataset_parts

@@ -1,0 +1,78 @@
+#pragma once
+// The pieces of `graspcue dataset` (docs/datasets.md) shared by its files, not for other callers:
+// dataset_folder.cpp keeps the output folder and the per-image records, dataset_image.cpp makes
+// one image, dataset.cpp runs the scenes and assembles labels.csv, coco.json and the manifest.
+#include <chrono>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "app/lib/dataset.h"
+#include "app/lib/run_store.h"
+#include "app/lib/scene_plan.h"
+#include "app/trial/trial.h"
+#include "render/renderer.h"
+
+namespace graspcue::app::dataset_parts {
+
+inline constexpr const char* kStateDir = ".graspcue";
+inline constexpr const char* kKind = "graspcue-dataset";
+
+// What one image contributed: its labels.csv row, COCO annotation and files.
+struct ImageRecord {
+  bool done = false;
+  bool resumed = false;
+  std::string label_row;
+  std::string annotation;  // COCO annotation as JSON text; empty when the object is out of view
+  std::vector<std::pair<std::string, std::string>> files;  // relative path, sha256
+  int grasps = 0;
+  double render_seconds = 0, grasp_seconds = 0;
+};
+
+// What every image of a run shares.
+struct Context {
+  const DatasetRequest* request = nullptr;
+  std::string identity;
+  std::unique_ptr<render::Renderer> renderer;
+  std::vector<ObjectPtr> objects;                                       // by scene.object_index
+  std::vector<std::shared_ptr<const physics::ObjectSurface>> surfaces;  // by scene.object_index
+  std::vector<int> category_ids;                                        // by scene.object_index
+  std::vector<int> finger_counts;                                       // 2, 3 or both
+  trial::TrialSetup setup;
+};
+
+// ---- Text (fixed formatting, so equal values always print equally) ----------------------------
+
+std::string join_row(const std::vector<std::string>& fields);
+double seconds_since(std::chrono::steady_clock::time_point t0);
+
+// ---- The output folder and the per-image records (dataset_folder.cpp) --------------------------
+
+// What a dataset's bytes depend on: the program version and the resolved configuration without
+// the render thread count (which never changes an image).
+std::string identity_of(ExperimentConfig config);
+void prepare_out_dir(const std::filesystem::path& out);
+// The dataset folder's lock (DIR/.graspcue/lock, run_store.h), held for the lifetime of the run.
+FolderLock lock_dataset(const std::filesystem::path& lock_path);
+// Refuses a folder that holds (part of) a dataset of another configuration.
+void check_identity(const std::filesystem::path& out, const std::string& identity);
+// Temporary files of write_file_atomic (".NAME.tmp.XXXXXX") that a killed run left behind; safe to
+// remove while we hold the lock.
+void remove_stale_temporaries(const std::filesystem::path& out);
+// A record of an earlier run, trusted only if it parses, belongs to this configuration and every
+// file it names still hashes to the recorded value.
+std::optional<ImageRecord> load_record(const std::filesystem::path& out, int index,
+                                       const std::string& identity);
+// The done marker of image `index`, written last: its presence (with matching hashes) means the
+// triple is complete.
+void write_record(const std::filesystem::path& out, int index, const std::string& identity,
+                  const ImageRecord& rec);
+
+// ---- One image (dataset_image.cpp) ------------------------------------------------------------
+
+ImageRecord make_image(const Context& ctx, const Scene& scene);
+
+}  // namespace graspcue::app::dataset_parts
