@@ -1,0 +1,124 @@
+// The example images of report.html: a test scene re-rendered through the trial's observe and
+// perceive stages, with the recommending feature drawn where it matched.
+#include <array>
+#include <cctype>
+#include <cmath>
+
+#include "app/lib/report_parts.h"
+#include "app/trial/trial.h"
+#include "core/angles.h"
+#include "core/atomic_file.h"
+#include "mesh/mesh_loader.h"
+#include "render/renderer.h"
+#include "vision/features.h"
+#include "vision/planes.h"
+
+namespace graspcue::app::report_parts {
+namespace fs = std::filesystem;
+
+namespace {
+
+// Draws a filled disc / a line into an RGB image (clipped).
+void put(Image8& img, int x, int y, const std::array<uint8_t, 3>& c) {
+  if (x < 0 || y < 0 || x >= img.width || y >= img.height) return;
+  for (int k = 0; k < 3; ++k) img.at(x, y, k) = c[k];
+}
+void disc(Image8& img, double cx, double cy, double r, const std::array<uint8_t, 3>& c) {
+  for (int y = static_cast<int>(cy - r); y <= static_cast<int>(cy + r) + 1; ++y) {
+    for (int x = static_cast<int>(cx - r); x <= static_cast<int>(cx + r) + 1; ++x) {
+      if ((x - cx) * (x - cx) + (y - cy) * (y - cy) <= r * r) put(img, x, y, c);
+    }
+  }
+}
+void line(Image8& img, double x0, double y0, double x1, double y1,
+          const std::array<uint8_t, 3>& c) {
+  const int n = static_cast<int>(std::ceil(std::hypot(x1 - x0, y1 - y0) * 2)) + 1;
+  for (int i = 0; i <= n; ++i) {
+    const double t = static_cast<double>(i) / n;
+    put(img, static_cast<int>(std::lround(x0 + t * (x1 - x0))),
+        static_cast<int>(std::lround(y0 + t * (y1 - y0))), c);
+  }
+}
+
+// The first evaluated vision grasp of `object` that followed a recommendation, re-rendered with
+// the recommending feature drawn where it matched: its first primitive (yellow disc), its
+// orientation theta_f (yellow line; image angles have y up), its other parts (cyan), and the
+// recommended thumb direction from the feature (red). Returns false when there is none.
+bool example_image(const ExperimentConfig& config, const std::vector<TrialRecord>& records,
+                   const std::map<int, nlohmann::json>& models, const std::string& object,
+                   Image8* out, std::string* caption) {
+  for (const auto& r : records) {
+    if (!is_evaluated(config, r) || r.object != object || !r.recommended_orientation_deg ||
+        r.feature_id < 0)
+      continue;
+    auto mit = models.find(r.fold);
+    if (mit == models.end()) continue;
+    const nlohmann::json* def = nullptr;
+    for (const auto& m : mit->second["models"]) {
+      if (m["fingers"].get<int>() != r.fingers) continue;
+      for (const auto& f : m["features"]) {
+        if (f["id"].get<int>() == r.feature_id) def = &f["definition"];
+      }
+    }
+    if (!def) continue;
+    const vision::Feature feature = vision::Feature::from_json(*def);
+    const ObjectPtr obj = mesh::resolve_object(object, config.scene.mesh_scale,
+                                               config.scene.mesh_up[0], "scene.objects");
+    const render::Renderer renderer(config.render);
+    Pose2D pose{r.object_x_m, r.object_y_m, r.object_yaw_deg};
+    const trial::TrialScene scene{static_cast<uint64_t>(config.seed), r.trial, obj, pose, nullptr};
+    const trial::Observation obs = trial::observe(renderer, scene, config.servo);
+    const vision::ImagePlanes planes = trial::perceive(obs, config.vision);
+    const vision::Match m = vision::evaluate(feature, planes, config.vision);
+    if (!m.found) continue;
+    *out = obs.rgb;
+    const double th = deg_to_rad(m.orientation_deg);
+    for (size_t j = 1; j < feature.parts.size(); ++j) {
+      const auto& part = feature.parts[j];
+      const double a = th + deg_to_rad(part.phi_deg);
+      const double px = m.x + part.d_px * std::cos(a), py = m.y - part.d_px * std::sin(a);
+      line(*out, m.x, m.y, px, py, {0, 200, 255});
+      disc(*out, px, py, 2.5, {0, 200, 255});
+    }
+    line(*out, m.x, m.y, m.x + 22 * std::cos(th), m.y - 22 * std::sin(th), {255, 230, 0});
+    const double hand = deg_to_rad(*r.recommended_orientation_deg);
+    line(*out, m.x, m.y, m.x + 30 * std::cos(hand), m.y - 30 * std::sin(hand), {255, 40, 40});
+    disc(*out, m.x, m.y, 3.5, {255, 230, 0});
+    *caption = "Test scene " + std::to_string(r.trial) + " (" + object + ", yaw " +
+               fmt(r.object_yaw_deg, 1) + " deg, " + std::to_string(r.fingers) +
+               " fingers): feature " + std::to_string(r.feature_id) + " of order " +
+               std::to_string(feature.order()) + " matched with strength " + fmt(m.strength, 3) +
+               " at orientation " + fmt(m.orientation_deg, 1) +
+               " deg (yellow; other parts cyan); the red line is the "
+               "recommended thumb direction, " +
+               fmt(*r.recommended_orientation_deg, 1) + " deg; the grasp ended at " +
+               fmt(r.final_orientation_deg, 1) + " deg.";
+    return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+std::vector<Plot> write_examples(const fs::path& plots, const ExperimentConfig& config,
+                                 const std::vector<TrialRecord>& records,
+                                 const std::map<int, nlohmann::json>& models,
+                                 std::vector<std::string>& written) {
+  std::vector<Plot> examples;
+  for (const std::string& obj : config.scene.objects) {
+    Image8 img;
+    std::string caption;
+    if (!example_image(config, records, models, obj, &img, &caption)) continue;
+    std::string tag = obj;
+    for (char& ch : tag) {
+      if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+    }
+    const std::string name = "example_" + tag + ".png";
+    write_file_atomic(plots / name, encode_png(img));
+    written.push_back("plots/" + name);
+    examples.push_back({name, "Example: " + obj, caption});
+  }
+  return examples;
+}
+
+}  // namespace graspcue::app::report_parts
