@@ -1,62 +1,33 @@
 #include "app/lib/config.h"
 
+// Reading the experiment configuration: the TOML file, then each --set, applied to the fields of
+// the visit() metadata with "did you mean" for unknown keys. The checks are in
+// config_validate.cpp, the TOML writing in config_write.cpp.
+
 #include <toml++/toml.h>
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <map>
-#include <set>
 #include <sstream>
 
+#include "app/lib/config_parts.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
 
 namespace graspcue::app {
+using namespace config_parts;
+
+namespace config_parts {
+
+std::vector<FieldInfo> collect(ExperimentConfig& config) {
+  FieldCollector c;
+  config.visit(c);
+  return std::move(c.fields());
+}
+
+}  // namespace config_parts
+
 namespace {
-
-std::string format_double(double x) {
-  if (std::isnan(x)) return "nan";
-  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
-  char buf[64];
-  for (int prec = 1; prec <= 17; ++prec) {
-    std::snprintf(buf, sizeof buf, "%.*g", prec, x);
-    if (std::strtod(buf, nullptr) == x) break;
-  }
-  std::string s = buf;
-  if (s.find_first_of(".en") == std::string::npos) s += ".0";
-  return s;
-}
-
-std::string quote(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char b[8];
-          std::snprintf(b, sizeof b, "\\u%04x", c);
-          out += b;
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out + "\"";
-}
 
 std::string node_type_name(const toml::node& n) {
   switch (n.type()) {
@@ -83,18 +54,6 @@ std::string node_type_name(const toml::node& n) {
   }
 }
 
-std::string join(const std::vector<std::string>& v, const char* sep = ", ") {
-  std::string out;
-  for (const auto& s : v) out += (out.empty() ? "" : sep) + s;
-  return out;
-}
-
-std::vector<FieldInfo> collect(ExperimentConfig& config) {
-  FieldCollector c;
-  config.visit(c);
-  return std::move(c.fields());
-}
-
 std::string suggestion(const std::string& key, const std::vector<FieldInfo>& fields) {
   std::string best;
   size_t best_d = SIZE_MAX;
@@ -118,25 +77,62 @@ std::string suggestion(const std::string& key, const std::vector<FieldInfo>& fie
   return "";
 }
 
-[[noreturn]] void bad(const std::string& origin, const std::string& key, const std::string& what) {
-  throw BadInput(origin + ": key '" + key + "' " + what);
+// The strings of a TOML array (at least f.min_size of them); with `check_each`, each is checked
+// against the field's choices as it is read.
+std::vector<std::string> string_list(const FieldInfo& f, const toml::node& n,
+                                     const std::string& origin, bool check_each) {
+  auto a = n.as_array();
+  if (!a) bad(origin, f.key, "must be an array of strings, got " + node_type_name(n));
+  std::vector<std::string> out;
+  for (const auto& e : *a) {
+    auto s = e.as_string();
+    if (!s) bad(origin, f.key, "must contain only strings, found " + node_type_name(e));
+    if (check_each) check_choice(origin, f, s->get());
+    out.push_back(s->get());
+  }
+  if (out.size() < f.min_size) {
+    bad(origin, f.key, "needs at least " + std::to_string(f.min_size) + " element(s)");
+  }
+  return out;
 }
 
-void check_range(const std::string& origin, const FieldInfo& f, double v, const std::string& text) {
-  if (v < f.lo || v > f.hi) {
-    std::string lo = std::holds_alternative<double*>(f.ref) ? format_double(f.lo)
-                                                            : std::to_string(int64_t(f.lo));
-    std::string hi = std::holds_alternative<double*>(f.ref) ? format_double(f.hi)
-                                                            : std::to_string(int64_t(f.hi));
-    bad(origin, f.key, "= " + text + " is out of range [" + lo + ", " + hi + "]");
+double number_value(const FieldInfo& f, const toml::node& n, const std::string& origin) {
+  double v;
+  if (auto fp = n.as_floating_point()) {
+    v = fp->get();
+  } else if (auto i = n.as_integer()) {
+    v = static_cast<double>(i->get());
+  } else {
+    bad(origin, f.key, "must be a number, got " + node_type_name(n));
   }
+  if (!std::isfinite(v)) bad(origin, f.key, "must be finite, got " + format_double(v));
+  check_range(origin, f, v, format_double(v));
+  return v;
 }
 
-void check_choice(const std::string& origin, const FieldInfo& f, const std::string& v) {
-  if (f.choices.empty()) return;
-  if (std::find(f.choices.begin(), f.choices.end(), v) == f.choices.end()) {
-    bad(origin, f.key, "= \"" + v + "\" is not one of: " + join(f.choices));
+// 2, 3 (as integers or strings) or "choose" (value 0).
+int finger_value(const FieldInfo& f, const toml::node& n, const std::string& origin) {
+  if (auto i = n.as_integer()) {
+    if (i->get() != 2 && i->get() != 3) {
+      bad(origin, f.key, "= " + std::to_string(i->get()) + " must be 2, 3 or \"choose\"");
+    }
+    return static_cast<int>(i->get());
   }
+  if (auto s = n.as_string()) {
+    if (s->get() == "choose") return 0;
+    if (s->get() == "2" || s->get() == "3") return s->get()[0] - '0';
+    bad(origin, f.key, "= \"" + s->get() + "\" must be 2, 3 or \"choose\"");
+  }
+  bad(origin, f.key, "must be 2, 3 or \"choose\", got " + node_type_name(n));
+}
+
+// The names of an enum field: one string, or an array of them for a list.
+std::vector<std::string> enum_names(const FieldInfo& f, const EnumRef& r, const toml::node& n,
+                                    const std::string& origin) {
+  if (r.list) return string_list(f, n, origin, false);
+  auto s = n.as_string();
+  if (!s) bad(origin, f.key, "must be a string, got " + node_type_name(n));
+  return {s->get()};
 }
 
 // Applies one TOML value to one field; throws BadInput naming the origin and key.
@@ -145,17 +141,7 @@ void apply(const FieldInfo& f, const toml::node& n, const std::string& origin) {
       [&](auto* p) {
         using T = std::remove_pointer_t<decltype(p)>;
         if constexpr (std::is_same_v<T, double>) {
-          double v;
-          if (auto fp = n.as_floating_point()) {
-            v = fp->get();
-          } else if (auto i = n.as_integer()) {
-            v = static_cast<double>(i->get());
-          } else {
-            bad(origin, f.key, "must be a number, got " + node_type_name(n));
-          }
-          if (!std::isfinite(v)) bad(origin, f.key, "must be finite, got " + format_double(v));
-          check_range(origin, f, v, format_double(v));
-          *p = v;
+          *p = number_value(f, n, origin);
         } else if constexpr (std::is_same_v<T, int> || std::is_same_v<T, int64_t>) {
           auto i = n.as_integer();
           if (!i) bad(origin, f.key, "must be an integer, got " + node_type_name(n));
@@ -172,54 +158,11 @@ void apply(const FieldInfo& f, const toml::node& n, const std::string& origin) {
           check_choice(origin, f, s->get());
           *p = s->get();
         } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
-          auto a = n.as_array();
-          if (!a) bad(origin, f.key, "must be an array of strings, got " + node_type_name(n));
-          std::vector<std::string> out;
-          for (const auto& e : *a) {
-            auto s = e.as_string();
-            if (!s) bad(origin, f.key, "must contain only strings, found " + node_type_name(e));
-            check_choice(origin, f, s->get());
-            out.push_back(s->get());
-          }
-          if (out.size() < f.min_size) {
-            bad(origin, f.key, "needs at least " + std::to_string(f.min_size) + " element(s)");
-          }
-          *p = std::move(out);
+          *p = string_list(f, n, origin, true);
         } else if constexpr (std::is_same_v<T, FingerSetting>) {
-          if (auto i = n.as_integer()) {
-            if (i->get() != 2 && i->get() != 3) {
-              bad(origin, f.key, "= " + std::to_string(i->get()) + " must be 2, 3 or \"choose\"");
-            }
-            p->value = static_cast<int>(i->get());
-          } else if (auto s = n.as_string()) {
-            if (s->get() == "choose") {
-              p->value = 0;
-            } else if (s->get() == "2" || s->get() == "3") {
-              p->value = s->get()[0] - '0';
-            } else {
-              bad(origin, f.key, "= \"" + s->get() + "\" must be 2, 3 or \"choose\"");
-            }
-          } else {
-            bad(origin, f.key, "must be 2, 3 or \"choose\", got " + node_type_name(n));
-          }
+          p->value = finger_value(f, n, origin);
         } else if constexpr (std::is_same_v<T, EnumRef>) {
-          std::vector<std::string> names;
-          if (!p->list) {
-            auto s = n.as_string();
-            if (!s) bad(origin, f.key, "must be a string, got " + node_type_name(n));
-            names.push_back(s->get());
-          } else {
-            auto a = n.as_array();
-            if (!a) bad(origin, f.key, "must be an array of strings, got " + node_type_name(n));
-            for (const auto& e : *a) {
-              auto s = e.as_string();
-              if (!s) bad(origin, f.key, "must contain only strings, found " + node_type_name(e));
-              names.push_back(s->get());
-            }
-            if (names.size() < f.min_size) {
-              bad(origin, f.key, "needs at least " + std::to_string(f.min_size) + " element(s)");
-            }
-          }
+          const std::vector<std::string> names = enum_names(f, *p, n, origin);
           for (const auto& name : names) check_choice(origin, f, name);
           p->set(names);
         }
@@ -277,6 +220,31 @@ std::string parse_error_text(const toml::parse_error& e, const std::string& orig
   return ss.str();
 }
 
+// Applies one --set KEY=VALUE (VALUE a TOML value).
+void apply_set(const std::string& set, const std::vector<FieldInfo>& fields) {
+  const auto eq = set.find('=');
+  if (eq == std::string::npos) {
+    throw BadInput("--set '" + set + "': expected KEY=VALUE (VALUE a TOML value)");
+  }
+  const std::string key = trim(set.substr(0, eq));
+  const std::string value = trim(set.substr(eq + 1));
+  if (key.empty()) throw BadInput("--set '" + set + "': empty key");
+  const FieldInfo* f = find_field(fields, key);
+  if (!f) throw BadInput("--set " + key + ": unknown key '" + key + "'" + suggestion(key, fields));
+  if (value.empty()) throw BadInput("--set " + key + ": empty value");
+  toml::table t;
+  try {
+    t = toml::parse("v = " + value, "--set " + key);
+  } catch (const toml::parse_error& e) {
+    throw BadInput("--set " + key + ": '" + value + "' is not a TOML value (" +
+                   std::string(e.description()) + "; strings need quotes: 'KEY=\"text\"')");
+  }
+  if (t.size() != 1 || !t.get("v")) {
+    throw BadInput("--set " + key + ": '" + value + "' is not a single TOML value");
+  }
+  apply(*f, *t.get("v"), "--set");
+}
+
 }  // namespace
 
 size_t edit_distance(const std::string& a, const std::string& b) {
@@ -292,32 +260,6 @@ size_t edit_distance(const std::string& a, const std::string& b) {
   return prev[b.size()];
 }
 
-bool ExperimentConfig::IsValid(std::string* error) const {
-  if (!check_ranges(*this, "", error) || !render.IsValid(error) || !grasp.IsValid(error) ||
-      !servo.IsValid(error) || !vision.IsValid(error) || !learning.IsValid(error)) {
-    return false;
-  }
-  auto fail = [&](const std::string& what) {
-    if (error) *error = what;
-    return false;
-  };
-  const auto& ctrls = compare.controllers;
-  for (size_t i = 0; i < ctrls.size(); ++i) {
-    for (size_t j = 0; j < i; ++j) {
-      if (ctrls[i] == ctrls[j]) {
-        return fail("compare.controllers: \"" + to_string(ctrls[i]) + "\" is listed twice");
-      }
-    }
-  }
-  // A native run grasps with the native controllers only: without one it would run nothing.
-  if (kind == ExperimentKind::kNative && std::find_if(ctrls.begin(), ctrls.end(), [](Controller c) {
-                                           return c != Controller::kVision;
-                                         }) == ctrls.end()) {
-    return fail("compare.controllers: kind = \"native\" needs native2 or native3 in the list");
-  }
-  return true;
-}
-
 ExperimentConfig resolve_config(const ConfigSource& source) {
   ExperimentConfig config;
   const std::vector<FieldInfo> fields = collect(config);
@@ -330,30 +272,7 @@ ExperimentConfig resolve_config(const ConfigSource& source) {
     }
     apply_table(table, "", fields, source.origin);
   }
-  for (const std::string& set : source.sets) {
-    const auto eq = set.find('=');
-    if (eq == std::string::npos) {
-      throw BadInput("--set '" + set + "': expected KEY=VALUE (VALUE a TOML value)");
-    }
-    const std::string key = trim(set.substr(0, eq));
-    const std::string value = trim(set.substr(eq + 1));
-    if (key.empty()) throw BadInput("--set '" + set + "': empty key");
-    const FieldInfo* f = find_field(fields, key);
-    if (!f)
-      throw BadInput("--set " + key + ": unknown key '" + key + "'" + suggestion(key, fields));
-    if (value.empty()) throw BadInput("--set " + key + ": empty value");
-    toml::table t;
-    try {
-      t = toml::parse("v = " + value, "--set " + key);
-    } catch (const toml::parse_error& e) {
-      throw BadInput("--set " + key + ": '" + value + "' is not a TOML value (" +
-                     std::string(e.description()) + "; strings need quotes: 'KEY=\"text\"')");
-    }
-    if (t.size() != 1 || !t.get("v")) {
-      throw BadInput("--set " + key + ": '" + value + "' is not a single TOML value");
-    }
-    apply(*f, *t.get("v"), "--set");
-  }
+  for (const std::string& set : source.sets) apply_set(set, fields);
   // Each key is in range by now; what is left are the rules between keys (docs/configuration.md,
   // "Validation").
   std::string error;
@@ -378,105 +297,6 @@ ConfigSource make_config_source(const std::string& config_path,
     src.origin = config_path;
   }
   return src;
-}
-
-std::string toml_value_text(const FieldInfo& f) {
-  return std::visit(
-      [&](auto* p) -> std::string {
-        using T = std::remove_pointer_t<decltype(p)>;
-        if constexpr (std::is_same_v<T, double>) {
-          return format_double(*p);
-        } else if constexpr (std::is_same_v<T, int> || std::is_same_v<T, int64_t>) {
-          return std::to_string(*p);
-        } else if constexpr (std::is_same_v<T, bool>) {
-          return *p ? "true" : "false";
-        } else if constexpr (std::is_same_v<T, std::string>) {
-          return quote(*p);
-        } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
-          std::string out = "[";
-          for (size_t i = 0; i < p->size(); ++i) out += (i ? ", " : "") + quote((*p)[i]);
-          return out + "]";
-        } else if constexpr (std::is_same_v<T, FingerSetting>) {
-          return p->choose() ? std::string("\"choose\"") : std::to_string(p->value);
-        } else {
-          const std::vector<std::string> names = p->get();
-          if (!p->list) return quote(names.at(0));
-          std::string out = "[";
-          for (size_t i = 0; i < names.size(); ++i) out += (i ? ", " : "") + quote(names[i]);
-          return out + "]";
-        }
-      },
-      f.ref);
-}
-
-std::string field_type_name(const FieldInfo& f) {
-  return std::visit(
-      [](auto* p) -> std::string {
-        using T = std::remove_pointer_t<decltype(p)>;
-        if constexpr (std::is_same_v<T, double>) {
-          return "float";
-        } else if constexpr (std::is_same_v<T, int> || std::is_same_v<T, int64_t>) {
-          return "integer";
-        } else if constexpr (std::is_same_v<T, bool>) {
-          return "boolean";
-        } else if constexpr (std::is_same_v<T, std::string>) {
-          return "string";
-        } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
-          return "array of strings";
-        } else if constexpr (std::is_same_v<T, FingerSetting>) {
-          return "2, 3 or \"choose\"";
-        } else {
-          return p->list ? "array of strings" : "string";
-        }
-      },
-      f.ref);
-}
-
-std::string field_range_text(const FieldInfo& f) {
-  if (std::holds_alternative<double*>(f.ref)) {
-    return format_double(f.lo) + " .. " + format_double(f.hi);
-  }
-  if (std::holds_alternative<int*>(f.ref) || std::holds_alternative<int64_t*>(f.ref)) {
-    return std::to_string(int64_t(f.lo)) + " .. " + std::to_string(int64_t(f.hi));
-  }
-  if (!f.choices.empty()) return "one of: " + join(f.choices);
-  return "";
-}
-
-std::string config_to_toml(ExperimentConfig config) {
-  std::vector<FieldInfo> fields = collect(config);
-  // Sections in order of first appearance; a section fed by several structs stays one table.
-  std::vector<std::string> order;
-  std::map<std::string, std::string> body;
-  for (const auto& f : fields) {
-    const auto dot = f.key.rfind('.');
-    const std::string section = dot == std::string::npos ? "" : f.key.substr(0, dot);
-    const std::string leaf = dot == std::string::npos ? f.key : f.key.substr(dot + 1);
-    if (!body.count(section)) order.push_back(section);
-    body[section] += leaf + " = " + toml_value_text(f) + "\n";
-  }
-  std::ostringstream out;
-  out << "# graspcue configuration (fully resolved: defaults, then the file, then --set)\n";
-  // Top-level keys must come before the first table header.
-  if (body.count("")) out << body[""];
-  for (const auto& section : order) {
-    if (section.empty()) continue;
-    out << "\n[" << section << "]\n" << body[section];
-  }
-  return out.str();
-}
-
-std::string config_reference_markdown() {
-  ExperimentConfig config;
-  std::vector<FieldInfo> fields = collect(config);
-  std::ostringstream out;
-  out << "| key | type | default | range | meaning |\n|---|---|---|---|---|\n";
-  for (const auto& f : fields) {
-    std::string def = toml_value_text(f);
-    out << "| `" << f.key << "` | " << field_type_name(f) << " | `" << def << "` | "
-        << field_range_text(f) << " | " << f.doc << " |\n";
-  }
-  return out.str();
 }
 
 }  // namespace graspcue::app

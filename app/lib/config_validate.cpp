@@ -1,0 +1,63 @@
+// Validation of the experiment configuration (docs/configuration.md, "Validation"): the range
+// and choice of one key, and the rules between keys (ExperimentConfig::IsValid).
+#include <algorithm>
+#include <string>
+
+#include "app/lib/config.h"
+#include "app/lib/config_parts.h"
+#include "core/errors.h"
+
+namespace graspcue::app {
+
+namespace config_parts {
+
+[[noreturn]] void bad(const std::string& origin, const std::string& key, const std::string& what) {
+  throw BadInput(origin + ": key '" + key + "' " + what);
+}
+
+void check_range(const std::string& origin, const FieldInfo& f, double v, const std::string& text) {
+  if (v < f.lo || v > f.hi) {
+    std::string lo = std::holds_alternative<double*>(f.ref) ? format_double(f.lo)
+                                                            : std::to_string(int64_t(f.lo));
+    std::string hi = std::holds_alternative<double*>(f.ref) ? format_double(f.hi)
+                                                            : std::to_string(int64_t(f.hi));
+    bad(origin, f.key, "= " + text + " is out of range [" + lo + ", " + hi + "]");
+  }
+}
+
+void check_choice(const std::string& origin, const FieldInfo& f, const std::string& v) {
+  if (f.choices.empty()) return;
+  if (std::find(f.choices.begin(), f.choices.end(), v) == f.choices.end()) {
+    bad(origin, f.key, "= \"" + v + "\" is not one of: " + join(f.choices));
+  }
+}
+
+}  // namespace config_parts
+
+bool ExperimentConfig::IsValid(std::string* error) const {
+  if (!check_ranges(*this, "", error) || !render.IsValid(error) || !grasp.IsValid(error) ||
+      !servo.IsValid(error) || !vision.IsValid(error) || !learning.IsValid(error)) {
+    return false;
+  }
+  auto fail = [&](const std::string& what) {
+    if (error) *error = what;
+    return false;
+  };
+  const auto& ctrls = compare.controllers;
+  for (size_t i = 0; i < ctrls.size(); ++i) {
+    for (size_t j = 0; j < i; ++j) {
+      if (ctrls[i] == ctrls[j]) {
+        return fail("compare.controllers: \"" + to_string(ctrls[i]) + "\" is listed twice");
+      }
+    }
+  }
+  // A native run grasps with the native controllers only: without one it would run nothing.
+  if (kind == ExperimentKind::kNative && std::find_if(ctrls.begin(), ctrls.end(), [](Controller c) {
+                                           return c != Controller::kVision;
+                                         }) == ctrls.end()) {
+    return fail("compare.controllers: kind = \"native\" needs native2 or native3 in the list");
+  }
+  return true;
+}
+
+}  // namespace graspcue::app
