@@ -45,6 +45,67 @@ void parse_pixel(const std::string& text, int* x, int* y) {
   *y = parse_int(text.substr(comma + 1));
 }
 
+// The feature of a --match file.
+vision::Feature read_feature(const std::string& path) {
+  const std::string text = read_file(path, "--match");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw BadInput("--match: " + path + ": not valid JSON (" + e.what() + ")");
+  }
+  try {
+    return vision::Feature::from_json(j);
+  } catch (const BadInput& e) {
+    throw BadInput("--match: " + path + ": " + e.what());
+  }
+}
+
+// --at: the primitive response at pixel (x, y), with a warning when the pixel is not salient.
+nlohmann::json response_json(const vision::ImagePlanes& planes, int x, int y,
+                             vision::PrimitiveKind kind) {
+  nlohmann::json out;
+  double theta = 0;
+  const std::vector<float> v = vision::response_at(planes, x, y, kind, &theta);
+  nlohmann::json vec = nlohmann::json::array();
+  for (float f : v) vec.push_back(static_cast<double>(f));
+  out = {{"kind", vision::kind_name(kind)}, {"vector", vec}, {"orientation_deg", theta}};
+  // Matching scans salient pixels only: a feature taken elsewhere does not reach strength 1
+  // on this image. Not bad input (exit 0), but worth a line naming where to take it instead.
+  const bool salient = planes.is_salient(y * planes.width() + x);
+  const auto nearest = vision::nearest_salient(planes, x, y);
+  out["salient"] = salient;
+  out["nearest_salient"] =
+      nearest ? nlohmann::json::array({nearest->first, nearest->second}) : nlohmann::json(nullptr);
+  if (!salient) {
+    const std::string pixel = "(" + std::to_string(x) + ", " + std::to_string(y) + ")";
+    std::cerr << "features: warning: pixel " << pixel
+              << " is not salient: matching scans salient pixels only, so a feature taken "
+                 "there does not reach strength 1 on this image; "
+              << (nearest ? "the nearest salient pixel is (" + std::to_string(nearest->first) +
+                                ", " + std::to_string(nearest->second) + ")"
+                          : std::string("the image has no salient pixel"))
+              << "\n";
+  }
+  return out;
+}
+
+// --match: the feature's best match on the image.
+nlohmann::json match_json(const vision::Feature& feature, const vision::ImagePlanes& planes,
+                          const vision::VisionOptions& options) {
+  nlohmann::json out;
+  const vision::Match m = vision::evaluate(feature, planes, options);
+  out["strength"] = m.strength;
+  if (m.found) {
+    out["location"] = {static_cast<int>(m.x), static_cast<int>(m.y)};
+    out["orientation_deg"] = m.orientation_deg;
+  } else {  // nothing to evaluate (no salient pixel): no location, no orientation
+    out["location"] = nullptr;
+    out["orientation_deg"] = nullptr;
+  }
+  return out;
+}
+
 void add_features(CLI::App& root) {
   auto* sub = root.add_subcommand(
       "features",
@@ -70,18 +131,7 @@ void add_features(CLI::App& root) {
     } else {
       if (!opts->kind.empty())
         throw BadInput("--kind: only applies to --at (a feature file names its kinds)");
-      const std::string text = read_file(opts->match, "--match");
-      nlohmann::json j;
-      try {
-        j = nlohmann::json::parse(text);
-      } catch (const nlohmann::json::exception& e) {
-        throw BadInput("--match: " + opts->match + ": not valid JSON (" + e.what() + ")");
-      }
-      try {
-        feature = vision::Feature::from_json(j);
-      } catch (const BadInput& e) {
-        throw BadInput("--match: " + opts->match + ": " + e.what());
-      }
+      feature = read_feature(opts->match);
     }
     const Image8 image = read_image8(opts->image, "--image", 1);
     const vision::VisionOptions options;
@@ -91,41 +141,8 @@ void add_features(CLI::App& root) {
                      std::to_string(image.height) + " image " + opts->image);
     }
     const vision::ImagePlanes planes = vision::compute_planes(to_grey(image), options);
-    nlohmann::json out;
-    if (at) {
-      double theta = 0;
-      const std::vector<float> v = vision::response_at(planes, x, y, kind, &theta);
-      nlohmann::json vec = nlohmann::json::array();
-      for (float f : v) vec.push_back(static_cast<double>(f));
-      out = {{"kind", vision::kind_name(kind)}, {"vector", vec}, {"orientation_deg", theta}};
-      // Matching scans salient pixels only: a feature taken elsewhere does not reach strength 1
-      // on this image. Not bad input (exit 0), but worth a line naming where to take it instead.
-      const bool salient = planes.is_salient(y * planes.width() + x);
-      const auto nearest = vision::nearest_salient(planes, x, y);
-      out["salient"] = salient;
-      out["nearest_salient"] = nearest ? nlohmann::json::array({nearest->first, nearest->second})
-                                       : nlohmann::json(nullptr);
-      if (!salient) {
-        const std::string pixel = "(" + std::to_string(x) + ", " + std::to_string(y) + ")";
-        std::cerr << "features: warning: pixel " << pixel
-                  << " is not salient: matching scans salient pixels only, so a feature taken "
-                     "there does not reach strength 1 on this image; "
-                  << (nearest ? "the nearest salient pixel is (" + std::to_string(nearest->first) +
-                                    ", " + std::to_string(nearest->second) + ")"
-                              : std::string("the image has no salient pixel"))
-                  << "\n";
-      }
-    } else {
-      const vision::Match m = vision::evaluate(feature, planes, options);
-      out["strength"] = m.strength;
-      if (m.found) {
-        out["location"] = {static_cast<int>(m.x), static_cast<int>(m.y)};
-        out["orientation_deg"] = m.orientation_deg;
-      } else {  // nothing to evaluate (no salient pixel): no location, no orientation
-        out["location"] = nullptr;
-        out["orientation_deg"] = nullptr;
-      }
-    }
+    const nlohmann::json out =
+        at ? response_json(planes, x, y, kind) : match_json(feature, planes, options);
     emit_result(out, opts->json);
   });
 }
