@@ -7,10 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <map>
-#include <mutex>
 #include <numeric>
-#include <tuple>
 
 #include "core/errors.h"
 #include "mesh/import_child.h"
@@ -175,25 +172,7 @@ ObjectPtr resolve_object(const std::string& name_or_path, double scale, char up,
     throw BadInput(flag + ": " + name_or_path + ": cannot read it: " + strerror(err) +
                    " (and it is not a built-in object)");
   }
-  using Key = std::tuple<std::string, double, char, int64_t, int64_t, int64_t>;
-  const Key key{name_or_path,
-                scale,
-                up,
-                static_cast<int64_t>(st.st_size),
-                static_cast<int64_t>(st.st_mtim.tv_sec),
-                static_cast<int64_t>(st.st_mtim.tv_nsec)};
-  static std::mutex cache_mutex;
-  static std::map<Key, ObjectPtr> cache;
-  {
-    std::lock_guard<std::mutex> lock(cache_mutex);
-    auto it = cache.find(key);
-    if (it != cache.end()) return it->second;
-  }
-  ObjectPtr obj = load_mesh_object(name_or_path, scale, up, MeshLimits{}, flag);
-  std::lock_guard<std::mutex> lock(cache_mutex);
-  if (cache.size() >= 64) cache.clear();
-  cache.emplace(key, obj);
-  return obj;
+  return load_mesh_object(name_or_path, scale, up, MeshLimits{}, flag);
 }
 
 }  // namespace graspcue::mesh

@@ -45,9 +45,8 @@ ObjectPtr load_mesh_object(const std::string& path, double scale, char up,
 
 // Built-in name or mesh path: the one entry point every command uses for --object and
 // scene.objects. scale and up apply to mesh files only (built-ins have fixed sizes) but are
-// validated either way (BadInput naming --scale / --up). Meshes are cached per (path, scale, up,
-// file size and modification time), so experiments that resolve the same object per trial import it
-// once.
+// validated either way (BadInput naming --scale / --up). Nothing is cached: a mesh is imported on
+// every call, so callers resolve each object once per run and keep it (the run's assets).
 ObjectPtr resolve_object(const std::string& name_or_path, double scale = 1.0, char up = 'z',
                          const std::string& flag = "--object");
 

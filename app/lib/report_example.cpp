@@ -3,6 +3,7 @@
 #include <array>
 #include <cctype>
 #include <cmath>
+#include <memory>
 
 #include "app/lib/report_parts.h"
 #include "app/trial/trial.h"
@@ -47,6 +48,9 @@ void line(Image8& img, double x0, double y0, double x1, double y1,
 bool example_image(const ExperimentConfig& config, const std::vector<TrialRecord>& records,
                    const std::map<int, nlohmann::json>& models, const std::string& object,
                    Image8* out, std::string* caption) {
+  // Made on first need, once per call: the object (a mesh is imported only then) and the camera.
+  ObjectPtr obj;
+  std::unique_ptr<render::Renderer> renderer;
   for (const auto& r : records) {
     if (!is_evaluated(config, r) || r.object != object || !r.recommended_orientation_deg ||
         r.feature_id < 0)
@@ -62,12 +66,14 @@ bool example_image(const ExperimentConfig& config, const std::vector<TrialRecord
     }
     if (!def) continue;
     const vision::Feature feature = vision::Feature::from_json(*def);
-    const ObjectPtr obj = mesh::resolve_object(object, config.scene.mesh_scale,
-                                               config.scene.mesh_up[0], "scene.objects");
-    const render::Renderer renderer(config.render);
+    if (!obj) {
+      obj = mesh::resolve_object(object, config.scene.mesh_scale, config.scene.mesh_up[0],
+                                 "scene.objects");
+      renderer = std::make_unique<render::Renderer>(config.render);
+    }
     Pose2D pose{r.object_x_m, r.object_y_m, r.object_yaw_deg};
     const trial::TrialScene scene{static_cast<uint64_t>(config.seed), r.trial, obj, pose, nullptr};
-    const trial::Observation obs = trial::observe(renderer, scene, config.servo);
+    const trial::Observation obs = trial::observe(*renderer, scene, config.servo);
     const vision::ImagePlanes planes = trial::perceive(obs, config.vision);
     const vision::Match m = vision::evaluate(feature, planes, config.vision);
     if (!m.found) continue;

@@ -116,8 +116,11 @@ TEST(MeshLoader, ResolveObjectBuiltinsAndPaths) {
   const ObjectPtr a = resolve_object(path);
   EXPECT_EQ(a->kind, ShapeKind::kMesh);
   EXPECT_EQ(a->name, path);
-  // Cached: the same object, not a second import.
-  EXPECT_EQ(resolve_object(path).get(), a.get());
+  // Nothing is cached: each call imports anew (the run keeps what it resolved), with equal results.
+  const ObjectPtr b = resolve_object(path);
+  EXPECT_NE(b.get(), a.get());
+  EXPECT_EQ(b->size, a->size);
+  EXPECT_DOUBLE_EQ(b->mass_kg, a->mass_kg);
   // A different scale is a different object.
   EXPECT_NEAR(resolve_object(path, 2.0)->size.x(), 0.16, kTol);
   EXPECT_THROW(resolve_object("bx"), BadInput);
