@@ -68,8 +68,8 @@ void BM_LongOnlineStream(benchmark::State& state) {
     state.counters["cpu_ms_per_grasp_first_tenth"] = 1000.0 * first / per_tenth_grasps;
     state.counters["cpu_ms_per_grasp_last_tenth"] = 1000.0 * last / per_tenth_grasps;
     state.counters["last_over_first"] = last / first;
-    state.counters["instances"] = static_cast<double>(model.model(2).num_instances() +
-                                                      model.model(3).num_instances());
+    state.counters["instances"] =
+        static_cast<double>(model.model(2).num_instances() + model.model(3).num_instances());
     state.counters["features"] =
         static_cast<double>(model.model(2).num_features() + model.model(3).num_features());
   }
