@@ -468,8 +468,8 @@ Feature sample_primitive_in_window(const ImagePlanes& planes, PrimitiveKind kind
   std::vector<int> candidates;
   if (radius_px > 0) {
     for (int index : planes.salient()) {
-      const double dx = index % planes.width() - center_x;
-      const double dy = index / planes.width() - center_y;
+      const int col = index % planes.width(), row = index / planes.width();
+      const double dx = col - center_x, dy = row - center_y;
       if (dx * dx + dy * dy <= radius_px * radius_px) candidates.push_back(index);
     }
   }
