@@ -21,11 +21,13 @@ enum class Purpose : uint64_t {
   kRender = 3,         // path tracer samples (further keyed by pixel)
   kSensorNoise = 4,    // sensor noise model (further keyed by pixel)
   kContactNoise = 5,   // simulated tactile noise
-  kFeatureSample = 6,  // sampling and expanding features
+  kFeatureChoice = 6,   // the learner's choice of the feature to expand
   kTrainingNoise = 7,  // noise and outliers on the recorded training signal
   kMixtureInit = 8,    // restarts of the mixture fit
   kFoldSplit = 9,      // cross-validation fold assignment
   kPhysics = 10,       // anything physics draws
+  kFeaturePrimitive = 11,  // the pixel a new primitive feature is sampled at
+  kFeatureExpand = 12,     // the primitive an expansion adds to a feature
   kTest = 1000,        // unit tests
 };
 

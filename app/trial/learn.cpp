@@ -47,21 +47,25 @@ LearnStep learn(const ModelFeatures& mf, const ModelResponses& responses,
   learning::FingerModel& model = *mf.model;
   LearnStep step;
   step.signal = training_signal(scene, decision.fingers, grasp.final_orientation_deg, training);
-  Rng rng(scene.seed, static_cast<uint64_t>(scene.index), Purpose::kFeatureSample, stream);
+  const auto trial = static_cast<uint64_t>(scene.index);
+  // One stream per purpose, so that a change in how one draws never moves the others.
+  Rng choice_rng(scene.seed, trial, Purpose::kFeatureChoice, stream);
+  Rng primitive_rng(scene.seed, trial, Purpose::kFeaturePrimitive, stream);
+  Rng expand_rng(scene.seed, trial, Purpose::kFeatureExpand, stream);
   const double mu0 = grasp.mu0 ? *grasp.mu0 : std::nan("");
   step.outcome = model.learn(responses.for_learner(), step.signal.recorded_deg, mu0,
-                             decision.recommendation, rng);
+                             decision.recommendation, choice_rng);
   // Make every requested feature before adding any: an addition may evict the feature a later
   // request expands.
   std::vector<vision::Feature> made;
   for (const learning::FeatureRequest& q : step.outcome.new_features) {
     if (q.kind == learning::FeatureRequest::Kind::kPrimitive) {
-      made.push_back(make_primitive(planes, obs, training.sample_window_px, rng, vision));
+      made.push_back(make_primitive(planes, obs, training.sample_window_px, primitive_rng, vision));
       continue;
     }
     std::optional<vision::Feature> compound =
         vision::expand(mf.store->at(q.expand_feature_id), responses.matches.at(q.expand_feature_id),
-                       planes, rng, vision);
+                       planes, expand_rng, vision);
     if (compound) made.push_back(std::move(*compound));
   }
   for (vision::Feature& f : made) {

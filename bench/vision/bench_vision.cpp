@@ -60,7 +60,7 @@ std::vector<gv::Feature> make_model(const gv::ImagePlanes& p, int count, int ord
   const gv::VisionOptions o;
   std::vector<gv::Feature> fs;
   for (int i = 0; fs.size() < static_cast<size_t>(count); ++i) {
-    graspcue::Rng rng(1, static_cast<uint64_t>(i), graspcue::Purpose::kFeatureSample, 0);
+    graspcue::Rng rng(1, static_cast<uint64_t>(i), graspcue::Purpose::kFeaturePrimitive, 0);
     int sx, sy;
     gv::Feature f = gv::sample_primitive(
         p, i % 4 ? gv::PrimitiveKind::kTexel : gv::PrimitiveKind::kEdgel, rng, o, &sx, &sy);

@@ -74,14 +74,14 @@ TEST_P(Alternation, LearnsTwoObjectTypesFromAStream) {
     Rng scene(seed, t, Purpose::kScene);
     const int type = scene.uniform() < 0.5 ? 0 : 1;
     const double yaw = 360 * scene.uniform();
-    Rng feat(seed, t, Purpose::kFeatureSample);
+    Rng feat(seed, t, Purpose::kFeaturePrimitive);
     const Responses resp = world.measure(model, type, yaw, feat);
     const Recommendation rec = model.recommend(resp);
     Rng start_rng(seed, t, Purpose::kNativeStart);
     const double start = rec.has_value ? rec.theta_hand_deg : 360 * start_rng.uniform();
     Rng noise(seed, t, Purpose::kContactNoise);
     const double theta_hand = wrap_deg(World::good_nearest(type, yaw, start) + noise.normal());
-    Rng learn_rng(seed, t, Purpose::kFeatureSample, 1);
+    Rng learn_rng(seed, t, Purpose::kFeatureChoice);
     const LearnOutcome out = model.learn(resp, theta_hand, 0.1, rec, learn_rng);
     for (int id : out.pruned) world.features.erase(id);
     if (t >= n_train - 60) {
@@ -89,7 +89,7 @@ TEST_P(Alternation, LearnsTwoObjectTypesFromAStream) {
       if (out.was_correct) ++train_right_late;
     }
     if (!out.new_features.empty()) ++requests;
-    Rng gen(seed, t, Purpose::kFeatureSample, 2);
+    Rng gen(seed, t, Purpose::kFeaturePrimitive, 2);
     for (const FeatureRequest& q : out.new_features) {
       SimFeature made;
       nlohmann::json def = {{"sim", "primitive"}, {"trial", t}};
@@ -119,7 +119,7 @@ TEST_P(Alternation, LearnsTwoObjectTypesFromAStream) {
     Rng scene(seed + 1, t, Purpose::kScene);
     const int type = scene.uniform() < 0.5 ? 0 : 1;
     const double yaw = 360 * scene.uniform();
-    Rng feat(seed + 1, t, Purpose::kFeatureSample);
+    Rng feat(seed + 1, t, Purpose::kFeaturePrimitive);
     const Recommendation rec = model.recommend(world.measure(model, type, yaw, feat));
     if (!rec.has_value) continue;
     ++recommended;

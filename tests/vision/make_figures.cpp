@@ -72,7 +72,7 @@ void compound_figure(const std::string& path) {
   const gv::ImagePlanes p0 = gv::compute_planes(scene, o);
   gv::Feature f;
   for (uint64_t k = 0;; ++k) {
-    graspcue::Rng rng(1, k, graspcue::Purpose::kFeatureSample, 0);
+    graspcue::Rng rng(1, k, graspcue::Purpose::kFeaturePrimitive, 0);
     int sx, sy;
     f = gv::sample_primitive(p0, gv::PrimitiveKind::kTexel, rng, o, &sx, &sy);
     if (std::hypot(sx - w / 2.0, sy - h / 2.0) > 40 || p0.magnitude(sx, sy) < 20) continue;

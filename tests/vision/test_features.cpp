@@ -39,7 +39,7 @@ TEST(VisionFeatures, SampledPrimitiveMatchesWithStrengthOneAtItsSource) {
 TEST(VisionFeatures, SamplingIsAPureFunctionOfTheStream) {
   VisionOptions o;
   const ImagePlanes p = compute_planes(testing::photo_like(120, 100, 2), o);
-  Rng a(3, 4, Purpose::kFeatureSample, 5), b(3, 4, Purpose::kFeatureSample, 5);
+  Rng a(3, 4, Purpose::kFeaturePrimitive, 5), b(3, 4, Purpose::kFeaturePrimitive, 5);
   EXPECT_EQ(sample_primitive(p, PrimitiveKind::kTexel, a, o).to_json(),
             sample_primitive(p, PrimitiveKind::kTexel, b, o).to_json());
 }
@@ -230,7 +230,7 @@ TEST(VisionFeatures, MalformedJsonIsBadInput) {
 std::vector<Feature> model(const ImagePlanes& p, const VisionOptions& o, int n) {
   std::vector<Feature> fs;
   for (int i = 0; i < n; ++i) {
-    Rng rng(21, static_cast<uint64_t>(i), Purpose::kFeatureSample, 0);
+    Rng rng(21, static_cast<uint64_t>(i), Purpose::kFeaturePrimitive, 0);
     int sx, sy;
     Feature f = sample_primitive(p, i % 3 ? PrimitiveKind::kTexel : PrimitiveKind::kEdgel, rng, o,
                                  &sx, &sy);
