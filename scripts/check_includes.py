@@ -1,11 +1,12 @@
 #!/usr/bin/env python3
 """Checks the include arrows of docs/dependencies.txt.
 
-Every #include of the .cpp/.h files under a module folder must name the module itself, a module it
-may include, or a header that no rule covers (the standard library, Eigen, ...); a header of a
-third-party engine only from the modules listed for that engine. A module's CMakeLists.txt may name
-only the graspcue_* libraries of modules it may include. Prints one line per violation and exits 1
-when there is any.
+A module is a folder, possibly a sub-folder (app/trial); a file belongs to the module of its longest
+folder prefix. Every #include of the .cpp/.h files under a module folder must name the module
+itself, a module it may include, or a header that no rule covers (the standard library, Eigen, ...);
+a header of a third-party engine only from the modules listed for that engine. In a module's
+CMakeLists.txt, a target's command may name only the graspcue_* targets of modules the target's
+module may include. Prints one line per violation and exits 1 when there is any.
 
   check_includes.py [--root DIR] [--deps FILE]   check a source tree (default: this repository)
   check_includes.py --self-test                  plant violations in a scratch tree and check that
@@ -20,26 +21,78 @@ import tempfile
 
 INCLUDE = re.compile(r'^\s*#\s*include\s*([<"])([^>"]+)[>"]')
 SOURCE_SUFFIXES = ('.cpp', '.cc', '.h', '.hpp', '.inl', '.h.in')
+# CMake commands whose first argument is the target they configure.
+TARGET_COMMANDS = {'add_library', 'add_executable', 'add_dependencies', 'target_link_libraries',
+                   'target_include_directories', 'target_compile_definitions',
+                   'target_compile_options', 'target_compile_features', 'target_sources',
+                   'target_link_options', 'set_target_properties'}
+COMMAND = re.compile(r'([A-Za-z_][A-Za-z0-9_]*)\s*\(')
+
+
+class Rules:
+    """The parsed dependencies file."""
+
+    def __init__(self, modules, engines, libraries, headers):
+        self.modules = modules      # module -> modules it may include besides itself
+        self.engines = engines      # [(engine, include prefixes, modules that may include it)]
+        self.libraries = libraries  # CMake target -> module
+        self.headers = headers      # generated header -> module it belongs to
+
+    def module_of(self, path):
+        """The module a file or included header belongs to: its generated-header line, else the
+        module of the longest folder prefix; None outside every module."""
+        key = path[:-3] if path.endswith('.h.in') else path
+        if key in self.headers:
+            return self.headers[key]
+        best = None
+        for module in self.modules:
+            if path.startswith(module + '/') and (best is None or len(module) > len(best)):
+                best = module
+        return best
+
+    def allowed(self, module):
+        return self.modules[module] | {module}
 
 
 def parse_deps(path):
-    modules, engines = {}, []
+    modules, engines, libraries, headers = {}, [], {}, {}
     with open(path, encoding='utf-8') as f:
         for number, raw in enumerate(f, 1):
             line = raw.split('#', 1)[0].strip()
             if not line:
                 continue
             kind, _, rest = line.partition(' ')
-            name, colon, body = rest.partition(':')
-            if colon != ':' or kind not in ('module', 'engine'):
-                raise SystemExit(f'{path}:{number}: cannot read "{raw.strip()}"')
+            where = f'{path}:{number}'
             if kind == 'module':
-                modules[name.strip()] = set(body.split())
+                name, colon, body = rest.partition(':')
+                if colon != ':' or not name.strip():
+                    raise SystemExit(f'{where}: cannot read "{raw.strip()}"')
+                modules[name.strip().rstrip('/')] = set(m.rstrip('/') for m in body.split())
+            elif kind in ('engine', 'library', 'header'):
+                left, arrow, right = rest.partition('->')
+                if kind == 'engine':
+                    name, colon, left = left.partition(':')
+                    if colon != ':' or not name.strip():
+                        raise SystemExit(f'{where}: cannot read "{raw.strip()}"')
+                if arrow != '->' or not left.split() or not right.split():
+                    raise SystemExit(f'{where}: {kind} line needs "... -> ..."')
+                if kind == 'engine':
+                    engines.append((name.strip(), left.split(), set(right.split())))
+                    continue
+                if len(right.split()) != 1:
+                    raise SystemExit(f'{where}: a {kind} line names one module after "->"')
+                target = libraries if kind == 'library' else headers
+                for item in left.split():
+                    if item in target:
+                        raise SystemExit(f'{where}: {kind} {item} is named twice')
+                    target[item] = right.strip()
             else:
-                prefixes, arrow, users = body.partition('->')
-                if arrow != '->' or not prefixes.split() or not users.split():
-                    raise SystemExit(f'{path}:{number}: engine line needs "prefixes -> modules"')
-                engines.append((name.strip(), prefixes.split(), set(users.split())))
+                raise SystemExit(f'{where}: cannot read "{raw.strip()}"')
+    named = set(libraries.values())
+    for module in modules:
+        default = 'graspcue_' + module
+        if '/' not in module and module not in named and default not in libraries:
+            libraries[default] = module
     for module, allowed in modules.items():
         unknown = allowed - modules.keys()
         if unknown:
@@ -48,7 +101,11 @@ def parse_deps(path):
         unknown = users - modules.keys()
         if unknown:
             raise SystemExit(f'{path}: engine {engine} names unknown modules {sorted(unknown)}')
-    return modules, engines
+    for kind, table in (('library', libraries), ('header', headers)):
+        for item, module in table.items():
+            if module not in modules:
+                raise SystemExit(f'{path}: {kind} {item} names unknown module {module}')
+    return Rules(modules, engines, libraries, headers)
 
 
 def engine_of(header, engines):
@@ -58,9 +115,10 @@ def engine_of(header, engines):
     return None
 
 
-def check_file(root, rel, module, modules, engines):
+def check_file(root, rel, rules):
     problems = []
-    allowed = modules[module] | {module}
+    module = rules.module_of(rel)
+    allowed = rules.allowed(module)
     with open(os.path.join(root, rel), encoding='utf-8', errors='replace') as f:
         for number, line in enumerate(f, 1):
             m = INCLUDE.match(line)
@@ -72,50 +130,85 @@ def check_file(root, rel, module, modules, engines):
                 problems.append(f'{where}: "{header}": relative include out of the folder '
                                 f'(include other modules as "module/header.h")')
                 continue
-            first = header.split('/', 1)[0]
-            if '/' in header and first in modules and first not in allowed:
-                problems.append(f'{where}: module {module} may not include {first}/ ("{header}"); '
-                                f'it may include: {" ".join(sorted(allowed))}')
+            owner = rules.module_of(header)
+            if owner is not None and owner not in allowed:
+                problems.append(f'{where}: module {module} may not include "{header}" (module '
+                                f'{owner}); it may include: {" ".join(sorted(allowed))}')
                 continue
-            engine = engine_of(header, engines)
+            engine = engine_of(header, rules.engines)
             if engine and module not in engine[1]:
                 problems.append(f'{where}: module {module} may not include {engine[0]}\'s header '
                                 f'"{header}"; only {" ".join(sorted(engine[1]))} wrap it')
     return problems
 
 
-def check_cmake(root, module, modules):
-    path = os.path.join(root, module, 'CMakeLists.txt')
+def cmake_commands(text):
+    """(command name, offset of its arguments, argument text) of each command of a CMake file
+    whose comments have been blanked out."""
+    pos = 0
+    while True:
+        m = COMMAND.search(text, pos)
+        if not m:
+            return
+        depth, i = 1, m.end()
+        while i < len(text) and depth:
+            depth += {'(': 1, ')': -1}.get(text[i], 0)
+            i += 1
+        yield m.group(1).lower(), m.end(), text[m.end():i - 1]
+        pos = i
+
+
+def check_cmake(root, folder, rules):
+    """A library named in a target's command must belong to a module the target's module may
+    include, and a module's CMakeLists.txt configures only its own targets and its sub-modules';
+    a name outside a target's command (a foreach list) counts against the folder's module."""
+    rel = f'{folder}/CMakeLists.txt'
+    path = os.path.join(root, rel)
     if not os.path.exists(path):
         return []
-    problems = []
-    allowed = modules[module] | {module}
-    names = '|'.join(re.escape(m) for m in modules)
-    target = re.compile(r'\bgraspcue_(' + names + r')\b')
     with open(path, encoding='utf-8') as f:
-        for number, raw in enumerate(f, 1):
-            line = raw.split('#', 1)[0]
-            for m in target.finditer(line):
-                if m.group(1) not in allowed:
-                    problems.append(f'{module}/CMakeLists.txt:{number}: module {module} may not link '
-                                    f'graspcue_{m.group(1)}')
+        text = ''.join(re.sub(r'#.*', lambda c: ' ' * len(c.group()), raw) for raw in f)
+    names = '|'.join(re.escape(n) for n in sorted(rules.libraries, key=len, reverse=True))
+    library = re.compile(r'(?<![\w.:-])(' + names + r')(?![\w.:-])')
+    problems = []
+    for command, offset, args in cmake_commands(text):
+        subject, subject_module = None, folder
+        first = re.match(r'\s*([^\s)]+)', args)
+        if command in TARGET_COMMANDS and first and first.group(1) in rules.libraries:
+            subject = first.group(1)
+            subject_module = rules.libraries[subject]
+            if subject_module != folder and not subject_module.startswith(folder + '/'):
+                line = text.count('\n', 0, offset + first.start(1)) + 1
+                problems.append(f'{rel}:{line}: {rel} may not configure {subject} '
+                                f'(module {subject_module})')
+        allowed = rules.allowed(subject_module)
+        for m in library.finditer(args):
+            name = m.group(1)
+            if name == subject or rules.libraries[name] in allowed:
+                continue
+            line = text.count('\n', 0, offset + m.start(1)) + 1
+            who = subject or f'module {folder}'
+            problems.append(f'{rel}:{line}: {who} (module {subject_module}) may not link {name} '
+                            f'(module {rules.libraries[name]}); it may link: '
+                            f'{" ".join(sorted(allowed))}')
     return problems
 
 
 def check_tree(root, deps):
-    modules, engines = parse_deps(deps)
-    problems, files = [], 0
-    for module in sorted(modules):
-        base = os.path.join(root, module)
-        for folder, dirs, names in os.walk(base):
-            dirs.sort()
-            for name in sorted(names):
+    rules = parse_deps(deps)
+    sources = set()
+    for module in rules.modules:
+        for folder, dirs, names in os.walk(os.path.join(root, module)):
+            for name in names:
                 if name.endswith(SOURCE_SUFFIXES):
                     rel = os.path.relpath(os.path.join(folder, name), root)
-                    problems += check_file(root, rel, module, modules, engines)
-                    files += 1
-        problems += check_cmake(root, module, modules)
-    return problems, files
+                    sources.add(rel.replace(os.sep, '/'))
+    problems = []
+    for rel in sorted(sources):
+        problems += check_file(root, rel, rules)
+    for module in sorted(rules.modules):
+        problems += check_cmake(root, module, rules)
+    return problems, len(sources)
 
 
 def self_test(deps):
@@ -132,7 +225,29 @@ def self_test(deps):
                               '// #include "vision/features.h" (a comment, not an include)\n'
                               '#include <vector>\n', 0),
         'app/fine.cpp': ('#include "physics/grasp.h"\n#include "vision/features.h"\n'
-                         '#include <CLI/CLI.hpp>\n', 0),
+                         '#include <CLI/CLI.hpp>\n#include "app/lib/run_store.h"\n'
+                         '#include "app/trial/trial.h"\n#include "app/version.h"\n', 0),
+        # app's sub-modules: app/trial sits below app/lib, which sits below the CLI files.
+        'app/trial/bad_up.cpp': ('#include "app/trial/observe.h"\n#include "app/lib/run_store.h"\n',
+                                 1),
+        'app/trial/bad_cli.h': ('#include "app/command.h"\n#include <CLI/CLI.hpp>\n'
+                                '#include "app/version.h"\n#include <toml++/toml.hpp>\n', 4),
+        'app/lib/bad_cli.cpp': ('#include "app/command.h"\n', 1),
+        'app/lib/fine.cpp': ('#include "app/trial/trial.h"\n#include "app/version.h"\n'
+                             '#include <toml++/toml.hpp>\n#include "mesh/mesh.h"\n', 0),
+        'app/version.h.in': ('#pragma once\n', 0),
+        'app/CMakeLists.txt': ('add_library(graspcue_trial STATIC trial/act.cpp)\n'
+                               'target_link_libraries(graspcue_trial\n'
+                               '  PUBLIC graspcue_core graspcue_vision\n'
+                               '  PRIVATE graspcue_app graspcue_warnings)  # graspcue_app\n'
+                               'target_link_libraries(graspcue_app PUBLIC graspcue_trial '
+                               'graspcue_mesh)\n'
+                               'foreach(lib graspcue_render graspcue_physics)\n'
+                               '  target_link_libraries(graspcue_app PUBLIC ${lib})\n'
+                               'endforeach()\n'
+                               'target_link_libraries(graspcue PRIVATE graspcue_app)\n', 1),
+        'physics/CMakeLists.txt': ('target_link_libraries(graspcue_core PUBLIC graspcue_physics)\n',
+                                   2),
     }
     with tempfile.TemporaryDirectory() as root:
         for rel, (text, _) in plants.items():
@@ -146,6 +261,9 @@ def self_test(deps):
         if len(found) != expected:
             print(f'self-test: {rel}: expected {expected} violation(s), got {len(found)}: {found}')
             failed = True
+    if len(problems) != sum(expected for _, expected in plants.values()):
+        print(f'self-test: violations outside the planted files: {problems}')
+        failed = True
     if failed:
         return 1
     print(f'self-test: the {len(problems)} planted violations were reported, nothing else')
