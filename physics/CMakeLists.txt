@@ -7,6 +7,7 @@ add_library(graspcue_physics STATIC
   object_surface.cpp
   sim_health.cpp
   convex_hull.cpp
+  oracle.cpp
 )
 target_include_directories(graspcue_physics PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(graspcue_physics SYSTEM PRIVATE ${BULLET_INCLUDE_DIRS})

@@ -36,6 +36,7 @@ class ObjectSurface {
   SurfaceContact touch(const Eigen::Vector3d& contact, const Eigen::Vector3d& tip_centre) const;
 
   bool is_cylinder() const { return cylinder_; }
+  double cylinder_radius() const { return radius_; }  // 0 unless is_cylinder()
   // Whether this surface was built from a model of `object`'s shape: same kind, size and mesh
   // vertex count (a cheap guard against passing one object's surface with another object).
   bool built_from(const ObjectModel& object) const;

@@ -64,11 +64,16 @@ nlohmann::json make_results(const ExperimentConfig& c, const std::vector<TrialRe
     j["folds"].push_back(f);
   }
   const auto eval = select(records, [&](const TrialRecord& r) { return is_vision_eval(c, r); });
+  // Pooled over the objects whose rows have an error (docs/evaluation.md): an object on which
+  // every orientation is optimal has nothing to predict and is left out, and the pool is named.
   const nlohmann::json all = error_stats(eval);
+  auto pooled = [&](const char* key) { return all.is_null() ? nlohmann::json(nullptr) : all[key]; };
   nlohmann::json summary;
-  summary["test_median_error_deg"] = all["median_error_deg"];
-  summary["test_correct_rate"] = all["correct_rate"];
-  summary["test_trials"] = all["trials"];
+  summary["test_median_error_deg"] = pooled("median_error_deg");
+  summary["test_correct_rate"] = pooled("correct_rate");
+  summary["test_mean_abs_error_deg"] = pooled("mean_abs_error_deg");
+  summary["test_trials"] = all.is_null() ? nlohmann::json(0) : all["trials"];
+  summary["pooled_objects"] = all.is_null() ? nlohmann::json::array() : all["objects"];
   int recommended = 0;
   for (const TrialRecord* r : eval) recommended += r->recommended_orientation_deg.has_value();
   summary["test_recommended_rate"] =
@@ -85,9 +90,12 @@ nlohmann::json make_results(const ExperimentConfig& c, const std::vector<TrialRe
       rec += r->recommended_orientation_deg.has_value();
       (r->fingers == 2 ? two : three)++;
     }
-    st["recommended_rate"] =
-        rows.empty() ? nlohmann::json(nullptr)
-                     : nlohmann::json(std::round(1e9 * rec / double(rows.size())) / 1e9);
+    // Null stays null: every orientation is optimal, there is nothing to predict.
+    if (!st.is_null()) {
+      st["recommended_rate"] =
+          rows.empty() ? nlohmann::json(nullptr)
+                       : nlohmann::json(std::round(1e9 * rec / double(rows.size())) / 1e9);
+    }
     summary["per_object"][obj] = st;
     summary["finger_choice"][obj] = {{"2", two}, {"3", three}};
   }

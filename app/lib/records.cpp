@@ -5,7 +5,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <set>
 #include <sstream>
+#include <stdexcept>
 #include <tuple>
 
 #include "core/errors.h"
@@ -26,6 +28,7 @@ const char* kColumns[] = {"fold",
                           "recommended_orientation_deg",
                           "final_orientation_deg",
                           "error_deg",
+                          "correction_deg",
                           "correct",
                           "mu0",
                           "probes",
@@ -37,8 +40,18 @@ const char* kColumns[] = {"fold",
                           "hand_center_error_m",
                           "sim_steps",
                           "new_features",
+                          "oracle_optima",
+                          "oracle_mu0",
                           "sim_warning"};
 constexpr int kNumColumns = sizeof(kColumns) / sizeof(kColumns[0]);
+
+// The position of a column by its name (a name missing from kColumns is a programming error).
+int column(const char* name) {
+  for (int i = 0; i < kNumColumns; ++i) {
+    if (std::string(kColumns[i]) == name) return i;
+  }
+  throw std::logic_error(std::string("trials.csv has no column ") + name);
+}
 
 std::string num(double x, int decimals) {
   // Large enough for any finite double in %f (309 integer digits) plus the decimals.
@@ -55,6 +68,7 @@ std::string num(double x, int decimals) {
 std::string opt(const std::optional<double>& x, int decimals) {
   return x ? num(*x, decimals) : std::string();
 }
+std::string opt_int(const std::optional<int>& x) { return x ? std::to_string(*x) : std::string(); }
 
 // A CSV field that may need quoting (object names are mesh paths and may contain commas).
 std::string field(const std::string& s) {
@@ -106,11 +120,13 @@ std::string trials_csv_row(const TrialRecord& r) {
     << ',' << num(r.object_x_m, 6) << ',' << num(r.object_y_m, 6) << ',' << num(r.object_yaw_deg, 4)
     << ',' << r.fingers << ',' << num(r.initial_orientation_deg, 4) << ','
     << opt(r.recommended_orientation_deg, 4) << ',' << num(r.final_orientation_deg, 4) << ','
-    << opt(r.error_deg, 4) << ',' << (r.correct ? (*r.correct ? "1" : "0") : "") << ','
-    << opt(r.mu0, 6) << ',' << r.probes << ',' << (r.stable ? 1 : 0) << ',' << (r.outlier ? 1 : 0)
-    << ',' << opt(r.recorded_orientation_deg, 4) << ',' << r.feature_id << ',' << r.model_features
-    << ',' << num(r.hand_center_error_m, 6) << ',' << r.sim_steps << ',' << (r.new_features ? 1 : 0)
-    << ',' << field(r.sim_warning) << '\n';
+    << opt(r.error_deg, 4) << ',' << opt(r.correction_deg, 4) << ','
+    << (r.correct ? (*r.correct ? "1" : "0") : "") << ',' << opt(r.mu0, 6) << ',' << r.probes << ','
+    << (r.stable ? 1 : 0) << ',' << (r.outlier ? 1 : 0) << ',' << opt(r.recorded_orientation_deg, 4)
+    << ',' << r.feature_id << ',' << r.model_features << ',' << num(r.hand_center_error_m, 6) << ','
+    << r.sim_steps << ',' << (r.new_features ? 1 : 0) << ','
+    << (r.oracle_all_optimal ? std::string("all") : opt_int(r.oracle_optima)) << ','
+    << opt(r.oracle_mu0, 6) << ',' << field(r.sim_warning) << '\n';
   return o.str();
 }
 
@@ -155,39 +171,50 @@ TrialRecord parse_trials_csv_row(const std::string& line_in, const std::string& 
     if (f[i].empty()) return std::nullopt;
     return number(i);
   };
-  if (f[1] != "train" && f[1] != "test") {
-    throw BadInput(origin + ": column phase: '" + f[1] + "' is not train or test");
+  const std::string& phase = f[column("phase")];
+  if (phase != "train" && phase != "test") {
+    throw BadInput(origin + ": column phase: '" + phase + "' is not train or test");
   }
-  if (f[3] != "native2" && f[3] != "native3" && f[3] != "vision") {
-    throw BadInput(origin + ": column controller: '" + f[3] +
+  const std::string& controller = f[column("controller")];
+  if (controller != "native2" && controller != "native3" && controller != "vision") {
+    throw BadInput(origin + ": column controller: '" + controller +
                    "' is not native2, native3 or vision");
   }
   TrialRecord r;
-  r.fold = static_cast<int>(integer(0, 0, kIntMax));
-  r.phase = f[1];
-  r.trial = static_cast<int>(integer(2, 0, kIntMax));
-  r.controller = f[3];
-  r.object = f[4];
-  r.object_x_m = number(5);
-  r.object_y_m = number(6);
-  r.object_yaw_deg = number(7);
-  r.fingers = static_cast<int>(integer(8, 2, 3));
-  r.initial_orientation_deg = number(9);
-  r.recommended_orientation_deg = optional(10);
-  r.final_orientation_deg = number(11);
-  r.error_deg = optional(12);
-  if (!f[13].empty()) r.correct = flag(13);
-  r.mu0 = optional(14);
-  r.probes = static_cast<int>(integer(15, 0, kIntMax));
-  r.stable = flag(16);
-  r.outlier = flag(17);
-  r.recorded_orientation_deg = optional(18);
-  r.feature_id = static_cast<int>(integer(19, -1, kIntMax));
-  r.model_features = static_cast<int>(integer(20, 0, kIntMax));
-  r.hand_center_error_m = number(21);
-  r.sim_steps = integer(22, 0, 1000000000000000LL);
-  r.new_features = flag(23);
-  r.sim_warning = f[24];
+  auto at = [&](const char* name) { return column(name); };
+  r.fold = static_cast<int>(integer(at("fold"), 0, kIntMax));
+  r.phase = f[at("phase")];
+  r.trial = static_cast<int>(integer(at("trial"), 0, kIntMax));
+  r.controller = f[at("controller")];
+  r.object = f[at("object")];
+  r.object_x_m = number(at("object_x_m"));
+  r.object_y_m = number(at("object_y_m"));
+  r.object_yaw_deg = number(at("object_yaw_deg"));
+  r.fingers = static_cast<int>(integer(at("fingers"), 2, 3));
+  r.initial_orientation_deg = number(at("initial_orientation_deg"));
+  r.recommended_orientation_deg = optional(at("recommended_orientation_deg"));
+  r.final_orientation_deg = number(at("final_orientation_deg"));
+  r.error_deg = optional(at("error_deg"));
+  r.correction_deg = optional(at("correction_deg"));
+  if (!f[at("correct")].empty()) r.correct = flag(at("correct"));
+  r.mu0 = optional(at("mu0"));
+  r.probes = static_cast<int>(integer(at("probes"), 0, kIntMax));
+  r.stable = flag(at("stable"));
+  r.outlier = flag(at("outlier"));
+  r.recorded_orientation_deg = optional(at("recorded_orientation_deg"));
+  r.feature_id = static_cast<int>(integer(at("feature_id"), -1, kIntMax));
+  r.model_features = static_cast<int>(integer(at("model_features"), 0, kIntMax));
+  r.hand_center_error_m = number(at("hand_center_error_m"));
+  r.sim_steps = integer(at("sim_steps"), 0, 1000000000000000LL);
+  r.new_features = flag(at("new_features"));
+  const int optima = at("oracle_optima");
+  if (f[optima] == "all") {
+    r.oracle_all_optimal = true;
+  } else if (!f[optima].empty()) {
+    r.oracle_optima = static_cast<int>(integer(optima, 0, kIntMax));
+  }
+  r.oracle_mu0 = optional(at("oracle_mu0"));
+  r.sim_warning = f[at("sim_warning")];
   return r;
 }
 
@@ -220,12 +247,17 @@ nlohmann::json number_or_null(double x) {
 
 nlohmann::json error_stats(const std::vector<const TrialRecord*>& rows) {
   std::vector<double> errors;
+  std::set<std::string> objects;
   int correct = 0;
+  bool nothing_to_predict = false;
   for (const TrialRecord* r : rows) {
+    nothing_to_predict = nothing_to_predict || r->oracle_all_optimal;
     if (!r->error_deg) continue;
     errors.push_back(*r->error_deg);
+    objects.insert(r->object);
     correct += (r->correct && *r->correct) ? 1 : 0;
   }
+  if (errors.empty() && nothing_to_predict) return nullptr;
   double sum = 0;
   for (double e : errors) sum += std::fabs(e);
   nlohmann::json j;
@@ -235,6 +267,7 @@ nlohmann::json error_stats(const std::vector<const TrialRecord*>& rows) {
       errors.empty() ? nlohmann::json(nullptr) : number_or_null(double(correct) / errors.size());
   j["mean_abs_error_deg"] =
       errors.empty() ? nlohmann::json(nullptr) : number_or_null(sum / errors.size());
+  j["objects"] = objects;
   return j;
 }
 

@@ -20,11 +20,15 @@ struct TrialRecord {
   double initial_orientation_deg = 0;
   std::optional<double> recommended_orientation_deg;  // vision trials with a recommendation
   double final_orientation_deg = 0;
-  // Error of the orientation the grasp started from (the recommendation, or the random start when
-  // there was none) against the final one, modulo the object's symmetry. Empty for native trials.
+  // Distance of the orientation the grasp started from (the recommendation, or the random start
+  // when there was none) to the nearest best orientation of the oracle (app/trial/score.h,
+  // docs/evaluation.md); correct = error_deg < t_e; correction_deg = how far the controller turned
+  // the hand (start to final). All three are empty for native trials, for a grasp whose simulation
+  // failed a health check, and where every orientation is optimal (oracle_all_optimal).
   std::optional<double> error_deg;
-  std::optional<bool> correct;  // error_deg < t_e
-  std::optional<double> mu0;    // empty when infeasible
+  std::optional<double> correction_deg;
+  std::optional<bool> correct;
+  std::optional<double> mu0;  // empty when infeasible
   int probes = 0;
   bool stable = false;
   bool outlier = false;  // the recorded training signal was replaced by a random orientation
@@ -35,6 +39,11 @@ struct TrialRecord {
   double hand_center_error_m = 0;                  // servoing error (diagnostic only)
   long long sim_steps = 0;
   bool new_features = false;  // the learner asked for new features after this trial
+  // The oracle of the scored prediction: "all" in trials.csv when every orientation is optimal,
+  // else the number of best orientations (0: the hand closes on nothing), and their mu0.
+  bool oracle_all_optimal = false;
+  std::optional<int> oracle_optima;
+  std::optional<double> oracle_mu0;
   // The simulation's health warning (physics::GraspResult::health_warning; docs/physics.md,
   // "Health checks"), empty when healthy. Last column of trials.csv. A warned trial is counted
   // in results.json ("sim_warnings") and left out of the controller statistics.
@@ -50,7 +59,9 @@ TrialRecord parse_trials_csv_row(const std::string& line, const std::string& ori
 // fingers.
 void sort_records(std::vector<TrialRecord>& records);
 
-// {"trials", "median_error_deg", "correct_rate", "mean_abs_error_deg"} over rows with an error.
+// {"trials", "median_error_deg", "correct_rate", "mean_abs_error_deg", "objects"} over rows with
+// an error; "objects" names the objects those rows pool. null when no row has an error and the
+// oracle found every orientation optimal on them (the cylinder: nothing to predict).
 nlohmann::json error_stats(const std::vector<const TrialRecord*>& rows);
 // {"mu0_median", "mu0_p90", "probes_median", "single_probe_fraction", "over20_fraction",
 //  "trials", "stable_fraction", "infeasible_fraction", "sim_warnings"}: rows with a sim_warning

@@ -70,16 +70,24 @@ std::string report_html(const ExperimentConfig& config, const nlohmann::json& re
     << " deg, outliers " << fmt(config.training.outlier_fraction, 2) << ".</p>\n";
   const auto& s = results["summary"];
   h << "<h2>Prediction (vision)</h2>\n<table><tr><th>object</th><th>trials</th><th>median "
-       "error (deg)</th><th>correct rate</th><th>mean |error|</th><th>recommended</th></tr>\n";
+       "error vs oracle (deg)</th><th>correct rate</th><th>mean "
+       "|error|</th><th>recommended</th></tr>\n";
   for (auto it = s["per_object"].begin(); it != s["per_object"].end(); ++it) {
+    if (it->is_null()) {
+      h << "<tr><td>" << html_escape(it.key())
+        << "</td><td colspan='5' style='text-align:left'>every orientation is optimal: nothing "
+           "to predict, left out of the pooled row</td></tr>\n";
+      continue;
+    }
     h << "<tr><td>" << html_escape(it.key()) << "</td><td>" << json_cell((*it)["trials"])
       << "</td><td>" << json_cell((*it)["median_error_deg"]) << "</td><td>"
       << json_cell((*it)["correct_rate"]) << "</td><td>" << json_cell((*it)["mean_abs_error_deg"])
       << "</td><td>" << json_cell((*it)["recommended_rate"]) << "</td></tr>\n";
   }
-  h << "<tr><th>all</th><td>" << json_cell(s["test_trials"]) << "</td><td>"
-    << json_cell(s["test_median_error_deg"]) << "</td><td>" << json_cell(s["test_correct_rate"])
-    << "</td><td></td><td>" << json_cell(s["test_recommended_rate"]) << "</td></tr></table>\n";
+  h << "<tr><th>pooled: " << html_escape(s["pooled_objects"].dump()) << "</th><td>"
+    << json_cell(s["test_trials"]) << "</td><td>" << json_cell(s["test_median_error_deg"])
+    << "</td><td>" << json_cell(s["test_correct_rate"]) << "</td><td></td><td>"
+    << json_cell(s["test_recommended_rate"]) << "</td></tr></table>\n";
   h << "<h2>Controllers (Fig. 9)</h2>\n<table><tr><th>controller</th><th>object</th><th>trials</th>"
        "<th>mu0 median</th><th>mu0 p90</th><th>probes median</th><th>single probe</th><th>&gt;20 "
        "probes</th><th>stable</th></tr>\n";

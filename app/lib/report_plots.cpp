@@ -220,26 +220,29 @@ void plot_errors(PlotScript& s, const ExperimentConfig& config,
     for (const auto& r : records) {
       if (is_evaluated(config, r) && r.object == obj && r.error_deg) e.push_back(*r.error_deg);
     }
+    if (e.empty()) continue;  // every orientation optimal (or no test rows): nothing predicted
     std::sort(e.begin(), e.end());
     std::ostringstream d;
     for (size_t i = 0; i < e.size(); ++i)
       d << fmt(e[i], 3) << ',' << fmt(double(i + 1) / e.size(), 4) << '\n';
-    if (e.empty()) d << "0,0\n";
     s.data_file("fig8_" + std::to_string(col) + ".csv", d.str());
     o << (col ? ", " : "plot ") << "'fig8_" << col << ".csv' using 1:2 with steps lw 2 title '"
       << obj << "'";
     ++col;
   }
-  s.gp << "set output 'fig8.svg.tmp'\nset title 'prediction error (mod symmetry), training noise "
+  if (col == 0) return;  // no object has a prediction error to draw
+  s.gp << "set output 'fig8.svg.tmp'\nset title 'prediction error vs the oracle, training noise "
        << fmt(config.training.training_signal_noise_deg, 1) << " deg, outliers "
        << fmt(config.training.outlier_fraction, 2) << "'\nset xlabel 'error (deg)'\n"
        << "set ylabel 'cumulative fraction'\nset xrange [0:90]\nset yrange [0:1.05]\n"
        << "set arrow 2 from " << fmt(t_e, 2) << ",0 to " << fmt(t_e, 2) << ",1.05 nohead dt 2\n"
        << o.str() << "\nunset arrow 2\nunset xrange\nunset yrange\nset autoscale\n";
   s.figures.push_back({"fig8.svg", "Fig. 8: prediction error per object",
-                       "Cumulative distribution of the test prediction error (modulo the object's "
-                       "symmetry) per object at this run's training-signal variation; the dashed "
-                       "line is t_e. scripts/reproduce.sh sweeps the variation."});
+                       "Cumulative distribution of the test prediction error per object: the "
+                       "distance from the predicted start to the nearest best orientation of the "
+                       "oracle (docs/evaluation.md), at this run's training-signal variation; the "
+                       "dashed line is t_e. Objects on which every orientation is optimal are not "
+                       "drawn. scripts/reproduce.sh sweeps the variation."});
 }
 
 void plot_controllers(PlotScript& s, const ExperimentConfig& config,

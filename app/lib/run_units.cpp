@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "app/lib/run_store.h"
+#include "app/trial/score.h"
 #include "core/angles.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
@@ -47,12 +48,20 @@ TrialRecord record_of(const Scene& s, const trial::Observation& obs, const trial
   return r;
 }
 
-// A grasp whose simulation failed a health check has no meaningful end state: no error.
-void set_error(TrialRecord* r, const ObjectModel& object, double t_e) {
+// The score of a vision trial's prediction (app/trial/score.h). A grasp whose simulation failed a
+// health check is not scored (docs/physics.md, "Health checks").
+void set_score(TrialRecord* r, const RunModel& model, const Scene& s, const trial::Observation& obs,
+               const trial::TrialResult& t) {
   if (!r->sim_warning.empty()) return;
-  r->error_deg = symmetric_error_deg(r->initial_orientation_deg, r->final_orientation_deg,
-                                     object.symmetry_period_deg);
-  r->correct = *r->error_deg < t_e;
+  const ExperimentConfig& c = model.config();
+  const trial::Score score = trial::score_prediction(model.trial_scene(s), obs, t.decision, t.grasp,
+                                                     c.grasp, c.learning.error_threshold_deg);
+  r->error_deg = score.error_deg;
+  r->correct = score.correct;
+  r->correction_deg = score.correction_deg;
+  r->oracle_all_optimal = score.all_optimal;
+  if (!score.all_optimal) r->oracle_optima = score.optima;
+  r->oracle_mu0 = score.oracle_mu0;
 }
 
 // The event loop of one training stream (the train fold(s) of fold k, or the online stream).
@@ -98,7 +107,7 @@ class TrainLoop {
       r.fold = fold_;
       r.phase = "train";
       r.controller = "vision";
-      set_error(&r, *model_.object(s), c_.learning.error_threshold_deg);
+      set_score(&r, model_, s, *obs, t);
       st->records.push_back(r);
     }
   }
@@ -199,7 +208,7 @@ TrialRecord run_test_unit(const RunModel& model, const Unit& u, const FoldModels
   TrialRecord r = record_of(s, *obs, t);
   r.phase = "test";
   r.controller = "vision";
-  set_error(&r, *model.object(s), c.learning.error_threshold_deg);
+  set_score(&r, model, s, *obs, t);
   return r;
 }
 

@@ -6,6 +6,7 @@
 //   recommend  start orientation and finger count (or a random start)           recommend.h
 //   act        the probe-based grasp                                            act.h
 //   learn      instance, section 4.2 step, new features (training only)         learn.h
+//   score      the prediction against the oracle (after the trial, unseen)       score.h
 //
 // Every caller (the experiment's training, test and native units, `dataset`, the report's example
 // images and the benchmark) runs trials through these functions; none repeats the sequence.

@@ -18,7 +18,8 @@ add_dependencies(test_app_disk graspcue)
 graspcue_add_test(test_app_cluster SOURCES test_cluster.cpp
   LIBS graspcue_core nlohmann_json::nlohmann_json LABELS slow TIMEOUT 900)
 add_dependencies(test_app_cluster graspcue)
-graspcue_add_test(test_app_trial SOURCES trial/test_trial.cpp LIBS graspcue_trial LABELS unit)
+graspcue_add_test(test_app_trial SOURCES trial/test_trial.cpp trial/test_score.cpp LIBS graspcue_trial
+                  LABELS unit)
 graspcue_add_test(test_app_event_loop SOURCES test_event_loop.cpp LIBS graspcue_app LABELS unit
   TIMEOUT 600)
 graspcue_add_test(test_app_observation_cache SOURCES test_observation_cache.cpp LIBS graspcue_app

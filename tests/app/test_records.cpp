@@ -54,12 +54,13 @@ TEST(Records, RowRoundTripsThroughTheParser) {
 
 TEST(Records, SimWarningIsTheLastColumnAndRoundTrips) {
   const std::string header = trials_csv_header();
-  const std::string tail = ",new_features,sim_warning\n";
+  const std::string tail = ",new_features,oracle_optima,oracle_mu0,sim_warning\n";
   ASSERT_GE(header.size(), tail.size());
   EXPECT_EQ(header.substr(header.size() - tail.size()), tail);
   TrialRecord r = sample();
   const std::string healthy = trials_csv_row(r);
-  EXPECT_EQ(healthy.substr(healthy.size() - 4), ",0,\n");  // new_features 0, no warning
+  // new_features 0, no oracle, no warning
+  EXPECT_EQ(healthy.substr(healthy.size() - 6), ",0,,,\n");
   r.sim_warning = "runaway at step 41: object speed 20, then more \"quoted\"";
   const std::string row = trials_csv_row(r);
   const TrialRecord back = parse_trials_csv_row(row, "test");
@@ -69,6 +70,51 @@ TEST(Records, SimWarningIsTheLastColumnAndRoundTrips) {
   std::string short_row = trials_csv_row(sample());
   short_row.erase(short_row.size() - 2);  // drop ",\n"
   EXPECT_THROW(parse_trials_csv_row(short_row, "t"), BadInput);
+}
+
+TEST(Records, OracleColumnsRoundTrip) {
+  const std::string header = trials_csv_header();
+  EXPECT_NE(header.find(",error_deg,correction_deg,correct,"), std::string::npos);
+  TrialRecord r = sample();
+  r.error_deg = 2.0;
+  r.correction_deg = 0.25;
+  r.correct = true;
+  r.oracle_optima = 4;
+  r.oracle_mu0 = 0.0125;
+  const TrialRecord back = parse_trials_csv_row(trials_csv_row(r), "test");
+  EXPECT_EQ(back.correction_deg, std::optional<double>(0.25));
+  EXPECT_EQ(back.oracle_optima, std::optional<int>(4));
+  EXPECT_FALSE(back.oracle_all_optimal);
+  EXPECT_EQ(back.oracle_mu0, std::optional<double>(0.0125));
+  // Every orientation optimal: the prediction fields are empty and the oracle says "all".
+  TrialRecord c = sample();
+  c.error_deg.reset();
+  c.correct.reset();
+  c.oracle_all_optimal = true;
+  const std::string row = trials_csv_row(c);
+  EXPECT_NE(row.find(",all,"), std::string::npos);
+  const TrialRecord cb = parse_trials_csv_row(row, "test");
+  EXPECT_TRUE(cb.oracle_all_optimal);
+  EXPECT_FALSE(cb.error_deg.has_value());
+  EXPECT_FALSE(cb.correct.has_value());
+  EXPECT_EQ(trials_csv_row(cb), row);
+}
+
+TEST(Records, ErrorStatsAreNullWhereEveryOrientationIsOptimalAndNameTheirPool) {
+  TrialRecord box = sample();
+  box.object = "box";
+  box.error_deg = 4.0;
+  box.correct = true;
+  TrialRecord cyl = sample();
+  cyl.object = "cylinder";
+  cyl.error_deg.reset();
+  cyl.correct.reset();
+  cyl.oracle_all_optimal = true;
+  EXPECT_TRUE(error_stats({&cyl, &cyl}).is_null());
+  const nlohmann::json pooled = error_stats({&box, &cyl});
+  EXPECT_EQ(pooled["trials"], 1);
+  EXPECT_EQ(pooled["objects"], nlohmann::json::array({"box"}));
+  EXPECT_EQ(pooled["median_error_deg"], 4.0);
 }
 
 TEST(Records, FuzzRegressionsAreRejectedOrRoundTrip) {

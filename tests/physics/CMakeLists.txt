@@ -20,3 +20,4 @@ graspcue_add_test(test_physics_convex_decomposition SOURCES test_convex_decompos
                   LIBS graspcue_physics LABELS unit)
 graspcue_add_test(test_physics_grasp_options SOURCES test_grasp_options.cpp LIBS graspcue_physics
                   LABELS unit)
+graspcue_add_test(test_physics_oracle SOURCES test_oracle.cpp LIBS graspcue_physics LABELS unit)

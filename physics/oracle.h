@@ -1,0 +1,59 @@
+#pragma once
+// The orientation oracle (docs/evaluation.md, "The oracle"), used only to score predictions:
+// neither the learner nor the controller sees it. From the object's exact surface and true pose,
+// the fingers close from the hand's actual centre along their nominal directions (2 fingers:
+// thumb at the hand orientation, finger 1 opposite; 3 fingers: thumb, +120, -120 degrees) until
+// each fingertip touches the surface; mu0 (physics/mu0.h) of those contacts is scanned over hand
+// orientations, and the best orientations are the minima of that scan.
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/object.h"
+#include "physics/object_surface.h"
+
+namespace graspcue::physics {
+
+struct OracleOptions {
+  double step_deg = 0.1;  // scan step of the hand orientation
+  // mu0 differences below this do not tell orientations apart (the controller's own stop rule,
+  // grasp.mu0_target, accepts any grasp below 0.05): a local minimum within it of the best one
+  // is an optimum, and a scan whose whole range lies within it makes every orientation optimal.
+  double mu0_tolerance = 0.05;
+  // A local minimum is the lowest sample within +-this many degrees (rejects ripples).
+  double minimum_window_deg = 2.0;
+  bool IsValid(std::string* error) const;
+};
+
+// Where the fingers stand and how they touch.
+struct OracleHand {
+  Eigen::Vector2d center_xy = Eigen::Vector2d::Zero();  // world, the hand's actual centre
+  double tip_height_m = 0.02;                           // fingertip centres above the table
+  double fingertip_radius_m = 0.005;
+  int fingers = 2;  // 2 or 3
+};
+
+// mu0 of the contacts the fingers make when the hand is turned to `orientation_deg` (the world
+// yaw of the thumb) and closes along its nominal directions; empty when a finger closes on
+// nothing or the contacts cannot hold the object.
+std::optional<double> closing_mu0(const ObjectSurface& surface, const Pose2D& pose,
+                                  const OracleHand& hand, double orientation_deg);
+
+struct OrientationOracle {
+  // Every orientation is optimal (the scan is flat within the tolerance: the cylinder).
+  bool all_optimal = false;
+  // No orientation closes on the object (the hand's centre misses it): nothing to score against.
+  bool none = false;
+  double mu0_min = 0, mu0_max = 0;  // over the feasible scan samples
+  // The best hand orientations, degrees in [0, 360), sorted (empty when all_optimal or none).
+  std::vector<double> optima_deg;
+  // Circular distance from `orientation_deg` to the nearest optimum (0 when all_optimal; empty
+  // when none).
+  std::optional<double> distance_deg(double orientation_deg) const;
+};
+
+OrientationOracle orientation_oracle(const ObjectSurface& surface, const Pose2D& pose,
+                                     const OracleHand& hand, const OracleOptions& options = {});
+
+}  // namespace graspcue::physics
