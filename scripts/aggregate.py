@@ -1,54 +1,129 @@
 #!/usr/bin/env python3
-"""Aggregates runs/reproduce/*/results.json into a Markdown summary: median and range over seeds."""
+"""Aggregates DIR/*/results.json (runs named NAME-sSEED) into Markdown tables: for each
+configuration, the mean over seeds with a 95% percentile-bootstrap interval of that mean,
+per object first, then pooled (naming the objects the pool holds). Objects on which every
+orientation is optimal (null statistics, docs/evaluation.md) are listed as such, never pooled.
+
+  aggregate.py [DIR]      (default runs/reproduce)
+  aggregate.py --self-test
+"""
 import glob
 import json
 import os
+import random
 import re
-import statistics
 import sys
 
-root = sys.argv[1] if len(sys.argv) > 1 else "runs/reproduce"
-groups = {}
-for path in sorted(glob.glob(os.path.join(root, "*", "results.json"))):
-    name = os.path.basename(os.path.dirname(path))
-    key = re.sub(r"-s\d+$", "", name)
-    with open(path) as f:
-        groups.setdefault(key, []).append(json.load(f))
+RESAMPLES = 10000
 
 
-def spread(values):
+def bootstrap_mean(values, resamples=RESAMPLES, seed=12345):
+    """Mean of `values` and the 2.5% and 97.5% percentiles of the means of `resamples`
+    resamples with replacement (a fixed seed: the same runs give the same table)."""
     values = [v for v in values if v is not None]
     if not values:
+        return None
+    n = len(values)
+    mean = sum(values) / n
+    rng = random.Random(seed)
+    means = sorted(sum(values[rng.randrange(n)] for _ in range(n)) / n for _ in range(resamples))
+    lo = means[int(0.025 * (resamples - 1))]
+    hi = means[int(round(0.975 * (resamples - 1)))]
+    return mean, lo, hi
+
+
+def cell(values):
+    b = bootstrap_mean(values)
+    if b is None:
         return "n/a"
-    return f"{statistics.median(values):.3g} [{min(values):.3g}, {max(values):.3g}]"
+    mean, lo, hi = b
+    n = len([v for v in values if v is not None])
+    return f"{mean:.3g} [{lo:.3g}, {hi:.3g}] (n={n})"
 
 
-print("| run | seeds | test median error (deg) | test correct rate | recommended |")
-print("|---|---|---|---|---|")
-for key, runs in sorted(groups.items()):
-    s = [r["summary"] for r in runs]
-    print(f"| {key} | {len(runs)} | {spread([x['test_median_error_deg'] for x in s])} | "
-          f"{spread([x['test_correct_rate'] for x in s])} | {spread([x.get('test_recommended_rate') for x in s])} |")
+def load(root):
+    groups = {}
+    for path in sorted(glob.glob(os.path.join(root, "*", "results.json"))):
+        name = os.path.basename(os.path.dirname(path))
+        match = re.match(r"^(.*)-s(\d+)$", name)
+        key, seed = (match.group(1), int(match.group(2))) if match else (name, None)
+        with open(path) as f:
+            groups.setdefault(key, []).append((seed, json.load(f)))
+    return groups
 
-print()
-print("| run | controller | object | mu0 median | single-probe | >20 probes | probes median |")
-print("|---|---|---|---|---|---|---|")
-for key, runs in sorted(groups.items()):
-    ctrls = sorted({c for r in runs for c in r["controllers"]})
-    for c in ctrls:
-        objs = sorted({o for r in runs for o in r["controllers"].get(c, {}).get("per_object", {})})
+
+def report(groups):
+    out = []
+    out.append("Mean over seeds [95% bootstrap interval of the mean] (n = seeds).")
+    out.append("")
+    out.append("| run | seeds | object | median error (deg) | correct rate | recommended |")
+    out.append("|---|---|---|---|---|---|")
+    for key, runs in sorted(groups.items()):
+        seeds = ",".join(str(s) for s, _ in sorted(runs, key=lambda x: (x[0] is None, x[0])))
+        objs = []
+        for _, r in runs:
+            for o in r["summary"].get("per_object", {}):
+                if o not in objs:
+                    objs.append(o)
         for o in objs:
-            st = [r["controllers"][c]["per_object"][o] for r in runs if c in r["controllers"]]
-            print(f"| {key} | {c} | {o} | {spread([x['mu0_median'] for x in st])} | "
-                  f"{spread([x['single_probe_fraction'] for x in st])} | "
-                  f"{spread([x['over20_fraction'] for x in st])} | {spread([x['probes_median'] for x in st])} |")
+            st = [r["summary"]["per_object"].get(o) for _, r in runs]
+            if all(x is None for x in st):
+                out.append(f"| {key} | {seeds} | {o} | every orientation optimal: not scored | | |")
+                continue
+            st = [x for x in st if x is not None]
+            out.append(f"| {key} | {seeds} | {o} | {cell([x['median_error_deg'] for x in st])} | "
+                       f"{cell([x['correct_rate'] for x in st])} | "
+                       f"{cell([x.get('recommended_rate') for x in st])} |")
+        if len(objs) > 1:
+            s = [r["summary"] for _, r in runs]
+            pool = sorted({o for x in s for o in x.get("pooled_objects", [])})
+            out.append(f"| {key} | {seeds} | pooled {'+'.join(pool)} | "
+                       f"{cell([x['test_median_error_deg'] for x in s])} | "
+                       f"{cell([x['test_correct_rate'] for x in s])} | "
+                       f"{cell([x.get('test_recommended_rate') for x in s])} |")
+    out.append("")
+    out.append("| run | controller | object | mu0 median | single-probe | >20 probes | probes median |")
+    out.append("|---|---|---|---|---|---|---|")
+    for key, runs in sorted(groups.items()):
+        ctrls = sorted({c for _, r in runs for c in r["controllers"]})
+        for c in ctrls:
+            objs = sorted({o for _, r in runs for o in r["controllers"].get(c, {}).get("per_object", {})})
+            for o in objs:
+                st = [r["controllers"][c]["per_object"][o] for _, r in runs if c in r["controllers"]]
+                out.append(f"| {key} | {c} | {o} | {cell([x['mu0_median'] for x in st])} | "
+                           f"{cell([x['single_probe_fraction'] for x in st])} | "
+                           f"{cell([x['over20_fraction'] for x in st])} | "
+                           f"{cell([x['probes_median'] for x in st])} |")
+    out.append("")
+    out.append("| run | object | fingers chosen (2 / 3), summed over seeds |")
+    out.append("|---|---|---|")
+    for key, runs in sorted(groups.items()):
+        objs = sorted({o for _, r in runs for o in r["summary"].get("finger_choice", {})})
+        for o in objs:
+            fc = [r["summary"]["finger_choice"][o] for _, r in runs if o in r["summary"]["finger_choice"]]
+            out.append(f"| {key} | {o} | {sum(x['2'] for x in fc)} / {sum(x['3'] for x in fc)} |")
+    return "\n".join(out) + "\n"
 
-print()
-print("| run | object | fingers chosen (2 / 3), summed over seeds |")
-print("|---|---|---|")
-for key, runs in sorted(groups.items()):
-    objs = sorted({o for r in runs for o in r["summary"].get("finger_choice", {})})
-    for o in objs:
-        two = sum(r["summary"]["finger_choice"][o]["2"] for r in runs if o in r["summary"]["finger_choice"])
-        three = sum(r["summary"]["finger_choice"][o]["3"] for r in runs if o in r["summary"]["finger_choice"])
-        print(f"| {key} | {o} | {two} / {three} |")
+
+def self_test():
+    # Known answers: a constant sample has a zero-width interval at its value; the mean is exact;
+    # the interval of a spread sample contains the mean and lies within the sample's range; a
+    # larger sample of the same spread has a narrower interval.
+    assert bootstrap_mean([]) is None
+    assert bootstrap_mean([2.5] * 7) == (2.5, 2.5, 2.5)
+    mean, lo, hi = bootstrap_mean(list(range(1, 11)))
+    assert mean == 5.5 and 1 <= lo < 5.5 < hi <= 10, (mean, lo, hi)
+    # The mean of n uniform draws on 1..10 has sd sqrt(8.25 / n): 95% of it within about
+    # +-1.96 sd, i.e. +-1.78 for n = 10.
+    assert abs((hi - lo) / 2 - 1.96 * (8.25 / 10) ** 0.5) < 0.3, (lo, hi)
+    _, lo40, hi40 = bootstrap_mean(list(range(1, 11)) * 4)
+    assert hi40 - lo40 < hi - lo
+    assert bootstrap_mean([1.0, None, 3.0])[0] == 2.0
+    print("aggregate self-test: passed")
+
+
+if __name__ == "__main__":
+    if sys.argv[1:] == ["--self-test"]:
+        self_test()
+    else:
+        sys.stdout.write(report(load(sys.argv[1] if len(sys.argv) > 1 else "runs/reproduce")))

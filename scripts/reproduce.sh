@@ -1,15 +1,16 @@
 #!/usr/bin/env bash
-# Reproduces the paper's section 5 claims: runs the sweeps below over 3 seeds, aggregates median and
-# spread into runs/reproduce/summary.md (the numbers of docs/reproduction.md), then runs the tests
-# labelled "slow". Usage: scripts/reproduce.sh [BUILD_DIR] (default build/release). About 1 hour
-# on 2 cores.
+# Reproduces the paper's section 5 claims: runs the sweeps below over the evaluation seeds
+# (101-110: no default was ever chosen on them; docs/evaluation.md), aggregates the mean over seeds
+# with a 95% bootstrap interval into runs/reproduce/summary.md, then runs the tests labelled
+# "slow". Usage: scripts/reproduce.sh [BUILD_DIR] (default build/release); GRASPCUE_SEEDS="1 2 3"
+# overrides the seeds (tuning seeds are 1-5).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build/release}
 bin=$build/app/graspcue
 out=runs/reproduce
 mkdir -p "$out"
-seeds=(1 2 3)
+read -r -a seeds <<< "${GRASPCUE_SEEDS:-101 102 103 104 105 106 107 108 109 110}"
 run() {  # run NAME SEED SETS...
   local name=$1 seed=$2
   shift 2

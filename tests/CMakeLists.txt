@@ -39,3 +39,7 @@ foreach(check check_includes check_citations)
            COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/${check}.py --self-test)
   set_tests_properties(${check} ${check}_self_test PROPERTIES LABELS unit TIMEOUT 60)
 endforeach()
+# The seed aggregation of scripts/reproduce.sh: bootstrap intervals against known answers.
+add_test(NAME aggregate_self_test
+         COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/aggregate.py --self-test)
+set_tests_properties(aggregate_self_test PROPERTIES LABELS unit TIMEOUT 60)
