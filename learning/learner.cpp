@@ -387,7 +387,8 @@ std::vector<int> FingerModel::prune() {
 }
 
 LearnOutcome FingerModel::learn(const Responses& by_id, double theta_hand_deg, double mu0,
-                                const Recommendation& used, Rng& rng) {
+                                const Recommendation& used, Rng& rng,
+                                std::optional<double> unrecommended_start_deg) {
   const std::vector<FeatureResponse> responses = aligned(by_id);
   if (!std::isfinite(theta_hand_deg)) throw std::invalid_argument("learn: theta_H not finite");
   LearnOutcome out;
@@ -421,6 +422,12 @@ LearnOutcome FingerModel::learn(const Responses& by_id, double theta_hand_deg, d
       features_[ui].last_used = idx;
       features_[ui].uses++;
     }
+  } else if (unrecommended_start_deg) {
+    if (!std::isfinite(*unrecommended_start_deg)) {
+      throw std::invalid_argument("learn: unrecommended start not finite");
+    }
+    out.error_deg = dist_deg(in.theta_hand_deg, *unrecommended_start_deg);
+    out.was_correct = out.error_deg < options_.error_threshold_deg;
   }
   bool still_wrong = false;
   if (!out.was_correct) {

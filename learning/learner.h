@@ -93,8 +93,10 @@ struct LearnOutcome {
   // Non-empty when the re-prediction was still wrong: one primitive, then one compound of a
   // feature that responds to this image (none when no feature does).
   std::vector<FeatureRequest> new_features;
-  bool was_correct = false;  // the executed recommendation's error < t_e (false if none)
-  double error_deg = std::numeric_limits<double>::quiet_NaN();  // of the executed recommendation
+  // The correction the grasp needed (theta_H against the recommendation, or against the
+  // unrecommended start when one was given) < t_e; false when there is neither.
+  bool was_correct = false;
+  double error_deg = std::numeric_limits<double>::quiet_NaN();  // that correction
   bool reestimated = false;     // thresholds and mixtures were re-estimated
   Recommendation reprediction;  // the new prediction after re-estimation (if reestimated)
   std::vector<int> pruned;      // feature ids discarded by this call
@@ -136,11 +138,16 @@ class FingerModel {
 
   // Records one grasp (one instance: every feature's response, theta_H, mu0 (NaN when unknown or
   // infeasible: excluded from Eq. 5), and each feature's prediction error under its current model)
-  // and runs the section 4.2 step: if `used` is missing or wrong by t_e or more, re-estimates every
-  // threshold and mixture and predicts again; if that is still wrong, asks for new features.
+  // and runs the section 4.2 step: if the hand orientation had to be corrected by t_e or more,
+  // re-estimates every threshold and mixture and predicts again; if that is still wrong, asks for
+  // new features. The correction is theta_H against `used`, or, when nothing was recommended,
+  // against `unrecommended_start_deg` (the start the grasp began from): a grasp that needed no
+  // correction from an arbitrary start teaches that no prediction was needed (docs/learning.md,
+  // "A grasp without a recommendation"). Without either, the grasp counts as mispredicted.
   // `rng` only picks the feature to expand (weighted by its strength on this image).
   LearnOutcome learn(const Responses& responses, double theta_hand_deg, double mu0,
-                     const Recommendation& used, Rng& rng);
+                     const Recommendation& used, Rng& rng,
+                     std::optional<double> unrecommended_start_deg = std::nullopt);
 
   // Re-estimates every feature's threshold and mixture (parallel across features with TBB; the
   // result does not depend on the thread count).

@@ -53,8 +53,12 @@ LearnStep learn(const ModelFeatures& mf, const ModelResponses& responses,
   Rng primitive_rng(scene.seed, trial, Purpose::kFeaturePrimitive, stream);
   Rng expand_rng(scene.seed, trial, Purpose::kFeatureExpand, stream);
   const double mu0 = grasp.mu0 ? *grasp.mu0 : std::nan("");
+  // Without a recommendation the grasp began from decision.start_deg (a random start): the
+  // learner judges that start's correction as it would a recommendation's (learner.h).
+  const std::optional<double> unrecommended_start =
+      decision.recommendation.has_value ? std::nullopt : std::optional<double>(decision.start_deg);
   step.outcome = model.learn(responses.for_learner(), step.signal.recorded_deg, mu0,
-                             decision.recommendation, choice_rng);
+                             decision.recommendation, choice_rng, unrecommended_start);
   // Make every requested feature before adding any: an addition may evict the feature a later
   // request expands.
   std::vector<vision::Feature> made;

@@ -422,6 +422,33 @@ TEST(Pruning, DropsFeaturesUnusedForAWhile) {
   EXPECT_EQ(m.feature_summary(0).uses, 60);
 }
 
+// Section 4.2: features are made when the hand "needs to be corrected by more than t_e". Without a
+// recommendation the grasp began from an arbitrary start: if the controller did not need to turn
+// the hand by t_e from there, there is nothing to learn; otherwise the missing prediction was as
+// bad as a wrong one.
+TEST(Learn, AnUnrecommendedGraspTeachesOnlyWhenItsStartNeededCorrecting) {
+  for (const double start : {37.0, 80.0}) {
+    FingerModel m(2, LearnerOptions{});
+    m.add_feature({{"f", 0}});
+    Rng rng(8, 1, Purpose::kTest, 0);
+    const Recommendation none;  // nothing fired
+    const std::vector<FeatureResponse> r = {{0.1, 0.0}};
+    const LearnOutcome out = m.learn(by_id(m, r), 40.0, 0.1, none, rng, start);
+    const bool needed_correcting = std::abs(start - 40.0) >= LearnerOptions{}.error_threshold_deg;
+    EXPECT_NEAR(out.error_deg, std::abs(start - 40.0), 1e-9);
+    EXPECT_EQ(out.was_correct, !needed_correcting) << start;
+    EXPECT_EQ(out.reestimated, needed_correcting) << start;
+    EXPECT_EQ(out.new_features.empty(), !needed_correcting) << start;
+  }
+  // Without the start the grasp counts as mispredicted (the learner has nothing to judge it by).
+  FingerModel m(2, LearnerOptions{});
+  m.add_feature({{"f", 0}});
+  Rng rng(8, 2, Purpose::kTest, 0);
+  const LearnOutcome out = m.learn(by_id(m, {{0.1, 0.0}}), 40.0, 0.1, Recommendation{}, rng);
+  EXPECT_FALSE(out.was_correct);
+  EXPECT_FALSE(out.new_features.empty());
+}
+
 TEST(Reestimation, DoesNotDependOnTheThreadCount) {
   auto make = [](int threads) {
     FingerModel m(2, LearnerOptions{});
