@@ -1,6 +1,7 @@
 // The probe-based grasp controller (docs/physics.md, "The controller"). It sees only what a
 // real hand sees: its joint positions and the tactile contacts (point and normal, with noise).
-// Object shape and pose stay inside the simulation (HandSim) and the sensor model (ObjectSurface).
+// Object shape and pose stay inside the simulation (HandSim) and the sensor model (ObjectSurface);
+// the hand's start is made from the request's hand fields alone (hand_start).
 #include "physics/grasp.h"
 
 #include <algorithm>
@@ -255,10 +256,11 @@ GraspResult Controller::run() {
   GraspResult result;
   result.initial_orientation_deg = wrap_deg(req_.initial_orientation_deg);
   result.final_orientation_deg = result.initial_orientation_deg;
-  const HandSimSetup setup =
-      grasp_setup(*req_.object, surface_, req_.object_pose, req_.hand_center_xy,
-                  req_.initial_orientation_deg, req_.fingers, opt_);
-  open_radius_ = setup.open_radius;
+  HandSimSetup setup;
+  setup.world = {req_.object.get(), &surface_, req_.object_pose};
+  setup.hand = hand_start(req_.hand_center_xy, req_.initial_orientation_deg, req_.fingers,
+                          req_.open_radius_m, opt_);
+  open_radius_ = setup.hand.open_radius_m;
   sim_ = std::make_unique<HandSim>(setup, opt_);
   if (timed_) sim_->enable_step_timer();
   if (req_.fault) sim_->set_fault(*req_.fault);
@@ -393,6 +395,11 @@ void check_request(const GraspRequest& request, const GraspOptions& options) {
   }
   if (!std::isfinite(request.initial_orientation_deg) || !request.hand_center_xy.allFinite()) {
     throw std::invalid_argument("run_grasp: non-finite orientation or hand centre");
+  }
+  if (request.open_radius_m && !(*request.open_radius_m > options.fingertip_radius_m &&
+                                 *request.open_radius_m <= kHandReachM)) {
+    throw std::invalid_argument(
+        "run_grasp: the opening must exceed the fingertip radius and be within the hand's reach");
   }
   if (request.surface && !request.surface->built_from(*request.object)) {
     throw std::invalid_argument("run_grasp: the surface was built from another object");

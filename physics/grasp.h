@@ -16,17 +16,24 @@
 namespace graspcue::physics {
 
 struct GraspRequest {
+  // --- The world (the simulator's side; the controller never reads it) ---
   ObjectPtr object;
   // The object's simulated surface, built once by build_object_surface(*object) and shared by
   // every grasp of that object (a mesh's decomposition costs milliseconds to seconds). When null,
   // run_grasp builds one for this call. It must have been built from `object` (checked).
   std::shared_ptr<const ObjectSurface> surface;
   Pose2D object_pose;
+  // --- The hand (what the controller is told before its first touch) ---
   int fingers = 2;                     // 2 (thumb + finger 1) or 3
   double initial_orientation_deg = 0;  // hand orientation at the start (world yaw of the thumb)
   // Where the arm centres the hand: the pose centre for `graspcue grasp`, the image centroid in
   // experiments. The controller never sees the simulator's object pose.
   Eigen::Vector2d hand_center_xy = Eigen::Vector2d::Zero();
+  // The radius the fingertips open to (fingertip centres, from the palm axis), sensed: in
+  // experiments the segmented region's extent in the image plus the fingertip radius and
+  // grasp.open_clearance_m (docs/physics.md, "The scene"). Empty: grasp.open_radius_m. When set
+  // it must exceed grasp.fingertip_radius_m and be at most kHandReachM (checked).
+  std::optional<double> open_radius_m;
   uint64_t seed = 1;
   uint64_t trial = 0;
   // Test hook only (sim_health.h): overwrite the object's state at one step.
@@ -72,9 +79,20 @@ struct GraspResult {
 // call (no globals, no caches; the only shared input is the immutable request.surface):
 // thread-safe, and the result is a pure function of (request, options). Throws BadInput naming the
 // key ("grasp.min_step_m: ...") unless options.IsValid, and std::invalid_argument for a null
-// object, a finger count other than 2 or 3, or a surface built from another object (callers
-// validate user input first and throw BadInput).
+// object, a finger count other than 2 or 3, an opening outside (fingertip radius, kHandReachM],
+// or a surface built from another object (callers validate user input first and throw BadInput).
 GraspResult run_grasp(const GraspRequest& request, const GraspOptions& options);
+
+// Height of the palm's underside above the table at the start (grasp.tip_height_m +
+// grasp.finger_length_m - the palm's half thickness): the palm clears an object lower than this.
+double palm_underside_m(const GraspOptions& options);
+
+// Whether the configured fingertip height suits an object `height_m` high: its top lies below the
+// palm's underside and above the bottom of the fingertips' line contact (grasp.tip_height_m -
+// grasp.fingertip_length_m / 2). False with *why, one line naming grasp.tip_height_m. The
+// controller never calls it; callers that know their objects (a run, `graspcue grasp`) check the
+// configuration with it before grasping (docs/physics.md, "The scene").
+bool tip_height_suits(double height_m, const GraspOptions& options, std::string* why);
 
 // The contract's theta_H in [0, 360): 2 fingers, the direction from the finger-1 contact to the
 // thumb contact; 3 fingers, from the centroid of the three contacts to the thumb contact (contacts

@@ -9,6 +9,10 @@
 
 namespace graspcue::physics {
 
+// How far the fingertips can open: the radial slides end this far from the palm axis
+// (docs/physics.md, "The scene"). No opening, configured or sensed, may exceed it.
+constexpr double kHandReachM = 0.15;
+
 struct GraspOptions {
   // --- Controller (docs/physics.md, "The controller") ----------------------------------------
   int max_probes = 40;              // a trial needing more probes ends unstable
@@ -33,15 +37,21 @@ struct GraspOptions {
   double fingertip_radius_m = 0.005;  // capsule radius of a fingertip
   double fingertip_length_m = 0.02;   // capsule segment length (vertical line contact)
   double finger_length_m = 0.06;      // palm joint to fingertip centre, vertical
-  double open_clearance_m = 0.01;     // open fingertips clear the footprint by this much
-  double probe_force_n = 0.3;         // force limit while closing for a probe (light touch)
-  double close_speed_mps = 0.15;      // closing speed far from the expected surface
-  double approach_speed_mps = 0.05;   // closing speed in the last approach_gap_m
-  double approach_gap_m = 0.003;      // slow down this far before the expected surface
-  double retract_speed_mps = 0.3;     // peak radial speed when opening
-  double probe_retract_m = 0.01;      // a probing finger opens this far beyond its contact
-  double azimuth_speed_dps = 360.0;   // peak azimuth speed of a finger
-  double touch_distance_m = 0.0003;   // manifold distance that counts as a touch
+  double open_clearance_m = 0.01;     // a sensed opening clears the object's extent by this much
+  // The hand's set-up before the first touch (docs/physics.md, "The scene"): configured, never
+  // read from the object. The opening is used whenever the request carries no sensed one (no
+  // image, or nothing segmented); 0.07 m clears every built-in object (the box's half-diagonal
+  // is 4.72 cm, + 5 mm fingertip + 1 cm clearance = 6.22 cm) from a hand centred within 7.8 mm.
+  double open_radius_m = 0.07;       // radius the fingertips open to (fingertip centres)
+  double tip_height_m = 0.02;        // height of the fingertip centres above the table
+  double probe_force_n = 0.3;        // force limit while closing for a probe (light touch)
+  double close_speed_mps = 0.15;     // closing speed far from the expected surface
+  double approach_speed_mps = 0.05;  // closing speed in the last approach_gap_m
+  double approach_gap_m = 0.003;     // slow down this far before the expected surface
+  double retract_speed_mps = 0.3;    // peak radial speed when opening
+  double probe_retract_m = 0.01;     // a probing finger opens this far beyond its contact
+  double azimuth_speed_dps = 360.0;  // peak azimuth speed of a finger
+  double touch_distance_m = 0.0003;  // manifold distance that counts as a touch
 
   // --- Simulation (docs/physics.md, "The scene") ---------------------------------------------
   double time_step_s = 1.0 / 480.0;  // fixed step; small steps keep grasped objects still
@@ -89,7 +99,15 @@ struct GraspOptions {
     v.field("finger_length_m", finger_length_m, "palm to fingertip centre, vertical (m)", 0.02,
             0.5);
     v.field("open_clearance_m", open_clearance_m,
-            "open fingertips clear the object's footprint by this much (m)", 0.001, 0.1);
+            "a sensed opening clears the object's extent in the image by this much (m)", 0.001,
+            0.1);
+    v.field("open_radius_m", open_radius_m,
+            "radius the fingertips open to unless one is sensed (no image, nothing segmented; m)",
+            0.01, kHandReachM);
+    v.field("tip_height_m", tip_height_m,
+            "height of the fingertip centres above the table at the start; configured, not read "
+            "from the object (m)",
+            0.005, 0.5);
     v.field("probe_force_n", probe_force_n, "finger force limit while probing (N)", 0.01, 50.0);
     v.field("close_speed_mps", close_speed_mps, "finger closing speed (m/s)", 0.001, 2.0);
     v.field("approach_speed_mps", approach_speed_mps,
@@ -123,12 +141,36 @@ struct GraspOptions {
 
   // The ranges of visit() and the rules between fields: min_step_m <= max_step_m (halving starts
   // at the largest step and stops below the smallest), approach_speed_mps <= close_speed_mps (the
-  // approach slows down). False with *error naming `prefix`key (docs/configuration.md).
+  // approach slows down), fingertip_radius_m < open_radius_m (a finger closes until its tip
+  // reaches the palm axis: it must start outside), fingertip_length_m / 2 + fingertip_radius_m <=
+  // tip_height_m (the fingertip capsule starts clear of the table). False with *error naming
+  // `prefix`key (docs/configuration.md).
   bool IsValid(std::string* error, const std::string& prefix = "grasp.") const {
-    return check_ranges(*this, prefix, error) &&
-           check_not_above(prefix, "min_step_m", min_step_m, "max_step_m", max_step_m, error) &&
-           check_not_above(prefix, "approach_speed_mps", approach_speed_mps, "close_speed_mps",
-                           close_speed_mps, error);
+    if (!(check_ranges(*this, prefix, error) &&
+          check_not_above(prefix, "min_step_m", min_step_m, "max_step_m", max_step_m, error) &&
+          check_not_above(prefix, "approach_speed_mps", approach_speed_mps, "close_speed_mps",
+                          close_speed_mps, error))) {
+      return false;
+    }
+    if (!(open_radius_m > fingertip_radius_m)) {
+      if (error) {
+        *error = prefix + "open_radius_m: " + option_value_text(open_radius_m) +
+                 " does not exceed " + prefix +
+                 "fingertip_radius_m = " + option_value_text(fingertip_radius_m);
+      }
+      return false;
+    }
+    const double tip_bottom = fingertip_length_m / 2 + fingertip_radius_m;
+    if (tip_height_m < tip_bottom) {
+      if (error) {
+        *error = prefix + "tip_height_m: " + option_value_text(tip_height_m) +
+                 " puts the fingertips into the table (at least " + prefix +
+                 "fingertip_length_m / 2 + " + prefix +
+                 "fingertip_radius_m = " + option_value_text(tip_bottom) + ")";
+      }
+      return false;
+    }
+    return true;
   }
 };
 

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "core/angles.h"
+#include "physics/grasp.h"
 
 namespace graspcue::physics {
 namespace {
@@ -185,7 +186,9 @@ struct HandSim::Impl {
 
 HandSim::HandSim(const HandSimSetup& setup, const GraspOptions& options)
     : impl_(std::make_unique<Impl>()), dt_(options.time_step_s) {
-  if (!setup.object || !setup.surface) throw std::invalid_argument("HandSim: no object");
+  if (!setup.world.object || !setup.world.surface) {
+    throw std::invalid_argument("HandSim: no object");
+  }
   Impl& s = *impl_;
   s.options = options;
   s.config = std::make_unique<btDefaultCollisionConfiguration>();
@@ -225,16 +228,17 @@ HandSim::HandSim(const HandSimSetup& setup, const GraspOptions& options)
 
   // Object: a rigid body whose frame is its centre of mass, resting on the table.
   {
-    const ObjectModel& obj = *setup.object;
-    s.com_in_object = setup.surface->centre_of_mass();
-    btCollisionShape* shape = s.object_shape(obj, *setup.surface);
+    const WorldSetup& w = setup.world;
+    const ObjectModel& obj = *w.object;
+    s.com_in_object = w.surface->centre_of_mass();
+    btCollisionShape* shape = s.object_shape(obj, *w.surface);
     btVector3 inertia(0, 0, 0);
     shape->calculateLocalInertia(obj.mass_kg, inertia);
-    const Eigen::Vector3d com_world = pose_point(setup.object_pose, s.com_in_object);
+    const Eigen::Vector3d com_world = pose_point(w.object_pose, s.com_in_object);
     btTransform t;
     t.setIdentity();
     t.setOrigin(to_bt(com_world));
-    t.setRotation(btQuaternion(btVector3(0, 0, 1), deg_to_rad(setup.object_pose.yaw_deg)));
+    t.setRotation(btQuaternion(btVector3(0, 0, 1), deg_to_rad(w.object_pose.yaw_deg)));
     btRigidBody::btRigidBodyConstructionInfo ci(obj.mass_kg, nullptr, shape, inertia);
     ci.m_startWorldTransform = t;
     ci.m_friction = obj.friction;
@@ -277,14 +281,15 @@ HandSim::HandSim(const HandSimSetup& setup, const GraspOptions& options)
     btTransform base;
     base.setIdentity();
     mb->setBaseWorldTransform(base);
-    const double palm_z = setup.tip_z + options.finger_length_m;
-    mb->setJointPos(0, setup.hand_xy.x() * kS);
-    mb->setJointPos(1, setup.hand_xy.y() * kS);
+    const HandStart& h = setup.hand;
+    const double palm_z = h.tip_height_m + options.finger_length_m;
+    mb->setJointPos(0, h.hand_xy.x() * kS);
+    mb->setJointPos(1, h.hand_xy.y() * kS);
     mb->setJointPos(2, palm_z * kS);
-    mb->setJointPos(3, setup.hand_yaw_rad);
+    mb->setJointPos(3, h.hand_yaw_rad);
     for (int f = 0; f < 3; ++f) {
-      mb->setJointPos(azimuth_dof(f), setup.azimuth_rad[f]);
-      mb->setJointPos(radial_dof(f), setup.open_radius * kS);
+      mb->setJointPos(azimuth_dof(f), h.azimuth_rad[f]);
+      mb->setJointPos(radial_dof(f), h.open_radius_m * kS);
     }
     world.addMultiBody(mb.get(), kHandGroup, kObjectGroup);
 
@@ -573,28 +578,44 @@ Eigen::Isometry3d HandSim::world_from_palm() const {
   return to_eigen(impl_->palm->getWorldTransform());
 }
 
-HandSimSetup grasp_setup(const ObjectModel& object, const ObjectSurface& surface,
-                         const Pose2D& object_pose, const Eigen::Vector2d& hand_xy,
-                         double orientation_deg, int fingers, const GraspOptions& options) {
-  HandSimSetup setup;
-  setup.object = &object;
-  setup.surface = &surface;
-  setup.object_pose = object_pose;
-  setup.hand_xy = hand_xy;
-  setup.hand_yaw_rad = deg_to_rad(orientation_deg);
-  const double height = surface.height();
-  const double palm_clearance = 0.005;
-  setup.tip_z =
-      std::max(height / 2, height + palm_clearance + kPalmHalfThickness - options.finger_length_m);
-  const Eigen::Vector2d offset = hand_xy - Eigen::Vector2d(object_pose.x, object_pose.y);
-  setup.open_radius = surface.footprint_radius() + offset.norm() + options.fingertip_radius_m +
-                      options.open_clearance_m;
-  if (fingers == 2) {
-    setup.azimuth_rad = {0, kPi, kPi / 2};
-  } else {
-    setup.azimuth_rad = {0, deg_to_rad(120), deg_to_rad(-120)};
+double palm_underside_m(const GraspOptions& options) {
+  return options.tip_height_m + options.finger_length_m - kPalmHalfThickness;
+}
+
+bool tip_height_suits(double height_m, const GraspOptions& options, std::string* why) {
+  const double palm = palm_underside_m(options);
+  const double line_bottom = options.tip_height_m - options.fingertip_length_m / 2;
+  const std::string head = "grasp.tip_height_m: " + option_value_text(options.tip_height_m) + " m";
+  if (!(height_m < palm)) {
+    if (why) {
+      *why = head + " puts the palm's underside at " + option_value_text(palm) +
+             " m, not above the object's top at " + option_value_text(height_m) + " m";
+    }
+    return false;
   }
-  return setup;
+  if (!(height_m > line_bottom)) {
+    if (why) {
+      *why = head + " puts the fingertips' line contact (from " + option_value_text(line_bottom) +
+             " m up) above the object's top at " + option_value_text(height_m) + " m";
+    }
+    return false;
+  }
+  return true;
+}
+
+HandStart hand_start(const Eigen::Vector2d& hand_xy, double orientation_deg, int fingers,
+                     std::optional<double> open_radius_m, const GraspOptions& options) {
+  HandStart start;
+  start.hand_xy = hand_xy;
+  start.hand_yaw_rad = deg_to_rad(orientation_deg);
+  start.tip_height_m = options.tip_height_m;
+  start.open_radius_m = open_radius_m.value_or(options.open_radius_m);
+  if (fingers == 2) {
+    start.azimuth_rad = {0, kPi, kPi / 2};
+  } else {
+    start.azimuth_rad = {0, deg_to_rad(120), deg_to_rad(-120)};
+  }
+  return start;
 }
 
 int64_t raw_step_world(const HandSimSetup& setup, const GraspOptions& options, int64_t steps,

@@ -21,15 +21,28 @@
 
 namespace graspcue::physics {
 
-struct HandSimSetup {
+// The hand's part of a trial's start: all the hand is told before its first touch. It holds
+// sensed and configured values only, never the object's shape or pose (docs/physics.md, "The
+// scene").
+struct HandStart {
+  Eigen::Vector2d hand_xy = Eigen::Vector2d::Zero();  // where the arm centres the hand
+  double hand_yaw_rad = 0;
+  double tip_height_m = 0.02;                     // height of the fingertip centres
+  std::array<double, 3> azimuth_rad = {0, 0, 0};  // finger azimuths in the hand frame
+  double open_radius_m = 0.07;                    // initial radial position of every fingertip
+};
+
+// The world's part: the object Bullet simulates. Only the simulation and the tactile sensor model
+// see it.
+struct WorldSetup {
   const ObjectModel* object = nullptr;
   const ObjectSurface* surface = nullptr;
   Pose2D object_pose;
-  Eigen::Vector2d hand_xy = Eigen::Vector2d::Zero();
-  double hand_yaw_rad = 0;
-  double tip_z = 0.02;                            // height of the fingertip centres
-  std::array<double, 3> azimuth_rad = {0, 0, 0};  // finger azimuths in the hand frame
-  double open_radius = 0.06;                      // initial radial position of every fingertip
+};
+
+struct HandSimSetup {
+  WorldSetup world;
+  HandStart hand;
 };
 
 // One tactile reading from the contact manifolds between a fingertip and the object.
@@ -44,14 +57,13 @@ struct RawTouch {
 int64_t raw_step_world(const HandSimSetup& setup, const GraspOptions& options, int64_t steps,
                        bool squeeze);
 
-// The start of a grasp trial (docs/physics.md, "The scene"): the hand centred on hand_xy, turned to
-// the start orientation, fingertips at the object's mid-height (higher on objects too tall for the
-// fingers, so the palm clears the top), open wide enough to clear the footprint wherever the hand
-// is centred; 2 fingers: thumb at 0 and finger 1 at 180 deg (finger 2 parked at 90 deg, unused),
-// 3 fingers: 0, +120, -120 deg in the hand frame.
-HandSimSetup grasp_setup(const ObjectModel& object, const ObjectSurface& surface,
-                         const Pose2D& object_pose, const Eigen::Vector2d& hand_xy,
-                         double orientation_deg, int fingers, const GraspOptions& options);
+// The hand's start (docs/physics.md, "The scene") from what the hand is told, and nothing about
+// the object: centred on hand_xy (visual servoing, or the pose for `graspcue grasp`), turned to the
+// start orientation, fingertips at grasp.tip_height_m, open to `open_radius_m` when it is given
+// (the sensed opening) and to grasp.open_radius_m otherwise; 2 fingers: thumb at 0 and finger 1
+// at 180 deg (finger 2 parked at 90 deg, unused), 3 fingers: 0, +120, -120 deg in the hand frame.
+HandStart hand_start(const Eigen::Vector2d& hand_xy, double orientation_deg, int fingers,
+                     std::optional<double> open_radius_m, const GraspOptions& options);
 
 class HandSim {
  public:

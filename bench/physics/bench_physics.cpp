@@ -16,6 +16,7 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <optional>
 #include <string>
 
 #include "core/object.h"
@@ -93,8 +94,10 @@ void BM_RawStep(benchmark::State& state) {
   const ObjectPtr object = make_builtin_object(name);
   const ObjectSurface surface(*object);
   const GraspOptions options;
-  const HandSimSetup setup = grasp_setup(*object, surface, {}, Eigen::Vector2d::Zero(), 41.0,
-                                         static_cast<int>(state.range(1)), options);
+  HandSimSetup setup;
+  setup.world = {object.get(), &surface, {}};
+  setup.hand = hand_start(Eigen::Vector2d::Zero(), 41.0, static_cast<int>(state.range(1)),
+                          std::nullopt, options);
   constexpr int64_t kSteps = 1000;  // the world build (~0.1 ms) is then negligible
   for (auto _ : state) benchmark::DoNotOptimize(raw_step_world(setup, options, kSteps, true));
   state.counters["steps_per_s"] = benchmark::Counter(

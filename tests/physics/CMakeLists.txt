@@ -20,3 +20,5 @@ graspcue_add_test(test_physics_convex_decomposition SOURCES test_convex_decompos
                   LIBS graspcue_physics LABELS unit)
 graspcue_add_test(test_physics_grasp_options SOURCES test_grasp_options.cpp LIBS graspcue_physics
                   LABELS unit)
+graspcue_add_test(test_physics_hand_sim SOURCES test_hand_sim.cpp LIBS graspcue_physics
+                  LABELS unit)

@@ -43,6 +43,32 @@ TEST(GraspOptions, CrossFieldRules) {
   EXPECT_EQ(error_of(o), "grasp.approach_speed_mps: 0.2 is above grasp.close_speed_mps = 0.15");
 }
 
+// The hand's configured set-up: the opening within the hand's reach and outside the fingertip,
+// the fingertip capsule above the table.
+TEST(GraspOptions, OpeningAndFingertipHeight) {
+  GraspOptions o;
+  o.open_radius_m = kHandReachM + 0.01;
+  EXPECT_EQ(error_of(o), "grasp.open_radius_m: 0.16 is above 0.15");
+  o = {};
+  o.open_radius_m = kHandReachM;  // the widest the hand opens
+  EXPECT_EQ(error_of(o), "");
+  o.open_radius_m = 0.02;
+  o.fingertip_radius_m = 0.025;  // both in range, but the tip would start inside the palm axis
+  EXPECT_EQ(error_of(o),
+            "grasp.open_radius_m: 0.02 does not exceed grasp.fingertip_radius_m = 0.025");
+  o = {};
+  o.tip_height_m = 0.01;  // the capsule (1 cm half segment + 5 mm radius) would reach below z = 0
+  EXPECT_EQ(error_of(o),
+            "grasp.tip_height_m: 0.01 puts the fingertips into the table (at least "
+            "grasp.fingertip_length_m / 2 + grasp.fingertip_radius_m = 0.015)");
+  o.tip_height_m = 0.015;  // just clear
+  EXPECT_EQ(error_of(o), "");
+  o.tip_height_m = 0.6;
+  EXPECT_EQ(error_of(o), "grasp.tip_height_m: 0.6 is above 0.5");
+  // The palm's underside: the tips' height + the finger length - the palm's 5 mm half thickness.
+  EXPECT_NEAR(palm_underside_m(GraspOptions{}), 0.02 + 0.06 - 0.005, 1e-12);
+}
+
 TEST(GraspOptions, RunGraspRefusesInvalidOptions) {
   GraspRequest req;
   req.object = make_builtin_object("box");
