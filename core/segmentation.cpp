@@ -7,7 +7,7 @@
 namespace graspcue {
 
 Segmentation segment_by_difference(const ImageF& grey, const ImageF& empty_grey, double relative,
-                                   double min_diff) {
+                                   double min_diff, std::vector<int>* region) {
   const int w = grey.width, h = grey.height;
   const size_t n = static_cast<size_t>(w) * h;
   std::vector<float> diff(n);
@@ -23,6 +23,7 @@ Segmentation segment_by_difference(const ImageF& grey, const ImageF& empty_grey,
   std::vector<int> label(n, 0);
   std::vector<int> stack;
   Segmentation best;
+  int best_label = 0;
   int next_label = 0;
   for (size_t start = 0; start < n; ++start) {
     if (label[start] != 0 || diff[start] <= threshold) continue;
@@ -53,6 +54,16 @@ Segmentation segment_by_difference(const ImageF& grey, const ImageF& empty_grey,
       best.pixels = count;
       best.centroid_col = sx / count;
       best.centroid_row = sy / count;
+      best_label = next_label;
+    }
+  }
+  if (region) {
+    region->clear();
+    if (best.found) {
+      region->reserve(static_cast<size_t>(best.pixels));
+      for (size_t i = 0; i < n; ++i) {
+        if (label[i] == best_label) region->push_back(static_cast<int>(i));
+      }
     }
   }
   return best;

@@ -1,6 +1,25 @@
 #include "app/trial/act.h"
 
+#include <algorithm>
+#include <string>
+
+#include "core/errors.h"
+
 namespace graspcue::trial {
+
+std::optional<double> sensed_open_radius_m(const Observation& obs,
+                                           const physics::GraspOptions& options) {
+  if (!obs.region_radius_m) return std::nullopt;
+  return std::min(physics::kHandReachM,
+                  *obs.region_radius_m + options.fingertip_radius_m + options.open_clearance_m);
+}
+
+void check_tip_height(const ObjectModel& object, const physics::GraspOptions& options) {
+  std::string why;
+  if (!physics::tip_height_suits(object.height(), options, &why)) {
+    throw BadInput(why + " (object '" + object.name + "')");
+  }
+}
 
 physics::GraspResult act(const TrialScene& scene, const Observation& obs, int fingers,
                          double start_deg, const physics::GraspOptions& options) {
@@ -11,6 +30,7 @@ physics::GraspResult act(const TrialScene& scene, const Observation& obs, int fi
   req.fingers = fingers;
   req.initial_orientation_deg = start_deg;
   req.hand_center_xy = obs.hand_center_xy;
+  req.open_radius_m = sensed_open_radius_m(obs, options);
   req.seed = scene.seed;
   req.trial = static_cast<uint64_t>(scene.index);
   return physics::run_grasp(req, options);

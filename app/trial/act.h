@@ -1,12 +1,25 @@
 #pragma once
 // Stage 4 of a trial, act: the probe-based, haptically guided grasp, started from the decision
-// with the hand centred where visual servoing put it. The object and its pose are the simulated
-// world; the controller itself only touches.
+// with the hand centred where visual servoing put it and opened to the object's extent in the
+// image. The object and its pose are the simulated world; the controller itself only touches.
+#include <optional>
+
 #include "app/trial/observe.h"
 #include "app/trial/recommend.h"
 #include "physics/grasp.h"
 
 namespace graspcue::trial {
+
+// The opening the hand is told (physics::GraspRequest::open_radius_m): the segmented region's
+// extent plus the fingertip radius and grasp.open_clearance_m, at most the hand's reach; empty when
+// nothing was segmented (the hand then opens to grasp.open_radius_m). docs/physics.md, "The scene".
+std::optional<double> sensed_open_radius_m(const Observation& obs,
+                                           const physics::GraspOptions& options);
+
+// A run's check of its configuration against each object it resolved (never the controller's):
+// throws BadInput naming grasp.tip_height_m and the object unless the configured fingertip height
+// suits the object's height (physics::tip_height_suits).
+void check_tip_height(const ObjectModel& object, const physics::GraspOptions& options);
 
 physics::GraspResult act(const TrialScene& scene, const Observation& obs, int fingers,
                          double start_deg, const physics::GraspOptions& options);

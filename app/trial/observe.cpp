@@ -1,7 +1,10 @@
 #include "app/trial/observe.h"
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "core/errors.h"
 
@@ -10,6 +13,20 @@ namespace graspcue::trial {
 size_t Observation::bytes() const {
   return rgb.data.size() * sizeof(rgb.data[0]) + grey.data.size() * sizeof(grey.data[0]) +
          depth_mm.data.size() * sizeof(depth_mm.data[0]) + mask.data.size() * sizeof(mask.data[0]);
+}
+
+double region_radius_m(const render::Camera& camera, const std::vector<int>& region,
+                       const Eigen::Vector2d& centre_xy) {
+  double farthest = 0;
+  for (const int index : region) {
+    double px = 0, py = 0;
+    camera.pixel_to_table(index % camera.width, index / camera.width, &px, &py);
+    farthest = std::max(farthest, std::hypot(px - centre_xy.x(), py - centre_xy.y()));
+  }
+  double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  camera.pixel_to_table(0, 0, &x0, &y0);
+  camera.pixel_to_table(1, 1, &x1, &y1);
+  return farthest + std::hypot(x1 - x0, y1 - y0);
 }
 
 Observation observe(const render::Renderer& renderer, const TrialScene& scene,
@@ -23,19 +40,21 @@ Observation observe(const render::Renderer& renderer, const TrialScene& scene,
       renderer.render({nullptr, scene.pose}, scene.seed, static_cast<uint64_t>(scene.index));
   obs.render_seconds = img.seconds + empty.seconds;
   obs.grey = to_grey(img.rgb);
-  obs.segmentation =
-      segment_by_difference(obs.grey, to_grey(empty.rgb), options.relative, options.min_diff);
+  std::vector<int> region;
+  obs.segmentation = segment_by_difference(obs.grey, to_grey(empty.rgb), options.relative,
+                                           options.min_diff, &region);
   obs.rgb = std::move(img.rgb);
   if (keep_labels) {
     obs.depth_mm = std::move(img.depth_mm);
     obs.mask = std::move(img.mask);
   }
+  const render::Camera& camera = renderer.camera();
   double x = 0, y = 0;
   if (obs.segmentation.found) {
-    renderer.camera().pixel_to_table(obs.segmentation.centroid_col, obs.segmentation.centroid_row,
-                                     &x, &y);
+    camera.pixel_to_table(obs.segmentation.centroid_col, obs.segmentation.centroid_row, &x, &y);
   }
   obs.hand_center_xy = {x, y};
+  if (obs.segmentation.found) obs.region_radius_m = region_radius_m(camera, region, {x, y});
   return obs;
 }
 

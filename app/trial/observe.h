@@ -6,7 +6,9 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "core/image.h"
 #include "core/object.h"
@@ -54,6 +56,11 @@ struct Observation {
   ImageF grey;
   Segmentation segmentation;
   Eigen::Vector2d hand_center_xy = Eigen::Vector2d::Zero();  // table point under the centroid
+  // The segmented region's extent on the table (m): the largest distance from hand_center_xy to
+  // the table point under a pixel of the region, plus one pixel's diagonal on the table (the
+  // farthest pixel's own area, and a rim pixel the threshold may drop at a blurred edge). Empty
+  // when nothing was segmented. The hand opens to it (act.h): docs/physics.md, "The scene".
+  std::optional<double> region_radius_m;
   double render_seconds = 0;
   // The renderer's labels of the scene image, kept only when observe() is asked to (datasets):
   // they are ground truth and never reach servoing, vision or learning.
@@ -63,8 +70,14 @@ struct Observation {
   size_t bytes() const;  // memory held by the images
 };
 
+// The extent of a segmented region (pixel indices row * width + col) around centre_xy, as
+// Observation::region_radius_m defines it.
+double region_radius_m(const render::Camera& camera, const std::vector<int>& region,
+                       const Eigen::Vector2d& centre_xy);
+
 // Renders the scene and the empty table with the same (seed, scene) noise and servos on the
-// difference. When nothing is segmented the hand goes to the image centre (the table origin).
+// difference. When nothing is segmented the hand goes to the image centre (the table origin) and
+// region_radius_m stays empty.
 Observation observe(const render::Renderer& renderer, const TrialScene& scene,
                     const ServoOptions& options, bool keep_labels = false);
 

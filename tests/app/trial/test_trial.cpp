@@ -3,7 +3,11 @@
 // observed on the requesting instance, and the random start is the documented stream.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
+#include <utility>
+#include <vector>
 
 #include "app/trial/trial.h"
 #include "core/object.h"
@@ -41,6 +45,66 @@ TEST(Observe, CentresTheHandOnTheObjectAndFindsNothingOnAnEmptyTable) {
   EXPECT_FALSE(none.segmentation.found);
   EXPECT_EQ(none.hand_center_xy.x(), 0.0);
   EXPECT_EQ(none.hand_center_xy.y(), 0.0);
+}
+
+// The region's extent, counted by hand: 1 mm pixels at the default camera, a row of 21 pixels
+// seen from its middle pixel reaches 10 mm, plus the one-pixel diagonal the definition adds.
+TEST(Observe, RegionRadiusIsTheFarthestPixelPlusOnePixelDiagonal) {
+  const render::Camera camera{render::RenderOptions{}};
+  std::vector<int> row;
+  for (int col = 100; col <= 120; ++col) row.push_back(50 * camera.width + col);
+  double x = 0, y = 0;
+  camera.pixel_to_table(110, 50, &x, &y);
+  EXPECT_NEAR(region_radius_m(camera, row, {x, y}), 0.010 + std::sqrt(2.0) * 0.001, 1e-12);
+  EXPECT_NEAR(region_radius_m(camera, {50 * camera.width + 110}, {x, y}), std::sqrt(2.0) * 0.001,
+              1e-12);
+}
+
+// The farthest corner of a box of footprint (length x width) at `pose`, from `from`: the object's
+// known geometry, independent of the image.
+double farthest_corner_m(double length, double width, const Pose2D& pose,
+                         const Eigen::Vector2d& from) {
+  double farthest = 0;
+  for (double sx : {-0.5, 0.5}) {
+    for (double sy : {-0.5, 0.5}) {
+      const Eigen::Vector3d c = pose_point(pose, Eigen::Vector3d(sx * length, sy * width, 0));
+      farthest = std::max(farthest, (c.head<2>() - from).norm());
+    }
+  }
+  return farthest;
+}
+
+// The hand opens to what the image shows: the box's region reaches further than the smaller
+// cube's, and each opening clears the true footprint as seen from the centroid the hand is
+// centred on (the fingertip's surface starts outside every corner), without opening far wider.
+TEST(Act, TheOpeningFollowsTheSegmentedRegionsExtent) {
+  const render::Renderer renderer(cheap_render());
+  const physics::GraspOptions grasp;
+  const Pose2D pose{0.02, -0.015, 30.0};
+  const Observation box =
+      observe(renderer, {3, 7, make_builtin_object("box"), pose, nullptr}, ServoOptions{});
+  const Observation cube =
+      observe(renderer, {3, 7, make_builtin_object("cube"), pose, nullptr}, ServoOptions{});
+  ASSERT_TRUE(box.region_radius_m.has_value());
+  ASSERT_TRUE(cube.region_radius_m.has_value());
+  const double box_true = farthest_corner_m(0.08, 0.05, pose, box.hand_center_xy);
+  const double cube_true = farthest_corner_m(0.05, 0.05, pose, cube.hand_center_xy);
+  EXPECT_GT(*box.region_radius_m, *cube.region_radius_m + 0.005);  // 4.7 cm against 3.5 cm
+  for (const auto& [obs, footprint] : {std::pair{&box, box_true}, std::pair{&cube, cube_true}}) {
+    SCOPED_TRACE(footprint);
+    const std::optional<double> opening = sensed_open_radius_m(*obs, grasp);
+    ASSERT_TRUE(opening.has_value());
+    EXPECT_DOUBLE_EQ(*opening,
+                     *obs->region_radius_m + grasp.fingertip_radius_m + grasp.open_clearance_m);
+    EXPECT_GT(*obs->region_radius_m, footprint);
+    EXPECT_GT(*opening - grasp.fingertip_radius_m, footprint + grasp.open_clearance_m);
+    // Perspective of the top face, the shadow's rim and 2 mm pixels: under 1 cm more.
+    EXPECT_LT(*obs->region_radius_m, footprint + 0.01);
+  }
+  // Nothing segmented: no sensed opening, the grasp opens to grasp.open_radius_m.
+  const Observation none = observe(renderer, {3, 7, nullptr, Pose2D{}, nullptr}, ServoOptions{});
+  EXPECT_FALSE(none.region_radius_m.has_value());
+  EXPECT_FALSE(sensed_open_radius_m(none, grasp).has_value());
 }
 
 TEST(Recommend, EmptyModelStartsFromTheNativeStartStream) {
