@@ -1,14 +1,20 @@
 // `graspcue grasp --object OBJ --fingers 2|3 --orientation DEG [--pose X,Y,YAW] [--seed N]
-// [--json]`: one haptically guided, probe-based grasp in the Bullet simulation (CONTRACT.md,
-// docs/physics.md), with the hand centred on the given pose and the default [grasp] options.
+// [--open-radius M] [--tip-height M] [--json]`: one haptically guided, probe-based grasp in the
+// Bullet simulation (CONTRACT.md, docs/physics.md), with the hand centred on the given pose and the
+// default [grasp] options. There is no image: the opening and the fingertip height are the
+// configured ones (grasp.open_radius_m, grasp.tip_height_m) or the flags'; the command refuses an
+// object the hand so set up would start inside of, or whose top the palm would hit.
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "app/command.h"
 #include "core/angles.h"
 #include "core/errors.h"
 #include "core/object.h"
+#include "core/options.h"
 #include "mesh/mesh_loader.h"
 #include "physics/grasp.h"
 
@@ -23,8 +29,47 @@ struct GraspArgs {
   double scale = 1.0;
   std::string up = "z";
   uint64_t seed = 1;
+  double open_radius_m = physics::GraspOptions{}.open_radius_m;
+  double tip_height_m = physics::GraspOptions{}.tip_height_m;
   bool json = false;
 };
+
+// The options' check, naming this command's flags for the two keys they set.
+physics::GraspOptions grasp_options(const GraspArgs& a) {
+  physics::GraspOptions options;
+  options.open_radius_m = a.open_radius_m;
+  options.tip_height_m = a.tip_height_m;
+  std::string error;
+  if (!options.IsValid(&error)) {
+    for (const auto& [key, flag] :
+         {std::pair<std::string, std::string>{"grasp.open_radius_m", "--open-radius"},
+          {"grasp.tip_height_m", "--tip-height"}}) {
+      if (error.rfind(key, 0) == 0) error = flag + error.substr(key.size());
+    }
+    throw BadInput(error);
+  }
+  return options;
+}
+
+// The user named the object and the hand is centred on its pose, so the command can tell when the
+// configured set-up does not suit it (the controller itself is never told the object).
+void check_set_up_fits(const ObjectModel& object, const physics::GraspOptions& o) {
+  double footprint = 0;
+  for (const auto& v : object.mesh.vertices)
+    footprint = std::max(footprint, std::hypot(v.x(), v.y()));
+  const double needed = footprint + o.fingertip_radius_m;
+  if (!(o.open_radius_m > needed)) {
+    throw BadInput("--open-radius: " + option_value_text(o.open_radius_m) +
+                   " m starts the fingertips inside the object (its footprint reaches " +
+                   option_value_text(footprint) + " m from its centre; needs more than " +
+                   option_value_text(needed) + " m)");
+  }
+  std::string why;
+  if (!physics::tip_height_suits(object.height(), o, &why)) {
+    const std::string key = "grasp.tip_height_m";
+    throw BadInput("--tip-height" + why.substr(key.size()));
+  }
+}
 
 nlohmann::json vec3(const Eigen::Vector3d& v) {
   return nlohmann::json::array({v.x(), v.y(), v.z()});
@@ -41,7 +86,9 @@ void run_grasp_command(const GraspArgs& a) {
   const Pose2D pose = parse_pose(a.pose, "--pose");
   if (!std::isfinite(pose.yaw_deg)) throw BadInput("--pose: yaw must be finite");
   if (a.up != "z" && a.up != "y") throw BadInput("--up: must be z or y, got '" + a.up + "'");
+  const physics::GraspOptions options = grasp_options(a);
   const ObjectPtr object = mesh::resolve_object(a.object, a.scale, a.up[0], "--object");
+  check_set_up_fits(*object, options);
 
   physics::GraspRequest req;
   req.object = object;
@@ -51,7 +98,8 @@ void run_grasp_command(const GraspArgs& a) {
   req.hand_center_xy = {pose.x, pose.y};  // the command centres the hand on the pose
   req.seed = a.seed;
   req.trial = 0;
-  const physics::GraspResult g = physics::run_grasp(req, physics::GraspOptions{});
+  // No image: no sensed opening, the hand opens to grasp.open_radius_m (--open-radius).
+  const physics::GraspResult g = physics::run_grasp(req, options);
 
   nlohmann::json out;
   out["object"] = object->name;
@@ -97,6 +145,14 @@ void add_grasp(CLI::App& root) {
   sub->add_option("--scale", a->scale, "scale applied to a mesh file")->capture_default_str();
   sub->add_option("--up", a->up, "up axis of a mesh file: z or y")->capture_default_str();
   sub->add_option("--seed", a->seed, "random seed (tactile noise)")->capture_default_str();
+  sub->add_option("--open-radius", a->open_radius_m,
+                  "radius the fingertips open to (m; grasp.open_radius_m); must clear the "
+                  "object's footprint")
+      ->capture_default_str();
+  sub->add_option("--tip-height", a->tip_height_m,
+                  "height of the fingertip centres above the table (m; grasp.tip_height_m); the "
+                  "palm sits finger_length_m above them")
+      ->capture_default_str();
   sub->add_flag("--json", a->json, "print one JSON object on stdout");
   sub->callback([a] { run_grasp_command(*a); });
 }

@@ -51,6 +51,7 @@ void make_context(const DatasetRequest& request, Context& ctx,
     const std::string& name = config.scene.objects[i];
     const double scale = is_builtin_object(name) ? 1.0 : config.scene.mesh_scale;
     ctx.objects.push_back(mesh::resolve_object(name, scale, up, "scene.objects"));
+    trial::check_tip_height(*ctx.objects.back(), config.grasp);
     ctx.surfaces.push_back(physics::build_object_surface(*ctx.objects.back()));
     auto it = std::find(category_names.begin(), category_names.end(), name);
     if (it == category_names.end()) {

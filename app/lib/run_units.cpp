@@ -119,6 +119,7 @@ RunModel::RunModel(const ExperimentConfig& config, size_t observation_budget_byt
   for (const std::string& name : config.scene.objects) {
     objects_.push_back(mesh::resolve_object(name, config.scene.mesh_scale, config.scene.mesh_up[0],
                                             "scene.objects"));
+    trial::check_tip_height(*objects_.back(), config.grasp);
     surfaces_.push_back(physics::build_object_surface(*objects_.back()));
   }
   setup_ = trial_setup(config);

@@ -281,6 +281,8 @@ TEST(Experiment, BadInputIsRefusedBeforeAnyOutput) {
        std::vector<std::vector<std::string>>{{"--set", "no.such.key=1"},
                                              {"--set", "scene.objects=[\"boxx\"]"},
                                              {"--set", "scene.objects=[\"/no/such/mesh.obj\"]"},
+                                             // line contact from 4.5 cm up: above the 4 cm box
+                                             {"--set", "grasp.tip_height_m=0.055"},
                                              {"--shard", "4/3"},
                                              {"--shard", "x"},
                                              {"--jobs", "0"}}) {

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "tests/support/run_binary.h"
 
@@ -75,16 +76,35 @@ TEST(GraspCli, ThreeFingersOnTheTriangle) {
   EXPECT_LT(j.at("mu0").get<double>(), 0.15);
 }
 
+// The configured set-up is the one used: every reading lies at the fingertip centres' height
+// (docs/physics.md, "Touch and the tactile sensor"), 2 cm by default and 3 cm when asked, and a
+// wider opening grasps the same box just as well.
+TEST(GraspCli, TheFingertipsGraspAtTheConfiguredHeight) {
+  for (const auto& [flags, height] :
+       {std::pair<std::string, double>{"", 0.02}, {" --tip-height 0.03 --open-radius 0.1", 0.03}}) {
+    const CliRun r = run("grasp --object box --fingers 2 --orientation 61 --json" + flags);
+    ASSERT_EQ(r.code, 0) << flags << "\n" << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    EXPECT_TRUE(j.at("stable").get<bool>()) << r.out;
+    EXPECT_LT(j.at("mu0").get<double>(), 0.1) << r.out;
+    for (const auto& c : j.at("contacts")) {
+      EXPECT_NEAR(c.at("position")[2].get<double>(), height, 0.001) << flags << "\n" << r.out;
+    }
+  }
+}
+
 // A mesh file goes through the convex-hull path: an OBJ of the 8 x 5 x 4 cm box (in mm, scaled)
 // must grasp like the built-in box, square to its faces.
+void write_box_mm_obj() {
+  std::ofstream obj(scratch() / "box_mm.obj");
+  obj << "v -40 -25 0\nv 40 -25 0\nv 40 25 0\nv -40 25 0\n"
+         "v -40 -25 40\nv 40 -25 40\nv 40 25 40\nv -40 25 40\n"
+         "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\n"
+         "f 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
+}
+
 TEST(GraspCli, MeshBoxIsGraspedLikeTheBuiltInBox) {
-  {
-    std::ofstream obj(scratch() / "box_mm.obj");
-    obj << "v -40 -25 0\nv 40 -25 0\nv 40 25 0\nv -40 25 0\n"
-           "v -40 -25 40\nv 40 -25 40\nv 40 25 40\nv -40 25 40\n"
-           "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\n"
-           "f 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
-  }
+  write_box_mm_obj();
   const CliRun r = run("grasp --object '" + (scratch() / "box_mm.obj").string() +
                        "' --scale 0.001 --fingers 2 --orientation 61 --pose 0.01,0.02,0 --json");
   ASSERT_EQ(r.code, 0) << r.err;
@@ -131,6 +151,7 @@ TEST(GraspCli, UBlockMeshThumbTouchesTheNotchFloor) {
 
 TEST(GraspCli, BadInputExitsTwoWithOneLineNamingTheFlag) {
   { std::ofstream(scratch() / "garbage.obj") << "v 1 2\nf 1 2 3 4 5\n\x01\x02 garbage\n"; }
+  write_box_mm_obj();
   const std::string garbage = (scratch() / "garbage.obj").string();
   const std::pair<std::string, std::string> cases[] = {
       {"grasp --object sphere --fingers 2 --orientation 0", "--object"},
@@ -144,6 +165,17 @@ TEST(GraspCli, BadInputExitsTwoWithOneLineNamingTheFlag) {
       {"grasp --object '" + garbage + "' --fingers 2 --orientation 0", "--object"},
       {"grasp --object /no/such/file.stl --fingers 2 --orientation 0", "--object"},
       {"grasp --object box --orientation 0", "--fingers"},
+      // The configured set-up must suit the object the user named: the box's footprint reaches
+      // 4.72 cm, so an opening of 5 cm starts the 5 mm fingertips inside it; beyond the reach.
+      {"grasp --object box --fingers 2 --orientation 0 --open-radius 0.05", "--open-radius"},
+      {"grasp --object box --fingers 2 --orientation 0 --open-radius 0.2", "--open-radius"},
+      // Fingertips into the table; the fingertips' line contact (from 5 cm up) above the 4 cm box.
+      {"grasp --object box --fingers 2 --orientation 0 --tip-height 0.01", "--tip-height"},
+      {"grasp --object box --fingers 2 --orientation 0 --tip-height 0.06", "--tip-height"},
+      // A 10 cm high box: wide enough open, but its top is above the palm's underside (7.5 cm).
+      {"grasp --object '" + (scratch() / "box_mm.obj").string() +
+           "' --scale 0.0025 --fingers 2 --orientation 0 --open-radius 0.14",
+       "--tip-height"},
   };
   for (const auto& [args, flag] : cases) {
     const CliRun r = run(args);
