@@ -20,7 +20,8 @@ double region_radius_m(const render::Camera& camera, const std::vector<int>& reg
   double farthest = 0;
   for (const int index : region) {
     double px = 0, py = 0;
-    camera.pixel_to_table(index % camera.width, index / camera.width, &px, &py);
+    const int col = index % camera.width, row = index / camera.width;
+    camera.pixel_to_table(col, row, &px, &py);
     farthest = std::max(farthest, std::hypot(px - centre_xy.x(), py - centre_xy.y()));
   }
   double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
