@@ -6,6 +6,7 @@
 // object the hand so set up would start inside of, or whose top the palm would hit.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <string>
 #include <utility>
@@ -14,7 +15,6 @@
 #include "core/angles.h"
 #include "core/errors.h"
 #include "core/object.h"
-#include "core/options.h"
 #include "mesh/mesh_loader.h"
 #include "physics/grasp.h"
 
@@ -53,16 +53,23 @@ physics::GraspOptions grasp_options(const GraspArgs& a) {
 
 // The user named the object and the hand is centred on its pose, so the command can tell when the
 // configured set-up does not suit it (the controller itself is never told the object).
+// A length for a message, to 0.1 mm.
+std::string metres_text(double m) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", m);
+  return buf;
+}
+
 void check_set_up_fits(const ObjectModel& object, const physics::GraspOptions& o) {
   double footprint = 0;
   for (const auto& v : object.mesh.vertices)
     footprint = std::max(footprint, std::hypot(v.x(), v.y()));
   const double needed = footprint + o.fingertip_radius_m;
   if (!(o.open_radius_m > needed)) {
-    throw BadInput("--open-radius: " + option_value_text(o.open_radius_m) +
+    throw BadInput("--open-radius: " + metres_text(o.open_radius_m) +
                    " m starts the fingertips inside the object (its footprint reaches " +
-                   option_value_text(footprint) + " m from its centre; needs more than " +
-                   option_value_text(needed) + " m)");
+                   metres_text(footprint) + " m from its centre; needs more than " +
+                   metres_text(needed) + " m)");
   }
   std::string why;
   if (!physics::tip_height_suits(object.height(), o, &why)) {

@@ -13,7 +13,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "core/angles.h"
@@ -582,21 +584,30 @@ double palm_underside_m(const GraspOptions& options) {
   return options.tip_height_m + options.finger_length_m - kPalmHalfThickness;
 }
 
+namespace {
+// A length for a message, to 0.1 mm.
+std::string metres_text(double m) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", m);
+  return buf;
+}
+}  // namespace
+
 bool tip_height_suits(double height_m, const GraspOptions& options, std::string* why) {
   const double palm = palm_underside_m(options);
   const double line_bottom = options.tip_height_m - options.fingertip_length_m / 2;
-  const std::string head = "grasp.tip_height_m: " + option_value_text(options.tip_height_m) + " m";
+  const std::string head = "grasp.tip_height_m: " + metres_text(options.tip_height_m) + " m";
   if (!(height_m < palm)) {
     if (why) {
-      *why = head + " puts the palm's underside at " + option_value_text(palm) +
-             " m, not above the object's top at " + option_value_text(height_m) + " m";
+      *why = head + " puts the palm's underside at " + metres_text(palm) +
+             " m, not above the object's top at " + metres_text(height_m) + " m";
     }
     return false;
   }
   if (!(height_m > line_bottom)) {
     if (why) {
-      *why = head + " puts the fingertips' line contact (from " + option_value_text(line_bottom) +
-             " m up) above the object's top at " + option_value_text(height_m) + " m";
+      *why = head + " puts the fingertips' line contact (from " + metres_text(line_bottom) +
+             " m up) above the object's top at " + metres_text(height_m) + " m";
     }
     return false;
   }
