@@ -1,6 +1,6 @@
 #pragma once
 // Segmenting an object by differencing an image against one of the empty scene: the experiment's
-// visual servoing (app/lib/observation.h) and the render tests use the same function.
+// visual servoing (app/trial/observe.h) and the render tests use the same function.
 #include <vector>
 
 #include "core/image.h"
