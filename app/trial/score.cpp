@@ -3,7 +3,6 @@
 #include <stdexcept>
 
 #include "core/angles.h"
-#include "physics/hand_sim.h"
 #include "physics/object_surface.h"
 
 namespace graspcue::trial {
@@ -15,9 +14,7 @@ physics::OracleHand oracle_hand(const TrialScene& scene, const Observation& obs,
   hand.center_xy = obs.hand_center_xy;
   hand.fingers = fingers;
   hand.fingertip_radius_m = grasp.fingertip_radius_m;
-  hand.tip_height_m = physics::grasp_setup(*scene.object, *scene.surface, scene.pose,
-                                           obs.hand_center_xy, 0.0, fingers, grasp)
-                          .tip_z;
+  hand.tip_height_m = grasp.tip_height_m;  // the set-up's configured height (physics/grasp.h)
   return hand;
 }
 

@@ -28,7 +28,8 @@ struct Score {
   double oracle_mu0 = 0;  // mu0 at the best orientations
 };
 
-// The fingertip height the hand grasps at (the same rule as the grasp set-up, physics/grasp.h).
+// The hand as the oracle sees it: where servoing centred it, at the grasp set-up's fingertip
+// height (grasp.tip_height_m).
 physics::OracleHand oracle_hand(const TrialScene& scene, const Observation& obs, int fingers,
                                 const physics::GraspOptions& grasp);
 
