@@ -89,9 +89,9 @@ inline float dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 inline V3 normalize(V3 a) { return (1.0f / std::sqrt(dot(a, a))) * a; }
 
 // The random numbers of one path sample: a counter-based stream, number k of sample s in a pixel is
-// a hash of (pixel key, s, k) with the pixel key from graspcue::stream_key(seed, trial, kRender,
-// pixel). Stateless per number, so a sample's k-th number never depends on how many numbers other
-// samples or other images used (the empty table and the object image share them).
+// a hash of (pixel key, s, k) with the pixel key from graspcue::stream_key(seed, 0, kRender,
+// exposure_stream_index(exposure, pixel)). Stateless per number, so a sample's k-th number never
+// depends on how many numbers other samples or other images used.
 class SampleStream {
  public:
   SampleStream(uint64_t pixel_key, uint64_t sample)
@@ -341,27 +341,36 @@ struct Renderer::Impl {
   // Object BVHs by object identity; the ObjectPtr keeps the address from being reused.
   mutable std::vector<std::pair<ObjectPtr, std::shared_ptr<const detail::ObjectBvh>>> cache;
 
-  // The empty table's linear image per seed (the experiment renders it for every trial).
+  // The empty table's linear image per (seed, exposure index): the experiment renders it for every
+  // trial, and its path samples do not depend on the trial (its sensor noise does).
+  struct EmptyKey {
+    uint64_t seed;
+    uint32_t exposure_index;
+    bool operator==(const EmptyKey& k) const {
+      return seed == k.seed && exposure_index == k.exposure_index;
+    }
+  };
   mutable std::mutex empty_mutex;
-  mutable std::vector<std::pair<uint64_t, std::shared_ptr<const LinearRender>>> empty_cache;
+  mutable std::vector<std::pair<EmptyKey, std::shared_ptr<const LinearRender>>> empty_cache;
 
   Impl(const RenderOptions& o, const Camera& cam) : texture(o, cam) {}
 
-  std::shared_ptr<const LinearRender> empty_table(const Renderer& r, uint64_t seed) const {
+  std::shared_ptr<const LinearRender> empty_table(const Renderer& r, const EmptyKey& key) const {
     {
       std::lock_guard<std::mutex> lock(empty_mutex);
-      for (const auto& [s, img] : empty_cache) {
-        if (s == seed) return img;
+      for (const auto& [k, img] : empty_cache) {
+        if (k == key) return img;
       }
     }
     // Rendered outside the lock (two threads may both render it: same bytes, one is kept).
-    auto img = std::make_shared<const LinearRender>(r.render_linear({nullptr, {}}, seed));
+    auto img = std::make_shared<const LinearRender>(
+        r.render_linear({nullptr, {}}, key.seed, key.exposure_index));
     std::lock_guard<std::mutex> lock(empty_mutex);
-    for (const auto& [s, cached] : empty_cache) {
-      if (s == seed) return cached;
+    for (const auto& [k, cached] : empty_cache) {
+      if (k == key) return cached;
     }
     if (empty_cache.size() >= 4) empty_cache.erase(empty_cache.begin());
-    empty_cache.emplace_back(seed, img);
+    empty_cache.emplace_back(key, img);
     return img;
   }
 
@@ -384,7 +393,8 @@ Renderer::Renderer(const RenderOptions& options)
 
 Renderer::~Renderer() = default;
 
-LinearRender Renderer::render_linear(const SceneDesc& desc, uint64_t seed) const {
+LinearRender Renderer::render_linear(const SceneDesc& desc, uint64_t seed,
+                                     uint32_t exposure_index) const {
   const RenderOptions& o = options_;
   std::shared_ptr<const detail::ObjectBvh> bvh;
   Scene sc;
@@ -444,10 +454,12 @@ LinearRender Renderer::render_linear(const SceneDesc& desc, uint64_t seed) const
     for (int y = y0; y < std::min(y0 + kTile, h); ++y) {
       for (int x = x0; x < std::min(x0 + kTile, w); ++x) {
         const uint64_t pixel = static_cast<uint64_t>(y) * w + x;
-        // Path samples depend on (seed, pixel, sample) only, not on the trial: the empty table's
-        // linear image is then one image per seed (cached), and shares every sample with the object
-        // images of that seed. The sensor noise is drawn per (seed, trial).
-        const uint64_t pixel_key = stream_key(seed, 0, Purpose::kRender, pixel);
+        // Path samples depend on (seed, exposure index, pixel, sample), not on the trial: the empty
+        // table's linear image is one image per (seed, exposure index) (cached). The scene
+        // (exposure 0) and the empty table (exposure 1) never share a sample (docs/rendering.md,
+        // "Determinism"). The sensor noise is drawn per (seed, trial, exposure index).
+        const uint64_t pixel_key =
+            stream_key(seed, 0, Purpose::kRender, exposure_stream_index(exposure_index, pixel));
         // Per-pixel stratum orders for the three stratified dimensions.
         // (Fisher-Yates with multiply-shift indices: a bias below 2^-32 per swap, no division.)
         for (int d = 0; d < 3; ++d) {
@@ -474,7 +486,7 @@ LinearRender Renderer::render_linear(const SceneDesc& desc, uint64_t seed) const
         }
         float acc[3] = {0.0f, 0.0f, 0.0f};
         for (int s = 0; s < spp; ++s) {
-          // The sample's own stream: a pure function of (seed, trial, pixel, sample).
+          // The sample's own stream: a pure function of (seed, exposure index, pixel, sample).
           SampleStream rng(pixel_key, static_cast<uint64_t>(s));
           const bool strat = s < strata.n;
           float u, v;
@@ -541,21 +553,23 @@ LinearRender Renderer::render_linear(const SceneDesc& desc, uint64_t seed) const
   return out;
 }
 
-RenderOutput Renderer::render(const SceneDesc& desc, uint64_t seed, uint64_t trial) const {
+RenderOutput Renderer::render(const SceneDesc& desc, uint64_t seed, uint64_t trial,
+                              uint32_t exposure_index) const {
   const auto t0 = std::chrono::steady_clock::now();
   RenderOutput out;
   if (desc.object) {
-    LinearRender lin = render_linear(desc, seed);
-    out.rgb = apply_sensor(lin.rgb, options_, seed, trial);
+    LinearRender lin = render_linear(desc, seed, exposure_index);
+    out.rgb = apply_sensor(lin.rgb, options_, seed, trial, exposure_index);
     out.depth_mm = std::move(lin.depth_mm);
     out.mask = std::move(lin.mask);
     out.rays = lin.rays;
   } else {
-    const std::shared_ptr<const LinearRender> empty = impl_->empty_table(*this, seed);
-    out.rgb = apply_sensor(empty->rgb, options_, seed, trial);
+    const std::shared_ptr<const LinearRender> empty =
+        impl_->empty_table(*this, {seed, exposure_index});
+    out.rgb = apply_sensor(empty->rgb, options_, seed, trial, exposure_index);
     out.depth_mm = empty->depth_mm;
     out.mask = empty->mask;
-    out.rays = 0;  // nothing traced: the cached image of this seed
+    out.rays = 0;  // nothing traced: the cached image of this (seed, exposure index)
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;

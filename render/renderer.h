@@ -7,11 +7,12 @@
 // is counterclockwise seen from above. At the defaults, 320 x 240 pixels see 0.32 m x 0.24 m of the
 // table surface (1 mm per pixel at z = 0).
 //
-// Determinism: every random number is drawn from a stream keyed by (seed, trial, pixel, sample), so
-// the same (seed, trial) gives the same bytes whatever the thread count. The empty table (no
-// object) with the same (seed, trial) has the very same path samples and sensor noise on every
-// table pixel that the object does not influence, so |image - empty| is exactly 0 there
-// (segmentation by differencing).
+// Determinism: every random number is drawn from a stream keyed by (seed, trial, exposure index,
+// pixel, sample), so the same keys give the same bytes whatever the thread count. A trial takes two
+// exposures: 0, the scene, and 1, the empty table that visual servoing differences against. They
+// are two real exposures: neither path samples nor sensor noise are shared, so |image - empty|
+// carries the noise of two independent draws away from the object (docs/rendering.md,
+// "Determinism").
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -98,6 +99,16 @@ struct RenderOptions {
   bool IsValid(std::string* error, const std::string& prefix = "render.") const;
 };
 
+// The exposures of one trial (the exposure index keys the path samples and the sensor noise).
+constexpr uint32_t kSceneExposure = 0;       // the scene image the learner sees
+constexpr uint32_t kEmptyTableExposure = 1;  // the empty table, for segmentation by differencing
+
+// The index of a per-pixel stream of one exposure: the exposure in the high 32 bits, the pixel
+// (row * width + col, below 2^24) in the low ones; exposure 0 is the pixel index itself.
+constexpr uint64_t exposure_stream_index(uint32_t exposure_index, uint64_t pixel) {
+  return (static_cast<uint64_t>(exposure_index) << 32) | pixel;
+}
+
 struct SceneDesc {
   ObjectPtr object;  // nullptr = the empty table
   Pose2D pose;
@@ -133,10 +144,10 @@ struct LinearRender {
 };
 
 // Sensor model: blur, photon noise, sRGB encoding, read noise (the same draw in all three channels,
-// so grey and every channel get `noise` grey levels), quantisation; seeded by (seed, trial, pixel).
-// noise == 0: no blur and no noise, only encoding and rounding.
+// so grey and every channel get `noise` grey levels), quantisation; seeded by (seed, trial,
+// exposure index, pixel). noise == 0: no blur and no noise, only encoding and rounding.
 Image8 apply_sensor(const ImageF& linear, const RenderOptions& options, uint64_t seed,
-                    uint64_t trial);
+                    uint64_t trial, uint32_t exposure_index = kSceneExposure);
 
 class Renderer {
  public:
@@ -145,14 +156,17 @@ class Renderer {
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
-  // Thread-safe; the same (scene, seed, trial) gives the same bytes for any thread count. The
-  // object's BVH is built once per object (cached) and reused for every pose. The path tracer's
-  // samples depend on (seed, pixel, sample), the sensor noise on (seed, trial, pixel): the empty
-  // table (scene.object == nullptr) is path-traced once per seed and cached, so it costs only the
-  // sensor model (~15 ms at 320 x 240) for every further trial.
-  RenderOutput render(const SceneDesc& scene, uint64_t seed, uint64_t trial) const;
+  // Thread-safe; the same (scene, seed, trial, exposure index) gives the same bytes for any thread
+  // count. The object's BVH is built once per object (cached) and reused for every pose. The path
+  // tracer's samples depend on (seed, exposure index, pixel, sample), the sensor noise on (seed,
+  // trial, exposure index, pixel): the empty table (scene.object == nullptr) is path-traced once
+  // per (seed, exposure index) and cached, so it costs only the sensor model (~15 ms at 320 x 240)
+  // for every further trial, and its sensor noise is still its own in every trial.
+  RenderOutput render(const SceneDesc& scene, uint64_t seed, uint64_t trial,
+                      uint32_t exposure_index = kSceneExposure) const;
   // The path-traced linear image before the sensor model (never cached).
-  LinearRender render_linear(const SceneDesc& scene, uint64_t seed) const;
+  LinearRender render_linear(const SceneDesc& scene, uint64_t seed,
+                             uint32_t exposure_index = kSceneExposure) const;
 
   const RenderOptions& options() const { return options_; }
   const Camera& camera() const { return camera_; }

@@ -80,7 +80,8 @@ ImageF blur(const ImageF& in, double sigma) {
   return out;
 }
 
-Image8 sensor(const ImageF& linear, const RenderOptions& o, uint64_t seed, uint64_t trial) {
+Image8 sensor(const ImageF& linear, const RenderOptions& o, uint64_t seed, uint64_t trial,
+              uint32_t exposure_index) {
   static const SrgbTable srgb;
   const bool degrade = o.noise > 0.0;
   const ImageF img = (degrade && o.blur_sigma_px > 0.0) ? blur(linear, o.blur_sigma_px) : linear;
@@ -92,9 +93,10 @@ Image8 sensor(const ImageF& linear, const RenderOptions& o, uint64_t seed, uint6
       const uint64_t pixel = static_cast<uint64_t>(y) * w + x;
       // The read-noise draw is shared by the channels (luminance noise), so the grey image and each
       // channel carry exactly `noise` grey levels. It is the first draw of the pixel's stream, so
-      // it is the same for the same (seed, trial, pixel) whatever the pixel's brightness (the empty
-      // table and the object image share it: differencing cancels it).
-      Rng rng(seed, trial, Purpose::kSensorNoise, pixel);
+      // it is the same for the same (seed, trial, exposure, pixel) whatever the pixel's brightness;
+      // another exposure (the empty table, exposure 1) draws its own (docs/rendering.md,
+      // "Determinism").
+      Rng rng(seed, trial, Purpose::kSensorNoise, exposure_stream_index(exposure_index, pixel));
       float z[4] = {0.0f, 0.0f, 0.0f, 0.0f};
       if (degrade) {
         normal_pair(rng, &z[0], &z[1]);
@@ -127,12 +129,13 @@ Image8 sensor(const ImageF& linear, const RenderOptions& o, uint64_t seed, uint6
 
 }  // namespace
 
-Image8 apply_sensor(const ImageF& linear, const RenderOptions& o, uint64_t seed, uint64_t trial) {
+Image8 apply_sensor(const ImageF& linear, const RenderOptions& o, uint64_t seed, uint64_t trial,
+                    uint32_t exposure_index) {
   if (o.threads > 0) {
     tbb::task_arena arena(o.threads);
-    return arena.execute([&] { return sensor(linear, o, seed, trial); });
+    return arena.execute([&] { return sensor(linear, o, seed, trial, exposure_index); });
   }
-  return sensor(linear, o, seed, trial);
+  return sensor(linear, o, seed, trial, exposure_index);
 }
 
 }  // namespace graspcue::render

@@ -1,5 +1,6 @@
-// Same (seed, trial) -> same bytes on any thread count; another seed -> other noise; the empty
-// table shares the object image's noise wherever the object does not reach.
+// Same (seed, trial) -> same bytes on any thread count; another seed -> other noise; within one
+// exposure index the empty table shares the object image's samples and noise wherever the object
+// does not reach (the servoing's empty table is another exposure: docs/rendering.md).
 #include <gtest/gtest.h>
 
 #include <cstdio>
