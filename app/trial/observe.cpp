@@ -17,14 +17,16 @@ Observation observe(const render::Renderer& renderer, const TrialScene& scene,
   std::string error;
   if (!options.IsValid(&error)) throw BadInput(error);
   Observation obs;
+  const auto trial = static_cast<uint64_t>(scene.index);
   render::RenderOutput img =
-      renderer.render({scene.object, scene.pose}, scene.seed, static_cast<uint64_t>(scene.index));
+      renderer.render({scene.object, scene.pose}, scene.seed, trial, render::kSceneExposure);
+  // The empty table is a second exposure with its own path samples and sensor noise
+  // (docs/rendering.md, "Determinism").
   const render::RenderOutput empty =
-      renderer.render({nullptr, scene.pose}, scene.seed, static_cast<uint64_t>(scene.index));
+      renderer.render({nullptr, scene.pose}, scene.seed, trial, render::kEmptyTableExposure);
   obs.render_seconds = img.seconds + empty.seconds;
   obs.grey = to_grey(img.rgb);
-  obs.segmentation =
-      segment_by_difference(obs.grey, to_grey(empty.rgb), options.relative, options.min_diff);
+  obs.segmentation = segment_by_difference(obs.grey, to_grey(empty.rgb), options.rule());
   obs.rgb = std::move(img.rgb);
   if (keep_labels) {
     obs.depth_mm = std::move(img.depth_mm);

@@ -33,20 +33,29 @@ struct TrialScene {
 
 struct ServoOptions {
   // A pixel belongs to the object when its grey difference from the empty table exceeds
-  // max(min_diff, relative * (99th percentile of the differences)): the object differs strongly,
-  // its soft shadow only a little.
+  // max(min_diff, relative * (99th percentile of the differences), noise_sigmas * the difference's
+  // noise): the object differs strongly, its soft shadow only a little, and the two exposures'
+  // independent noise must not count. The largest such region is the object if it has at least
+  // min_pixels pixels (docs/physics.md, "Segmentation by differencing").
   double relative = 0.35;
   double min_diff = 6.0;
+  double noise_sigmas = 4.0;
+  int min_pixels = 30;
   template <class V>
   void visit(V& v) {
     v.field("relative", relative,
             "segmentation threshold as a share of the 99th-percentile difference", 0.01, 1.0);
     v.field("min_diff", min_diff, "smallest grey difference that can count as object", 0.0, 255.0);
+    v.field("noise_sigmas", noise_sigmas,
+            "segmentation threshold at least this many noise stds of the difference", 0.0, 20.0);
+    v.field("min_pixels", min_pixels, "smallest region (pixels) that can be the object", 1,
+            1000000);
   }
-  // The ranges of visit() (no rules between the two fields); false with *error naming the key.
+  // The ranges of visit() (no rules between the fields); false with *error naming the key.
   bool IsValid(std::string* error, const std::string& prefix = "servo.") const {
     return check_ranges(*this, prefix, error);
   }
+  SegmentationRule rule() const { return {relative, min_diff, noise_sigmas, min_pixels}; }
 };
 
 struct Observation {
@@ -63,8 +72,9 @@ struct Observation {
   size_t bytes() const;  // memory held by the images
 };
 
-// Renders the scene and the empty table with the same (seed, scene) noise and servos on the
-// difference. When nothing is segmented the hand goes to the image centre (the table origin).
+// Renders the scene and the empty table as two exposures of the same (seed, scene), each with its
+// own path samples and sensor noise, and servos on the difference. When nothing is segmented the
+// hand goes to the image centre (the table origin).
 Observation observe(const render::Renderer& renderer, const TrialScene& scene,
                     const ServoOptions& options, bool keep_labels = false);
 
