@@ -31,6 +31,7 @@ struct RenderArgs {
   std::string seed = "1";  // parsed here: CLI11 would wrap "-3" into a huge unsigned number
   int threads = 0;
   std::string out, depth, mask;
+  bool empty_table = false;  // the second exposure: the same table and seed without the object
   bool json = false;
 };
 
@@ -69,7 +70,11 @@ void run_render(const RenderArgs& a) {
   const ObjectPtr object = mesh::resolve_object(a.object, a.scale, a.up[0], "--object");
 
   const render::Renderer renderer(opts);
-  const render::RenderOutput img = renderer.render({object, pose}, seed, 0);
+  // --empty-table: the exposure visual servoing differences against (docs/rendering.md,
+  // "Determinism"): no object, its own path samples and sensor noise.
+  const render::RenderOutput img =
+      a.empty_table ? renderer.render({nullptr, pose}, seed, 0, render::kEmptyTableExposure)
+                    : renderer.render({object, pose}, seed, 0, render::kSceneExposure);
   const std::string png = encode_png(img.rgb);
   write_file_atomic(a.out, png);
   if (!a.depth.empty()) write_file_atomic(a.depth, encode_png(img.depth_mm));
@@ -86,6 +91,7 @@ void run_render(const RenderArgs& a) {
   out["object"] = object->name;
   out["pose"] = {pose.x, pose.y, pose.yaw_deg};
   out["rays"] = img.rays;
+  out["empty_table"] = a.empty_table;
   emit_result(out, a.json);
 }
 
@@ -111,6 +117,9 @@ void add_render(CLI::App& root) {
   sub->add_option("--out", a->out, "output image (PNG, RGB)")->required();
   sub->add_option("--depth", a->depth, "output depth map (16-bit PNG, mm along the optical axis)");
   sub->add_option("--mask", a->mask, "output object mask (8-bit PNG, 255 on the object)");
+  sub->add_flag("--empty-table", a->empty_table,
+                "write instead the second exposure servoing differences against: the same table "
+                "and seed without the object, with sensor noise of its own");
   sub->add_flag("--json", a->json, "print one JSON object on stdout");
   sub->callback([a] { run_render(*a); });
 }

@@ -4,7 +4,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -72,6 +74,70 @@ TEST_F(RenderCli, WritesImageDepthMaskAndContractJson) {
   EXPECT_EQ(nlohmann::json::parse(r1.out)["sha256"], j["sha256"]);
 }
 
+// The grey difference of two images over the pixels far from a box at the origin (> 40 px beyond
+// its silhouette's bounding box, as in test_render_determinism.cpp): mean and standard deviation.
+struct DiffStats {
+  double mean = 0, stddev = 0, max_abs = 0;
+  size_t n = 0;
+};
+DiffStats far_from_box(const std::string& a_png, const std::string& b_png) {
+  const graspcue::ImageF a = graspcue::to_grey(graspcue::read_image8(a_png, "test", 3));
+  const graspcue::ImageF b = graspcue::to_grey(graspcue::read_image8(b_png, "test", 3));
+  double s = 0, s2 = 0;
+  DiffStats d;
+  for (int y = 0; y < a.height; ++y) {
+    for (int x = 0; x < a.width; ++x) {
+      if (std::abs(x - 159.5) < 42 + 40 && std::abs(y - 119.5) < 26 + 40) continue;
+      const double v = a.at(x, y) - b.at(x, y);
+      s += v;
+      s2 += v * v;
+      d.max_abs = std::max(d.max_abs, std::abs(v));
+      ++d.n;
+    }
+  }
+  d.mean = s / d.n;
+  d.stddev = std::sqrt(std::max(0.0, s2 / d.n - d.mean * d.mean));
+  return d;
+}
+
+// --empty-table is a second exposure (docs/rendering.md, "Determinism"): the same table without the
+// object, with path samples and sensor noise of its own. Noise-free, the table far from the object
+// agrees with the scene image up to the path tracer's own sampling noise; at --noise 8 the two
+// images differ there like two independent read-noise draws: std(difference) = sqrt(2) x 8 on top
+// of the sampling noise (which adds in quadrature). Had the exposure reused the scene's noise the
+// spread would stay at the noise-free one.
+TEST_F(RenderCli, EmptyTableIsASecondExposureWithNoiseOfItsOwn) {
+  const std::string common = "--object box --pose 0,0,0 --seed 5 --threads 2 ";
+  const auto render = [&](const std::string& args, const std::string& out) {
+    const Proc r = run(common + args + " --out " + path(out) + " --json");
+    EXPECT_EQ(r.code, 0) << args << ": " << r.err;
+    return r.code == 0 ? nlohmann::json::parse(r.out) : nlohmann::json();
+  };
+  render("--noise 0", "scene0.png");
+  const auto j = render("--noise 0 --empty-table --mask " + path("mask0.png"), "empty0.png");
+  EXPECT_EQ(j["empty_table"], true);
+  render("--noise 8", "scene8.png");
+  render("--noise 8 --empty-table", "empty8.png");
+  ASSERT_FALSE(HasFailure());
+  // No object in the empty-table exposure.
+  for (uint8_t v : graspcue::read_image8(path("mask0.png"), "test", 1).data) ASSERT_EQ(v, 0);
+
+  const DiffStats clean = far_from_box(path("scene0.png"), path("empty0.png"));
+  const DiffStats noisy = far_from_box(path("scene8.png"), path("empty8.png"));
+  std::printf("far from the box: noise 0 diff mean %.3f std %.3f max %.1f; noise 8 std %.3f\n",
+              clean.mean, clean.stddev, clean.max_abs, noisy.stddev);
+  ASSERT_GT(clean.n, 10000u);
+  // Noise-free: close agreement (only the path tracer's sampling noise, a grey level or two) ...
+  EXPECT_LT(std::abs(clean.mean), 0.3);
+  EXPECT_LT(clean.stddev, 3.0);
+  // ... but not the very same samples: an exposure of its own.
+  EXPECT_GT(clean.stddev, 0.05);
+  // Two independent draws of 8 grey levels, plus the sampling noise, within 8%.
+  const double expected = std::sqrt(2.0 * 8.0 * 8.0 + clean.stddev * clean.stddev);
+  EXPECT_NEAR(noisy.stddev, expected, 0.08 * expected);
+  EXPECT_LT(std::abs(noisy.mean), 0.5);
+}
+
 TEST_F(RenderCli, BadInputExitsTwoWithOneLineAndNoFile) {
   // Each case is complete (CLI11 would reject a repeated option for the wrong reason).
   const std::string small = " --spp 1 --width 32 --height 24";
@@ -100,6 +166,8 @@ TEST_F(RenderCli, BadInputExitsTwoWithOneLineAndNoFile) {
       "--object box" + small + " --scale -1",
       "--object box" + small + " --seed -3",
       "--object box" + small + " --seed 12abc",
+      "--object box" + small + " --empty-table --noise -1",
+      "--object nosuchthing" + small + " --empty-table",
   };
   for (const auto& c : cases) {
     const std::string out = path("out.png");
