@@ -4,11 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "app/trial/trial.h"
 #include "core/object.h"
 #include "core/rng.h"
 #include "render/renderer.h"
+#include "tests/app/trial/centring_error.h"
 
 namespace graspcue::trial {
 namespace {
@@ -41,6 +43,48 @@ TEST(Observe, CentresTheHandOnTheObjectAndFindsNothingOnAnEmptyTable) {
   EXPECT_FALSE(none.segmentation.found);
   EXPECT_EQ(none.hand_center_xy.x(), 0.0);
   EXPECT_EQ(none.hand_center_xy.y(), 0.0);
+}
+
+// Centring as it really is (docs/physics.md, "Centring accuracy"): the hand centre against the
+// centroid of the renderer's true object mask on the table, a reference segmentation never sees,
+// at the default read noise (4 grey levels) with the empty table a second exposure of its own. The
+// project aims at about 1 mm; the median must stay below it.
+TEST(Observe, MedianCentringErrorAtDefaultNoiseIsBelowOneMillimetre) {
+  render::RenderOptions o;  // 320 x 240 at 1 mm per pixel, noise 4
+  o.spp = 4;
+  const render::Renderer renderer(o);
+  for (const char* name : {"box", "triangle"}) {
+    const ObjectPtr object = make_builtin_object(name);
+    std::vector<double> vs_mask, vs_pose;
+    for (int i = 0; i < 10; ++i) {
+      const TrialScene scene{17, i, object, testing::random_pose(17, static_cast<uint64_t>(i)),
+                             nullptr};
+      const testing::CentringError e = testing::centring_error(renderer, scene);
+      ASSERT_TRUE(e.found) << name << " pose " << i;
+      vs_mask.push_back(e.vs_mask_mm);
+      vs_pose.push_back(e.vs_pose_mm);
+    }
+    EXPECT_LT(testing::quantile(vs_mask, 0.5), 1.0) << name;
+    // Against the pose centre the camera's perspective adds up to 0.83 mm at 2 cm off axis
+    // (docs/rendering.md, "Camera").
+    EXPECT_LT(testing::quantile(vs_pose, 0.5), 1.5) << name;
+  }
+}
+
+// Much more noise than the default: the empty table alone still yields nothing, and the object is
+// still found near its true mask's centroid (the difference is averaged before thresholding).
+TEST(Observe, HighNoiseFindsTheObjectAndNothingOnAnEmptyTable) {
+  render::RenderOptions o = cheap_render();
+  o.width = 320;
+  o.height = 240;
+  o.noise = 32.0;
+  const render::Renderer renderer(o);
+  const TrialScene empty{5, 2, nullptr, Pose2D{}, nullptr};
+  EXPECT_FALSE(observe(renderer, empty, ServoOptions{}).segmentation.found);
+  const TrialScene box{5, 3, make_builtin_object("box"), Pose2D{0.01, 0.005, 20.0}, nullptr};
+  const testing::CentringError e = testing::centring_error(renderer, box);
+  ASSERT_TRUE(e.found);
+  EXPECT_LT(e.vs_mask_mm, 2.0);
 }
 
 TEST(Recommend, EmptyModelStartsFromTheNativeStartStream) {
