@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <string>
 
@@ -13,6 +15,7 @@
 #include "app/lib/experiment.h"
 #include "app/lib/records.h"
 #include "app/lib/scene_plan.h"
+#include "core/angles.h"
 #include "core/atomic_file.h"
 #include "core/log.h"
 
@@ -111,6 +114,51 @@ TEST(EventLoop, CrossvalSeparatesFoldsLearnsAndIsDeterministic) {
   const RunOutput b = run(c, "b", 2);
   EXPECT_EQ(a.trials_csv, b.trials_csv);
   EXPECT_EQ(a.results_json, b.results_json);
+}
+
+// Scoring and learning on a cylinder (docs/evaluation.md, docs/learning.md "A grasp without a
+// recommendation"): every orientation is optimal, so cylinder rows carry no prediction fields and
+// null statistics, the pool names only the box; the box's errors are the distance from the start to
+// its nearest face normal (object yaw + k 90: closed form, independent of the oracle's scan); no
+// cylinder grasp creates a feature, while box grasps do.
+TEST(EventLoop, CylindersAreNotScoredAndTeachNothingWhileBoxesAre) {
+  ExperimentConfig c = small_config();
+  c.scene.objects = {"box", "cylinder"};
+  c.scene.trials_per_object = 5;
+  c.render.width = 320;  // 1 mm pixels: servoing within a millimetre of the cylinder's axis
+  c.render.height = 240;
+  c.compare.controllers = {Controller::kVision};
+  const RunOutput a = run(c, "cyl", 2);
+  int cylinder_rows = 0, box_rows = 0, box_new_features = 0;
+  for (const TrialRecord& r : a.records) {
+    if (r.object == "cylinder") {
+      ++cylinder_rows;
+      EXPECT_TRUE(r.oracle_all_optimal) << r.trial;
+      EXPECT_FALSE(r.error_deg.has_value());
+      EXPECT_FALSE(r.correct.has_value());
+      EXPECT_FALSE(r.correction_deg.has_value());
+      if (r.phase == "train") {
+        EXPECT_FALSE(r.new_features) << r.trial;
+      }
+      continue;
+    }
+    ++box_rows;
+    ASSERT_TRUE(r.error_deg.has_value()) << r.trial;
+    double nearest = 180;
+    for (int k = 0; k < 4; ++k) {
+      nearest = std::min(nearest, dist_deg(r.initial_orientation_deg, r.object_yaw_deg + 90.0 * k));
+    }
+    EXPECT_NEAR(*r.error_deg, nearest, 0.05) << r.trial;
+    EXPECT_EQ(*r.correct, *r.error_deg < c.learning.error_threshold_deg);
+    if (r.phase == "train") box_new_features += r.new_features;
+  }
+  EXPECT_EQ(cylinder_rows, 20);  // 5 scenes x 2 folds, each trained on and tested once
+  EXPECT_EQ(box_rows, 20);
+  EXPECT_GT(box_new_features, 0);
+  const nlohmann::json j = nlohmann::json::parse(a.results_json);
+  EXPECT_TRUE(j["summary"]["per_object"]["cylinder"].is_null());
+  EXPECT_EQ(j["summary"]["pooled_objects"], nlohmann::json::array({"box"}));
+  EXPECT_EQ(j["summary"]["test_trials"], 10);
 }
 
 }  // namespace
