@@ -13,6 +13,9 @@
 //    parts, parts_volume (m^3), excess_pct.
 //  - BM_GraspDecomposedMesh: a grasp trial of that U block (r = 1), as BM_GraspTrial, with its
 //    surface (the decomposition) built once outside the loop, as a run does.
+//  - BM_Oracle: the scoring oracle (oracle.h) of one prediction per built-in object and finger
+//    count, hand 1 mm off the object's centre: what scoring adds to a trial (compare with
+//    BM_GraspTrial of the same object and fingers).
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -24,6 +27,7 @@
 #include "physics/grasp.h"
 #include "physics/hand_sim.h"
 #include "physics/object_surface.h"
+#include "physics/oracle.h"
 #include "tests/support/cell_solid.h"
 
 namespace graspcue::physics {
@@ -132,7 +136,24 @@ void ObjectsAndFingers(benchmark::internal::Benchmark* b) {
   }
 }
 
+void BM_Oracle(benchmark::State& state) {
+  const std::string name = kObjects[state.range(0)];
+  const ObjectSurface surface(*make_builtin_object(name));
+  const Pose2D pose{0.01, -0.005, 17.0};
+  OracleHand hand;
+  hand.center_xy = Eigen::Vector2d(pose.x + 0.001, pose.y);
+  hand.fingers = static_cast<int>(state.range(1));
+  OrientationOracle o;
+  for (auto _ : state) {
+    o = orientation_oracle(surface, pose, hand);
+    benchmark::DoNotOptimize(o.mu0_min);
+  }
+  state.counters["optima"] = static_cast<double>(o.optima_deg.size());
+  state.SetLabel(name + "/" + std::to_string(hand.fingers) + (o.all_optimal ? " all" : ""));
+}
+
 BENCHMARK(BM_GraspTrial)->Apply(ObjectsAndFingers)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Oracle)->Apply(ObjectsAndFingers)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RawStep)->Apply(ObjectsAndFingers)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_GraspOverhead)->Apply(ObjectsAndFingers)->Unit(benchmark::kMillisecond);
 
