@@ -30,6 +30,9 @@ std::string html_escape(const std::string& s) {
       case '"':
         o += "&quot;";
         break;
+      case '\'':
+        o += "&#39;";  // attributes are single-quoted
+        break;
       default:
         o += c;
     }

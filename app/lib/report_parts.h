@@ -48,7 +48,9 @@ void plot_features(PlotScript& s, const ExperimentConfig& config,
 // Fig. 8 (this run's point): test error per object.
 void plot_errors(PlotScript& s, const ExperimentConfig& config,
                  const std::vector<TrialRecord>& records);
-// Fig. 9: mu0 and probes per controller and object (boxes of quantiles).
+// Fig. 9: mu0 and probes per object and controller (boxes of quantiles grouped by object, one
+// colour per controller) and their histograms per controller pooled over the objects; rows with
+// a sim_warning are left out, as in controller_stats (records.h).
 void plot_controllers(PlotScript& s, const ExperimentConfig& config,
                       const std::vector<TrialRecord>& records);
 // Learning curve: running correct rate over each fold's training stream.

@@ -1,6 +1,6 @@
-// The plots of report.html (Fig. 5, 6, 8, 9 and the learning curve): each figure's data files
-// and its part of one gnuplot script; gnuplot runs once and every complete SVG is moved into
-// place.
+// The plots of report.html (Fig. 5, 6, 8, 9 with its histograms and the learning curve): each
+// figure's data files and its part of one gnuplot script; gnuplot runs once and every complete SVG
+// is moved into place.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -159,35 +159,63 @@ void plot_feature_points(PlotScript& s, const FeaturePlotData& f, const std::str
        "Delta theta = theta_H - theta_f has one mode per line."});
 }
 
-// Fig. 6: ECDFs of strengths given correct and false predictions.
+// Fig. 6: ECDFs of 1 - s_f given correct and false predictions, on a log axis. A run's strengths
+// crowd just below 1 (a feature matches its source image with strength 1, docs/features.md), so on
+// a linear axis of s_f both curves are one vertical line at the right edge; 1 - s_f on a log axis
+// spreads them out. 1 - s_f is floored at kStrengthGapFloor, which s_f = 1 reaches.
+constexpr double kStrengthGapFloor = 1e-6;
+
+double strength_gap(double s) { return std::max(1.0 - s, kStrengthGapFloor); }
+
 void plot_feature_strengths(PlotScript& s, const FeaturePlotData& f, const std::string& tag) {
-  std::vector<double> sc = f.strength_correct, sf = f.strength_false;
-  std::sort(sc.begin(), sc.end());
-  std::sort(sf.begin(), sf.end());
+  std::vector<double> gc, gf;
+  for (double v : f.strength_correct) gc.push_back(strength_gap(v));
+  for (double v : f.strength_false) gf.push_back(strength_gap(v));
+  std::sort(gc.begin(), gc.end());
+  std::sort(gf.begin(), gf.end());
+  const double gap_t = strength_gap(f.threshold);
+  double lowest = gap_t;
+  if (!gc.empty()) lowest = std::min(lowest, gc.front());
+  if (!gf.empty()) lowest = std::min(lowest, gf.front());
+  // The x range starts at the decade below half the smallest value, so the first step is not on
+  // the border, and ends at 1 (s_f = 0).
+  const int lo_exp = static_cast<int>(std::floor(std::log10(lowest * 0.5)));
+  const std::string lo = "1e" + std::to_string(lo_exp);
   auto ecdf = [&](const std::vector<double>& v, const std::string& name) {
     std::ostringstream o;
-    o << "0,0\n";
+    // Rows: 1 - s_f, cumulative fraction; the first and last rows are the ends of the axis.
+    o << lo << ",0\n";
     for (size_t i = 0; i < v.size(); ++i) {
-      o << fmt(v[i], 5) << ',' << fmt(double(i + 1) / v.size(), 5) << '\n';
+      char b[32];
+      std::snprintf(b, sizeof b, "%.6e", v[i]);
+      o << b << ',' << fmt(double(i + 1) / v.size(), 5) << '\n';
     }
     o << "1," << (v.empty() ? "0" : "1") << '\n';
     s.data_file(name, o.str());
   };
-  ecdf(sc, "fig6_" + tag + "_correct.csv");
-  ecdf(sf, "fig6_" + tag + "_false.csv");
+  ecdf(gc, "fig6_" + tag + "_correct.csv");
+  ecdf(gf, "fig6_" + tag + "_false.csv");
+  char t[32];
+  std::snprintf(t, sizeof t, "%.6e", gap_t);
   const std::string svg6 = "fig6_" + tag + ".svg";
   s.gp << "set output '" << svg6 << ".tmp'\nset title 'feature " << f.id
-       << ": strength CDFs, KSD = " << fmt(f.ksd, 3) << " at t_f = " << fmt(f.threshold, 3)
-       << "'\nset xlabel 'strength s_f'\nset ylabel 'cumulative fraction'\nset xrange [0:1]\n"
-       << "set yrange [0:1.05]\nset arrow 1 from " << fmt(f.threshold, 4) << ",0 to "
-       << fmt(f.threshold, 4) << ",1.05 nohead dt 2\n"
+       << ": CDFs of 1 - s_f, KSD = " << fmt(f.ksd, 3) << " at t_f = " << fmt(f.threshold, 6)
+       << "'\nset xlabel '1 - s_f (log scale)'\nset ylabel 'cumulative fraction'\n"
+       << "set logscale x\nset format x '10^{%L}'\nset xrange [" << lo << ":1]\n"
+       << "set yrange [0:1.05]\nset arrow 1 from " << t << ",0 to " << t << ",1.05 nohead dt 2\n"
        << "plot 'fig6_" << tag << "_correct.csv' using 1:2 with steps lw 2 title 'correct', "
        << "'fig6_" << tag << "_false.csv' using 1:2 with steps lw 2 title 'false'\n"
-       << "unset arrow 1\nunset xrange\nunset yrange\nset autoscale\n";
-  s.figures.push_back({svg6, "Fig. 6: feature " + std::to_string(f.id),
-                       "Cumulative distributions of the feature's strength on instances whose "
-                       "prediction was correct (error < t_e) and false; the threshold t_f "
-                       "maximises their distance (KSD)."});
+       << "unset arrow 1\nunset logscale x\nset format x '% h'\nunset xrange\nunset yrange\n"
+       << "set autoscale\n";
+  s.figures.push_back(
+      {svg6, "Fig. 6: feature " + std::to_string(f.id),
+       "Cumulative distributions of 1 - s_f (log scale) over the instances whose prediction was "
+       "correct (error < t_e) and over those whose prediction was false. Strengths sit just "
+       "below 1, so their distance to 1 is drawn: a feature that predicts well matches with a "
+       "high strength, i.e. a small 1 - s_f, where its prediction is correct, so its 'correct' "
+       "curve rises first (left). 1 - s_f is floored at 1e-6 (s_f = 1 at the feature's source "
+       "pixel). The dashed line is 1 - t_f, the threshold that maximises the distance between "
+       "the curves (KSD); the feature fires left of it (s_f > t_f)."});
 }
 
 }  // namespace
@@ -245,50 +273,207 @@ void plot_errors(PlotScript& s, const ExperimentConfig& config,
                        "drawn. scripts/reproduce.sh sweeps the variation."});
 }
 
-void plot_controllers(PlotScript& s, const ExperimentConfig& config,
-                      const std::vector<TrialRecord>& records) {
-  std::ostringstream mu, pr;
-  int x = 0;
-  std::ostringstream labels;
-  for (const std::string& obj : config.scene.objects) {
-    for (const Controller controller : config.compare.controllers) {
-      const std::string ctrl = to_string(controller);
-      std::vector<double> m, p;
+namespace {
+
+// One colour per controller, the same in every Fig. 9 plot and every run.
+const char* controller_colour(Controller c) {
+  switch (c) {
+    case Controller::kNative2:
+      return "#1f77b4";
+    case Controller::kNative3:
+      return "#ff7f0e";
+    case Controller::kVision:
+      return "#2ca02c";
+  }
+  return "black";
+}
+
+// The rows of one controller that its Fig. 9 statistics count: the vision controller's evaluated
+// rows, every row of a native controller, and like controller_stats (records.h) none with a
+// sim_warning, which carries no meaningful mu0 or probe count.
+struct ControllerRows {
+  Controller controller;
+  std::string name;
+  std::map<std::string, std::vector<double>> mu0, probes;  // per object
+};
+
+std::vector<ControllerRows> controller_rows(const ExperimentConfig& config,
+                                            const std::vector<TrialRecord>& records, int& warned) {
+  std::vector<ControllerRows> out;
+  warned = 0;
+  for (const Controller controller : config.compare.controllers) {
+    ControllerRows c{controller, to_string(controller), {}, {}};
+    bool any = false;
+    for (const std::string& obj : config.scene.objects) {
       for (const auto& r : records) {
-        const bool eval =
-            controller == Controller::kVision ? is_evaluated(config, r) : r.controller == ctrl;
+        const bool eval = r.controller == c.name &&
+                          (controller != Controller::kVision || is_evaluated(config, r));
         if (!eval || r.object != obj) continue;
-        if (r.mu0) m.push_back(*r.mu0);
-        p.push_back(r.probes);
+        if (!r.sim_warning.empty()) {
+          ++warned;
+          continue;
+        }
+        if (r.mu0) c.mu0[obj].push_back(*r.mu0);
+        c.probes[obj].push_back(r.probes);
+        any = true;
       }
-      if (p.empty()) continue;
-      auto q = [](std::vector<double> v, double f) { return quantile(std::move(v), f); };
-      mu << x << ',' << fmt(q(m, 0.1)) << ',' << fmt(q(m, 0.25)) << ',' << fmt(q(m, 0.5)) << ','
-         << fmt(q(m, 0.75)) << ',' << fmt(q(m, 0.9)) << '\n';
-      pr << x << ',' << fmt(q(p, 0.1)) << ',' << fmt(q(p, 0.25)) << ',' << fmt(q(p, 0.5)) << ','
-         << fmt(q(p, 0.75)) << ',' << fmt(q(p, 0.9)) << '\n';
-      labels << (x ? ", " : "") << "'" << obj << "\\n" << ctrl << "' " << x;
-      ++x;
+    }
+    if (any) out.push_back(std::move(c));
+  }
+  return out;
+}
+
+std::string objects_text(const std::vector<std::string>& objects) {
+  std::string t;
+  for (size_t i = 0; i < objects.size(); ++i) t += (i ? ", " : "") + objects[i];
+  return t;
+}
+
+// Box plots grouped by object: one group per object (its name the tic under the group's centre),
+// one box per controller in it, one data file (STEM_CONTROLLER.csv) per controller.
+void box_plot(PlotScript& s, const ExperimentConfig& config, const std::vector<ControllerRows>& cs,
+              bool mu0, const std::string& stem, const std::string& title) {
+  const size_t n = cs.size();
+  const double slot = 0.8 / static_cast<double>(n);
+  std::ostringstream cmd;
+  for (size_t c = 0; c < n; ++c) {
+    std::ostringstream d;  // x, then the 10/25/50/75/90 % quantiles
+    bool rows = false;
+    for (size_t g = 0; g < config.scene.objects.size(); ++g) {
+      const auto& by_obj = mu0 ? cs[c].mu0 : cs[c].probes;
+      const auto it = by_obj.find(config.scene.objects[g]);
+      if (it == by_obj.end() || it->second.empty()) continue;
+      const double x = static_cast<double>(g) + (static_cast<double>(c) - (n - 1) / 2.0) * slot;
+      d << fmt(x, 4);
+      for (double q : {0.1, 0.25, 0.5, 0.75, 0.9}) d << ',' << fmt(quantile(it->second, q));
+      d << '\n';
+      rows = true;
+    }
+    // A controller without a value here (every grasp infeasible) keeps its colour but has no box;
+    // gnuplot needs a row, which lies outside the x range.
+    if (!rows) d << "-10,0,0,0,0,0\n";
+    const std::string file = stem + "_" + cs[c].name + ".csv";
+    s.data_file(file, d.str());
+    cmd << (c ? ", " : "plot ") << "'" << file
+        << "' using 1:3:2:6:5 with candlesticks whiskerbars lw 1.5 lc rgb '"
+        << controller_colour(cs[c].controller) << "' fs solid 0.35 border title '" << cs[c].name
+        << "', '' using 1:4:4:4:4 with candlesticks lt -1 lw 2 notitle";
+  }
+  std::ostringstream tics;
+  for (size_t g = 0; g < config.scene.objects.size(); ++g) {
+    tics << (g ? ", " : "") << "'" << config.scene.objects[g] << "' " << g;
+  }
+  s.gp << "set output '" << stem << ".svg.tmp'\nset title '" << title << "'\nset xlabel ''\n"
+       << "set ylabel '" << (mu0 ? "mu0" : "probes") << "'\nset boxwidth " << fmt(slot * 0.8, 4)
+       << " absolute\nset xrange [-0.5:" << fmt(config.scene.objects.size() - 0.5, 1) << "]\n"
+       << "set xtics (" << tics.str() << ") scale 0\n"
+       << (mu0 ? "" : "set logscale y\n") << cmd.str() << '\n'
+       << (mu0 ? "" : "unset logscale y\n")
+       << "set xtics autofreq scale default\nunset xrange\nset boxwidth\nset autoscale\n";
+}
+
+// A "nice" bin width (1, 2 or 5 times a power of ten) near span / bins.
+double nice_width(double span, int bins) {
+  const double raw = span / bins;
+  const double p = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 5.0}) {
+    if (raw <= m * p * (1 + 1e-9)) return m * p;
+  }
+  return 10 * p;
+}
+
+// Histograms pooled over objects, the controllers' bars side by side in each bin, one data file
+// (STEM_CONTROLLER.csv) per controller.
+void histogram(PlotScript& s, const std::vector<ControllerRows>& cs, bool mu0,
+               const std::string& stem, const std::string& title) {
+  std::vector<std::vector<double>> values;
+  double hi = 0;
+  for (const auto& c : cs) {
+    values.emplace_back();
+    for (const auto& [obj, v] : mu0 ? c.mu0 : c.probes) {
+      values.back().insert(values.back().end(), v.begin(), v.end());
+      for (double x : v) hi = std::max(hi, x);
     }
   }
-  s.data_file("fig9_mu0.csv", mu.str().empty() ? "0,0,0,0,0,0\n" : mu.str());
-  s.data_file("fig9_probes.csv", pr.str().empty() ? "0,0,0,0,0,0\n" : pr.str());
-  const std::string xt = "set xtics (" + labels.str() + ") font ',9'\n";
-  s.gp << "set output 'fig9_mu0.svg.tmp'\nset title 'mu0 per controller and object (10/25/50/75/90 "
-          "%)'\n"
-       << "set xlabel ''\nset ylabel 'mu0'\nset boxwidth 0.5\nset xrange [-0.7:" << x - 0.3 << "]\n"
-       << xt << "plot 'fig9_mu0.csv' using 1:3:2:6:5 with candlesticks whiskerbars lw 1.5 notitle, "
-       << "'' using 1:4:4:4:4 with candlesticks lt -1 lw 2 notitle\n"
-       << "set output 'fig9_probes.svg.tmp'\nset title 'probes per controller and object'\n"
-       << "set ylabel 'probes'\nset logscale y\n"
-       << "plot 'fig9_probes.csv' using 1:3:2:6:5 with candlesticks whiskerbars lw 1.5 notitle, "
-       << "'' using 1:4:4:4:4 with candlesticks lt -1 lw 2 notitle\nunset logscale y\n"
-       << "set xtics autofreq\nunset xrange\nset autoscale\n";
-  s.figures.push_back({"fig9_mu0.svg", "Fig. 9 (bottom): grasp quality mu0",
-                       "Distribution of mu0 of the final grasp per controller and object "
-                       "(lower is better)."});
+  // mu0: about 40 bins from 0; probes: whole numbers from 1, bins of one or more probes.
+  const double width =
+      mu0 ? nice_width(std::max(hi, 1e-3), 40) : std::max(1.0, std::ceil(std::max(hi, 1.0) / 30.0));
+  const double first = mu0 ? 0.0 : 0.5;
+  const int bins = std::max(1, static_cast<int>(std::floor((hi - first) / width)) + 1);
+  const size_t n = cs.size();
+  const double bar = width * 0.8 / static_cast<double>(n);
+  std::ostringstream cmd;
+  for (size_t c = 0; c < n; ++c) {
+    std::vector<int> count(bins, 0);
+    for (double x : values[c]) {
+      const int b = std::clamp(static_cast<int>(std::floor((x - first) / width)), 0, bins - 1);
+      ++count[b];
+    }
+    std::ostringstream d;  // bar centre, grasps, bar width
+    for (int b = 0; b < bins; ++b) {
+      const double centre = first + (b + 0.5) * width;
+      const double x = centre + (static_cast<double>(c) - (n - 1) / 2.0) * bar;
+      d << fmt(x, 6) << ',' << count[b] << ',' << fmt(bar, 6) << '\n';
+    }
+    const std::string file = stem + "_" + cs[c].name + ".csv";
+    s.data_file(file, d.str());
+    cmd << (c ? ", " : "plot ") << "'" << file
+        << "' using 1:2:3 with boxes fs solid 0.6 noborder lc rgb '"
+        << controller_colour(cs[c].controller) << "' title '" << cs[c].name << "'";
+  }
+  s.gp << "set output '" << stem << ".svg.tmp'\nset title '" << title << "'\n"
+       << "set xlabel '" << (mu0 ? "mu0" : "probes") << "'\nset ylabel 'grasps'\n"
+       << "set xrange [" << fmt(first, 6) << ':' << fmt(first + bins * width, 6) << "]\n"
+       << "set yrange [0:*]\n"
+       << cmd.str() << "\nunset xrange\nunset yrange\nset autoscale\n";
+}
+
+}  // namespace
+
+void plot_controllers(PlotScript& s, const ExperimentConfig& config,
+                      const std::vector<TrialRecord>& records) {
+  int warned = 0;
+  const std::vector<ControllerRows> cs = controller_rows(config, records, warned);
+  if (cs.empty()) return;
+  const std::string warned_text =
+      warned == 0 ? "" : " " + std::to_string(warned) + " grasps with a sim_warning are left out.";
+  const std::string rows_text =
+      "Vision: the evaluated grasps (test folds; the training stream of an online run); grasps "
+      "with a simulation warning are left out, as in results.json." +
+      warned_text;
+  // Without a single mu0 (every grasp infeasible) gnuplot has no point to draw: no mu0 figures.
+  bool any_mu0 = false;
+  for (const auto& c : cs) {
+    for (const auto& [obj, v] : c.mu0) any_mu0 = any_mu0 || !v.empty();
+  }
+  const std::string pooled = objects_text(config.scene.objects);
+  if (any_mu0) {
+    box_plot(s, config, cs, true, "fig9_mu0", "mu0 per object and controller (10/25/50/75/90 %)");
+    s.figures.push_back({"fig9_mu0.svg", "Fig. 9 (bottom): grasp quality mu0",
+                         "Distribution of mu0 of the final grasp per object (groups) and "
+                         "controller (colours): box 25-75 %, whiskers 10-90 %, black line the "
+                         "median (lower is better; infeasible grasps have no mu0). " +
+                             rows_text});
+  }
+  box_plot(s, config, cs, false, "fig9_probes",
+           "probes per object and controller (10/25/50/75/90 %)");
   s.figures.push_back({"fig9_probes.svg", "Fig. 9 (top): probes per grasp",
-                       "Distribution of the number of tactile probes per grasp (log scale)."});
+                       "Distribution of the number of tactile probes per grasp per object "
+                       "(groups) and controller (colours), log scale: box 25-75 %, whiskers "
+                       "10-90 %, black line the median. " +
+                           rows_text});
+  if (any_mu0) {
+    histogram(s, cs, true, "fig9_hist_mu0", "mu0 per controller, pooled over objects");
+    s.figures.push_back(
+        {"fig9_hist_mu0.svg", "Fig. 9 (paper's view): histograms of mu0",
+         "Number of grasps per mu0 bin and controller, pooled over the objects " + pooled +
+             " (the run's scene.objects); infeasible grasps have no mu0. " + rows_text});
+  }
+  histogram(s, cs, false, "fig9_hist_probes", "probes per controller, pooled over objects");
+  s.figures.push_back({"fig9_hist_probes.svg", "Fig. 9 (paper's view): histograms of probes",
+                       "Number of grasps per number of probes and controller, pooled over the "
+                       "objects " +
+                           pooled + " (the run's scene.objects). " + rows_text});
 }
 
 void plot_learning_curve(PlotScript& s, const std::vector<TrialRecord>& records) {

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -53,6 +54,123 @@ std::vector<std::map<std::string, std::string>> read_csv(const fs::path& p) {
   return rows;
 }
 
+size_t count_of(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+// The rows of a report data file, as numbers.
+std::vector<std::vector<double>> numeric_rows(const fs::path& p) {
+  std::vector<std::vector<double>> rows;
+  std::istringstream in(slurp(p));
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::stringstream ss(line);
+    std::string v;
+    while (std::getline(ss, v, ',')) row.push_back(std::stod(v));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+// The data files STEM_CONTROLLER.csv of a Fig. 9 plot, by controller.
+std::map<std::string, std::vector<std::vector<double>>> controller_files(const fs::path& plots,
+                                                                         const std::string& stem) {
+  std::map<std::string, std::vector<std::vector<double>>> files;
+  for (const auto& e : fs::directory_iterator(plots)) {
+    const std::string name = e.path().filename().string();
+    const std::string prefix = stem + "_";
+    if (name.rfind(prefix, 0) != 0 || e.path().extension() != ".csv") continue;
+    files[name.substr(prefix.size(), name.size() - prefix.size() - 4)] = numeric_rows(e.path());
+  }
+  return files;
+}
+
+double median_of(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// Fig. 6 draws, per drawn feature of fold 0's models, the ECDFs of 1 - s_f (floored at 1e-6) over
+// the feature's labelled observations, split by stored error < t_e: recomputed here from the
+// learner's saved state.
+void check_fig6_against_model(const fs::path& out, double t_e) {
+  const auto state =
+      nlohmann::json::parse(slurp(out / ".state" / "train-fold0.json"))["learner"]["models"];
+  const std::string gp = slurp(out / "plots" / "report.gp");
+  int drawn = 0;
+  for (const auto& entry : fs::directory_iterator(out / "plots")) {
+    const std::string name = entry.path().filename().string();
+    const std::string suffix = "_correct.csv";
+    if (name.rfind("fig6_f", 0) != 0 || name.size() < suffix.size() ||
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) {
+      continue;
+    }
+    ++drawn;
+    const std::string tag = name.substr(5, name.size() - 5 - suffix.size());  // f<fingers>_<id>
+    const int fingers = std::stoi(tag.substr(1, tag.find('_') - 1));
+    const int id = std::stoi(tag.substr(tag.find('_') + 1));
+    const nlohmann::json* feature = nullptr;
+    for (const auto& m : state) {
+      if (m["fingers"] != fingers) continue;
+      for (const auto& f : m["features"]) {
+        if (f["id"] == id) feature = &f;
+      }
+    }
+    ASSERT_NE(feature, nullptr) << tag;
+    std::map<bool, std::vector<double>> expected;  // correct -> 1 - s
+    const auto& obs = (*feature)["observations"];
+    for (size_t i = 0; i < obs["strength"].size(); ++i) {
+      if (obs["stored_error_deg"][i].is_null()) continue;
+      const bool correct = obs["stored_error_deg"][i].get<double>() < t_e;
+      expected[correct].push_back(std::max(1.0 - obs["strength"][i].get<double>(), 1e-6));
+    }
+    for (const bool correct : {true, false}) {
+      const fs::path file =
+          out / "plots" / ("fig6_" + tag + (correct ? "_correct" : "_false") + ".csv");
+      std::vector<std::pair<double, double>> rows;
+      for (const auto& row : numeric_rows(file)) {
+        ASSERT_EQ(row.size(), 2u) << file;
+        rows.push_back({row[0], row[1]});
+      }
+      // The first and last rows are the axis ends: (left edge, 0) and (1, 1 or 0).
+      ASSERT_GE(rows.size(), 2u) << file;
+      EXPECT_EQ(rows.front().second, 0.0) << file;
+      EXPECT_EQ(rows.back().first, 1.0) << file;
+      std::vector<double> got;
+      for (size_t i = 1; i + 1 < rows.size(); ++i) {
+        EXPECT_GT(rows[i].first, 0.0) << file;
+        EXPECT_LE(rows[i].first, 1.0) << file;
+        EXPECT_LT(rows.front().first, rows[i].first)
+            << file << ": the axis starts left of the data";
+        EXPECT_NEAR(rows[i].second, double(i) / (rows.size() - 2), 1e-5) << file;
+        got.push_back(rows[i].first);
+      }
+      std::vector<double> want = expected[correct];
+      std::sort(want.begin(), want.end());
+      ASSERT_EQ(got.size(), want.size()) << file;
+      for (size_t i = 0; i < want.size(); ++i) {
+        EXPECT_NEAR(got[i], want[i], 1e-5 * want[i]) << file << " row " << i;
+      }
+    }
+    // The dashed line is at 1 - t_f, on a log x axis.
+    const size_t block = gp.find("set output 'fig6_" + tag + ".svg.tmp'");
+    ASSERT_NE(block, std::string::npos) << tag;
+    const size_t arrow = gp.find("set arrow 1 from ", block);
+    ASSERT_NE(arrow, std::string::npos);
+    const double t_f = (*feature)["threshold"].get<double>();
+    EXPECT_NEAR(std::stod(gp.substr(arrow + 17)), std::max(1.0 - t_f, 1e-6),
+                1e-5 * std::max(1.0 - t_f, 1e-6))
+        << tag;
+    EXPECT_LT(gp.find("set logscale x", block), arrow) << tag;
+    EXPECT_LT(gp.find("set xlabel '1 - s_f (log scale)'", block), arrow) << tag;
+  }
+  EXPECT_GT(drawn, 0) << "no Fig. 6 drawn";
+}
+
 // One object, fingers fixed to 2: training and test of both folds.
 const std::vector<std::string> kLearnSet = {
     "--set", "scene.objects=[\"box\"]",
@@ -78,6 +196,7 @@ TEST(Experiment, CrossValidationWritesEveryOutputSeparatesFoldsAndLearns) {
   // The report shows an example image with the recommending feature drawn on it.
   EXPECT_TRUE(fs::exists(out / "plots" / "example_box.png"));
   EXPECT_NE(slurp(out / "report.html").find("plots/example_box.png"), std::string::npos);
+  check_fig6_against_model(out, 15.0);  // t_e: learning.error_threshold_deg's default
   // The manifest's hashes match the files.
   const auto manifest = nlohmann::json::parse(slurp(out / "manifest.json"));
   ASSERT_TRUE(manifest["files"].contains("trials.csv"));
@@ -164,6 +283,97 @@ TEST(Experiment, JobsDoNotChangeResultsAndRerunsAreIdentical) {
   fs::remove_all(a);
   fs::remove_all(b);
   fs::remove_all(c);
+}
+
+// Fig. 9: box plots grouped by object (each object's name one tic), one colour and one legend
+// entry per controller, and the histograms per controller pooled over the objects; the numbers
+// drawn are recomputed from trials.csv.
+TEST(Experiment, ReportFig9GroupsByObjectAndNamesEachControllerOnce) {
+  const fs::path out = fresh_dir("fig9");
+  ProcessResult r = run_binary(with({"experiment", "--out", out.string(), "--jobs", "2"}, kSmall));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::vector<std::string> controllers = {"native2", "native3", "vision"};  // the default
+  const std::vector<std::string> objects = {"box", "triangle"};
+  const std::string html = slurp(out / "report.html");
+  for (const char* fig : {"fig9_mu0", "fig9_probes", "fig9_hist_mu0", "fig9_hist_probes"}) {
+    const fs::path svg = out / "plots" / (std::string(fig) + ".svg");
+    ASSERT_TRUE(fs::exists(svg)) << svg;
+    EXPECT_NE(html.find(std::string("plots/") + fig + ".svg"), std::string::npos) << fig;
+    const std::string text = slurp(svg);
+    for (const std::string& c : controllers) {
+      EXPECT_EQ(count_of(text, ">" + c + "</tspan>"), 1u) << fig << ": legend entry " << c;
+    }
+    // Box plots: one tic per object.
+    if (std::string(fig).find("hist") == std::string::npos) {
+      for (const std::string& o : objects) {
+        EXPECT_EQ(count_of(text, ">" + o + "</tspan>"), 1u) << fig << ": tic " << o;
+      }
+    }
+  }
+  EXPECT_NE(html.find("Fig. 9 (paper&#39;s view): histograms of mu0"), std::string::npos);
+  EXPECT_NE(html.find("Fig. 9 (paper&#39;s view): histograms of probes"), std::string::npos);
+  EXPECT_NE(html.find("pooled over the objects box, triangle"), std::string::npos);
+  // What the figures count: per controller and object the grasps without a sim_warning, vision's
+  // on the test folds.
+  std::map<std::string, std::map<std::string, std::vector<double>>> probes, mu0;
+  for (const auto& row : read_csv(out / "trials.csv")) {
+    if (!row.at("sim_warning").empty()) continue;
+    if (row.at("controller") == "vision" && row.at("phase") != "test") continue;
+    probes[row.at("controller")][row.at("object")].push_back(std::stod(row.at("probes")));
+    if (!row.at("mu0").empty()) {
+      mu0[row.at("controller")][row.at("object")].push_back(std::stod(row.at("mu0")));
+    }
+  }
+  for (const auto& [fig, values] :
+       {std::pair{"fig9_probes", &probes}, std::pair{"fig9_mu0", &mu0}}) {
+    const auto blocks = controller_files(out / "plots", fig);
+    ASSERT_EQ(blocks.size(), controllers.size()) << fig;
+    for (const std::string& c : controllers) {
+      ASSERT_TRUE(blocks.count(c)) << fig << " " << c;
+      std::set<size_t> groups;
+      for (const auto& row : blocks.at(c)) {
+        ASSERT_EQ(row.size(), 6u) << fig << " " << c;
+        // A controller with no value at all keeps its legend entry through one row left of the
+        // axis.
+        if (row[0] < -1) {
+          for (const std::string& o : objects) EXPECT_TRUE((*values)[c][o].empty()) << fig << c;
+          continue;
+        }
+        // Each box sits within its object's group around the object's tic at 0, 1, ...
+        const size_t g = static_cast<size_t>(std::lround(row[0]));
+        ASSERT_LT(g, objects.size()) << fig << " " << c;
+        EXPECT_LT(std::fabs(row[0] - g), 0.45) << fig << " " << c;
+        groups.insert(g);
+        const auto& v = (*values)[c][objects[g]];
+        ASSERT_FALSE(v.empty()) << fig << " " << c << " " << objects[g];
+        EXPECT_NEAR(row[3], median_of(v), 5e-5) << fig << " " << c << " " << objects[g];
+        EXPECT_LE(row[1], row[2]);
+        EXPECT_LE(row[2], row[3]);
+        EXPECT_LE(row[3], row[4]);
+        EXPECT_LE(row[4], row[5]);
+      }
+      // One box per object that has values, so each controller's boxes line up the same way.
+      size_t with_values = 0;
+      for (const std::string& o : objects) with_values += !(*values)[c][o].empty();
+      EXPECT_EQ(groups.size(), with_values) << fig << " " << c;
+    }
+  }
+  for (const auto& [fig, values] :
+       {std::pair{"fig9_hist_probes", &probes}, std::pair{"fig9_hist_mu0", &mu0}}) {
+    const auto blocks = controller_files(out / "plots", fig);
+    ASSERT_EQ(blocks.size(), controllers.size()) << fig;
+    for (const std::string& c : controllers) {
+      size_t total = 0, counted = 0;
+      for (const std::string& o : objects) total += (*values)[c][o].size();
+      ASSERT_TRUE(blocks.count(c)) << fig << " " << c;
+      for (const auto& row : blocks.at(c)) {
+        ASSERT_EQ(row.size(), 3u) << fig << " " << c;
+        counted += static_cast<size_t>(row[1]);
+      }
+      EXPECT_EQ(counted, total) << fig << " " << c << ": pooled over both objects";
+    }
+  }
+  fs::remove_all(out);
 }
 
 TEST(Experiment, RefusesAnotherConfigurationOrALiveRunAndResumes) {
