@@ -435,12 +435,10 @@ void plot_controllers(PlotScript& s, const ExperimentConfig& config,
   int warned = 0;
   const std::vector<ControllerRows> cs = controller_rows(config, records, warned);
   if (cs.empty()) return;
-  const std::string warned_text =
-      warned == 0 ? "" : " " + std::to_string(warned) + " grasps with a sim_warning are left out.";
   const std::string rows_text =
-      "Vision: the evaluated grasps (test folds; the training stream of an online run); grasps "
-      "with a simulation warning are left out, as in results.json." +
-      warned_text;
+      "Vision: the evaluated grasps (test folds; the training stream of an online run). Grasps "
+      "with a simulation warning (sim_warning; " +
+      std::to_string(warned) + " in this run) are left out, as in results.json.";
   // Without a single mu0 (every grasp infeasible) gnuplot has no point to draw: no mu0 figures.
   bool any_mu0 = false;
   for (const auto& c : cs) {
