@@ -16,19 +16,19 @@ uint64_t hash_string(std::string_view s);
 
 // What a stream is used for. Adding a purpose never changes the streams of the others.
 enum class Purpose : uint64_t {
-  kScene = 1,          // object choice and pose jitter
-  kNativeStart = 2,    // native controller's random start orientation
-  kRender = 3,         // path tracer samples (further keyed by pixel)
-  kSensorNoise = 4,    // sensor noise model (further keyed by pixel)
-  kContactNoise = 5,   // simulated tactile noise
-  kFeatureChoice = 6,   // the learner's choice of the feature to expand
-  kTrainingNoise = 7,  // noise and outliers on the recorded training signal
-  kMixtureInit = 8,    // restarts of the mixture fit
-  kFoldSplit = 9,      // cross-validation fold assignment
-  kPhysics = 10,       // anything physics draws
+  kScene = 1,              // object choice and pose jitter
+  kNativeStart = 2,        // native controller's random start orientation
+  kRender = 3,             // path tracer samples (further keyed by pixel)
+  kSensorNoise = 4,        // sensor noise model (further keyed by pixel)
+  kContactNoise = 5,       // simulated tactile noise
+  kFeatureChoice = 6,      // the learner's choice of the feature to expand
+  kTrainingNoise = 7,      // noise and outliers on the recorded training signal
+  kMixtureInit = 8,        // restarts of the mixture fit
+  kFoldSplit = 9,          // cross-validation fold assignment
+  kPhysics = 10,           // anything physics draws
   kFeaturePrimitive = 11,  // the pixel a new primitive feature is sampled at
   kFeatureExpand = 12,     // the primitive an expansion adds to a feature
-  kTest = 1000,        // unit tests
+  kTest = 1000,            // unit tests
 };
 
 // xoshiro256** generator, seeded through SplitMix64 from a derived key.

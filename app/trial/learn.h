@@ -60,7 +60,8 @@ struct LearnStep {
 // where the hand goes; the whole image when nothing was segmented), and the expansion of the
 // requested feature near its best match here. `stream` keys the step's three random streams,
 // Rng(seed, scene, P, stream) for P = kFeatureChoice (the learner's pick of the feature to expand),
-// kFeaturePrimitive (the new primitive's pixel) and kFeatureExpand (the primitive an expansion adds).
+// kFeaturePrimitive (the new primitive's pixel) and kFeatureExpand (the primitive an expansion
+// adds).
 LearnStep learn(const ModelFeatures& mf, const ModelResponses& responses,
                 const vision::ImagePlanes& planes, const Observation& obs, const TrialScene& scene,
                 const Decision& decision, const physics::GraspResult& grasp,
