@@ -621,12 +621,14 @@ HandStart hand_start(const Eigen::Vector2d& hand_xy, double orientation_deg, int
   start.hand_yaw_rad = deg_to_rad(orientation_deg);
   start.tip_height_m = options.tip_height_m;
   start.open_radius_m = open_radius_m.value_or(options.open_radius_m);
-  if (fingers == 2) {
-    start.azimuth_rad = {0, kPi, kPi / 2};
-  } else {
-    start.azimuth_rad = {0, deg_to_rad(120), deg_to_rad(-120)};
-  }
+  start.azimuth_rad = {0, 0, kPi / 2};  // with 2 fingers, finger 2 stays parked at 90 deg
+  const std::vector<double> nominal = nominal_azimuths_deg(fingers);
+  for (size_t f = 0; f < nominal.size(); ++f) start.azimuth_rad[f] = deg_to_rad(nominal[f]);
   return start;
+}
+
+std::vector<double> nominal_azimuths_deg(int fingers) {
+  return fingers == 2 ? std::vector<double>{0, 180} : std::vector<double>{0, 120, -120};
 }
 
 int64_t raw_step_world(const HandSimSetup& setup, const GraspOptions& options, int64_t steps,

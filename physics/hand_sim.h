@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "core/object.h"
 #include "physics/grasp_options.h"
@@ -64,6 +65,11 @@ int64_t raw_step_world(const HandSimSetup& setup, const GraspOptions& options, i
 // at 180 deg (finger 2 parked at 90 deg, unused), 3 fingers: 0, +120, -120 deg in the hand frame.
 HandStart hand_start(const Eigen::Vector2d& hand_xy, double orientation_deg, int fingers,
                      std::optional<double> open_radius_m, const GraspOptions& options);
+
+// The nominal azimuths (deg, hand frame, thumb first) of the fingers a grasp uses: 2 fingers 0 and
+// 180, 3 fingers 0, +120 and -120. The hand starts there (hand_start) and the scoring oracle
+// closes the fingers along them (oracle.h).
+std::vector<double> nominal_azimuths_deg(int fingers);
 
 class HandSim {
  public:

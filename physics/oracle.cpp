@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "core/angles.h"
+#include "physics/hand_sim.h"
 #include "physics/mu0.h"
 
 namespace graspcue::physics {
@@ -121,8 +122,7 @@ std::optional<double> closing_mu0(const ObjectSurface& surface, const Pose2D& po
   const Eigen::Vector3d centre(cy * rel.x() + sy * rel.y(), -sy * rel.x() + cy * rel.y(),
                                hand.tip_height_m);
   const double reach = surface.footprint_radius() + rel.norm() + hand.fingertip_radius_m + 0.01;
-  const std::vector<double> azimuths_deg =
-      hand.fingers == 2 ? std::vector<double>{0, 180} : std::vector<double>{0, 120, -120};
+  const std::vector<double> azimuths_deg = nominal_azimuths_deg(hand.fingers);
   std::vector<ContactPoint> contacts;
   for (double azimuth : azimuths_deg) {
     const double a = deg_to_rad(orientation_deg + azimuth) - yaw;

@@ -33,7 +33,12 @@ TEST(HandStart, KnownAnswersFromTheSensedInputs) {
   // Nothing sensed: the configured opening. Two fingers: thumb and finger 1 opposite.
   const HandStart configured = hand_start({0, 0}, 0.0, 2, std::nullopt, o);
   EXPECT_DOUBLE_EQ(configured.open_radius_m, 0.08);
+  EXPECT_DOUBLE_EQ(configured.azimuth_rad[0], 0.0);
   EXPECT_DOUBLE_EQ(configured.azimuth_rad[1], kPi);
+  EXPECT_DOUBLE_EQ(configured.azimuth_rad[2], kPi / 2);  // finger 2 parked, unused
+  // The oracle closes along the same nominal directions (degrees, the used fingers only).
+  EXPECT_EQ(nominal_azimuths_deg(2), (std::vector<double>{0, 180}));
+  EXPECT_EQ(nominal_azimuths_deg(3), (std::vector<double>{0, 120, -120}));
 }
 
 // Where the simulated hand is at step 0, for one hand start in a given world.
