@@ -28,6 +28,7 @@ enum class Purpose : uint64_t {
   kPhysics = 10,           // anything physics draws
   kFeaturePrimitive = 11,  // the pixel a new primitive feature is sampled at
   kFeatureExpand = 12,     // the primitive an expansion adds to a feature
+  kTestOutlier = 13,       // which test scenes are turned after the image, and by how much
   kTest = 1000,            // unit tests
 };
 

@@ -7,11 +7,13 @@ orientation is optimal (null statistics, docs/evaluation.md) are listed as such,
   aggregate.py [DIR]      (default runs/reproduce)
   aggregate.py --self-test
 """
+import csv
 import glob
 import json
 import os
 import random
 import re
+import statistics
 import sys
 
 RESAMPLES = 10000
@@ -41,6 +43,28 @@ def cell(values):
     return f"{mean:.3g} [{lo:.3g}, {hi:.3g}] (n={n})"
 
 
+def trial_facts(path):
+    """What the claims need from a run's trials.csv beyond results.json: per training pass the
+    share of training grasps that asked for new features, and the median servoing error (m) of
+    the test rows."""
+    facts = {"new_feature_share": {}, "test_centring_median_m": None}
+    if not os.path.exists(path):
+        return facts
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    per_pass = {}
+    centring = []
+    for r in rows:
+        if r["phase"] == "train" and r.get("train_pass"):
+            per_pass.setdefault(int(r["train_pass"]), []).append(r["new_features"] == "1")
+        if r["phase"] == "test" and r["controller"] == "vision":
+            centring.append(float(r["hand_center_error_m"]))
+    facts["new_feature_share"] = {p: sum(v) / len(v) for p, v in per_pass.items()}
+    if centring:
+        facts["test_centring_median_m"] = statistics.median(centring)
+    return facts
+
+
 def load(root):
     groups = {}
     for path in sorted(glob.glob(os.path.join(root, "*", "results.json"))):
@@ -48,8 +72,80 @@ def load(root):
         match = re.match(r"^(.*)-s(\d+)$", name)
         key, seed = (match.group(1), int(match.group(2))) if match else (name, None)
         with open(path) as f:
-            groups.setdefault(key, []).append((seed, json.load(f)))
+            results = json.load(f)
+        results["_trials"] = trial_facts(os.path.join(os.path.dirname(path), "trials.csv"))
+        groups.setdefault(key, []).append((seed, results))
     return groups
+
+
+def seeds_of(runs):
+    return ",".join(str(s) for s, _ in sorted(runs, key=lambda x: (x[0] is None, x[0])))
+
+
+def box_stat(runs, stat):
+    return [((r["summary"].get("per_object") or {}).get("box") or {}).get(stat) for _, r in runs]
+
+
+def claims(groups):
+    """The tables of the paper's claims (docs/evaluation.md, "The paper's claims")."""
+    out = []
+    te_keys = [k for k in groups if re.match(r"^te-\w+-n\d+-t\d+$", k)]
+    if te_keys:
+        out.append("### Error threshold t_e (test median error vs oracle, deg)")
+        out.append("")
+        tes = sorted({int(re.search(r"-t(\d+)$", k).group(1)) for k in te_keys})
+        out.append("| object, training noise | " + " | ".join(f"t_e = {t}" for t in tes) + " |")
+        out.append("|---|" + "---|" * len(tes))
+        cases = sorted({re.sub(r"-t\d+$", "", k) for k in te_keys})
+        for case in cases:
+            _, obj, noise = case.split("-")
+            cells = []
+            for t in tes:
+                runs = groups.get(f"{case}-t{t}", [])
+                vals = [((r["summary"].get("per_object") or {}).get(obj) or {}).get("median_error_deg")
+                        for _, r in runs]
+                cells.append(cell(vals))
+            out.append(f"| {obj}, {noise[1:]} deg | " + " | ".join(cells) + " |")
+        out.append("")
+    for key in sorted(k for k in groups if k.startswith("testout-")):
+        runs = groups[key]
+        out.append(f"### Outliers in the test set ({key}, seeds {seeds_of(runs)})")
+        out.append("")
+        out.append("| outliers among test rows | share of poor recommendations on outliers | correct rate |")
+        out.append("|---|---|---|")
+        n = [x / y if y else None for x, y in zip(box_stat(runs, "outliers"), box_stat(runs, "trials"))]
+        out.append(f"| {cell(n)} | {cell(box_stat(runs, 'poor_on_outliers'))} | "
+                   f"{cell(box_stat(runs, 'correct_rate'))} |")
+        out.append("")
+    curve = [k for k in groups if re.match(r"^curve-box-p\d+-m\d+$", k)]
+    if curve:
+        out.append("### Learning curve (box, test median error vs oracle, deg; share of training grasps that asked for new features, per pass)")
+        out.append("")
+        out.append("| training scenes per fold | passes | test median error | correct rate | new features, pass 1 | new features, pass 2 |")
+        out.append("|---|---|---|---|---|---|")
+        for key in sorted(curve, key=lambda k: tuple(int(x) for x in re.findall(r"\d+", k))[::-1]):
+            runs = groups[key]
+            p, m = re.findall(r"\d+", key)
+            share = [[r["_trials"]["new_feature_share"].get(q) for _, r in runs] for q in (1, 2)]
+            out.append(f"| {m} | {p} | {cell(box_stat(runs, 'median_error_deg'))} | "
+                       f"{cell(box_stat(runs, 'correct_rate'))} | {cell(share[0])} | "
+                       f"{cell(share[1]) if p == '2' else ''} |")
+        out.append("")
+    noise = sorted((int(re.search(r"r(\d+)$", k).group(1)), k) for k in groups
+                   if re.match(r"^noise-box-r\d+$", k))
+    if noise:
+        out.append("### Image noise (box, 2 fingers)")
+        out.append("")
+        out.append("| render.noise | test median error vs oracle (deg) | correct rate | centring error, test median (mm) |")
+        out.append("|---|---|---|---|")
+        for level, key in noise:
+            runs = groups[key]
+            centring = [r["_trials"]["test_centring_median_m"] for _, r in runs]
+            centring = [None if c is None else 1000 * c for c in centring]
+            out.append(f"| {level} | {cell(box_stat(runs, 'median_error_deg'))} | "
+                       f"{cell(box_stat(runs, 'correct_rate'))} | {cell(centring)} |")
+        out.append("")
+    return out
 
 
 def report(groups):
@@ -95,6 +191,7 @@ def report(groups):
                            f"{cell([x['over20_fraction'] for x in st])} | "
                            f"{cell([x['probes_median'] for x in st])} |")
     out.append("")
+    out += claims(groups)
     out.append("| run | object | fingers chosen (2 / 3), summed over seeds |")
     out.append("|---|---|---|")
     for key, runs in sorted(groups.items()):

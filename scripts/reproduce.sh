@@ -26,7 +26,45 @@ run() {  # run NAME SEED SETS...
 }
 box=('scene.objects=["box"]' 'grasp.fingers=2' 'compare.controllers=["vision"]' 'scene.trials_per_object=40')
 tri=('scene.objects=["triangle"]' 'grasp.fingers=3' 'compare.controllers=["vision"]' 'scene.trials_per_object=40')
+# The claims of docs/evaluation.md ("The paper's claims"), on smaller runs.
+small=('compare.controllers=["vision"]' 'scene.trials_per_object=20')
+claims() {  # claims SEED
+  local seed=$1 obj te noise
+  # t_e: test error against the error threshold at two training-noise levels, box and prism
+  # with 2 fingers.
+  for obj in box triangle; do
+    for noise in 2 8; do
+      for te in 3 5 10 15 30; do
+        run "te-$obj-n$noise-t$te" "$seed" "${small[@]}" "scene.objects=[\"$obj\"]" \
+          'grasp.fingers=2' "learning.training_signal_noise_deg=$noise" \
+          "learning.error_threshold_deg=$te"
+      done
+    done
+  done
+  # Outliers in the test set: 20% of the test scenes turned 20-40 degrees after the image.
+  run "testout-box-o20" "$seed" "${box[@]}" 'learning.training_signal_noise_deg=2' \
+    'crossval.test_outliers=0.2'
+  # The learning curve: the first m training scenes, one pass and two.
+  for passes in 1 2; do
+    for m in 5 10 20; do
+      run "curve-box-p$passes-m$m" "$seed" "${small[@]}" 'scene.objects=["box"]' 'grasp.fingers=2' \
+        'learning.training_signal_noise_deg=2' "crossval.train_scenes=$m" \
+        "crossval.train_passes=$passes"
+    done
+  done
+  # Image noise: test error and centring error against render.noise.
+  for noise in 0 4 8 16 32; do
+    run "noise-box-r$noise" "$seed" "${small[@]}" 'scene.objects=["box"]' 'grasp.fingers=2' \
+      'learning.training_signal_noise_deg=2' "render.noise=$noise"
+  done
+}
+if [[ "${GRASPCUE_REPRODUCE_CLAIMS_ONLY:-0}" == "1" ]]; then
+  for seed in "${seeds[@]}"; do claims "$seed"; done
+  python3 scripts/aggregate.py "$out" > "$out/summary.md"
+  exit 0
+fi
 for seed in "${seeds[@]}"; do
+  claims "$seed"
   # Fig. 8: prediction error against training-signal variation, per object.
   for noise in 0 2 5 10; do
     run "fig8-box-n$noise" "$seed" "${box[@]}" "learning.training_signal_noise_deg=$noise"

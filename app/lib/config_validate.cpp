@@ -57,6 +57,19 @@ bool ExperimentConfig::IsValid(std::string* error) const {
                                          }) == ctrls.end()) {
     return fail("compare.controllers: kind = \"native\" needs native2 or native3 in the list");
   }
+  // The learning-curve and test-outlier keys shape a cross-validation's folds.
+  const CrossvalOptions defaults;
+  if (kind != ExperimentKind::kCrossval) {
+    if (crossval.train_scenes != defaults.train_scenes) {
+      return fail("crossval.train_scenes: needs kind = \"crossval\"");
+    }
+    if (crossval.train_passes != defaults.train_passes) {
+      return fail("crossval.train_passes: needs kind = \"crossval\"");
+    }
+    if (crossval.test_outliers != defaults.test_outliers) {
+      return fail("crossval.test_outliers: needs kind = \"crossval\"");
+    }
+  }
   return true;
 }
 

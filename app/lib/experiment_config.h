@@ -37,9 +37,25 @@ struct SceneOptions {
 
 struct CrossvalOptions {
   int folds = 2;
+  // A learning curve (docs/evaluation.md, "The paper's claims"): each fold's learner trains on the
+  // first train_scenes scenes of its training stream (0 = all of them), train_passes times over.
+  int train_scenes = 0;
+  int train_passes = 1;
+  // Outliers in the test set: this share of the test scenes has its object turned about its
+  // centre after the image is taken (by 20-40 degrees either way; scene_plan.h), so the image
+  // no longer shows the pose that is grasped.
+  double test_outliers = 0.0;
   template <class V>
   void visit(V& v) {
     v.field("folds", folds, "number of cross-validation folds", 2, 10);
+    v.field("train_scenes", train_scenes,
+            "each fold learns from the first this many scenes of its training stream (0 = all)", 0,
+            1000000);
+    v.field("train_passes", train_passes, "passes of each fold's learner over its training stream",
+            1, 10);
+    v.field("test_outliers", test_outliers,
+            "share of test scenes whose object is turned 20-40 degrees after the image is taken",
+            0.0, 1.0);
   }
 };
 

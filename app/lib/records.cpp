@@ -42,6 +42,7 @@ const char* kColumns[] = {"fold",
                           "new_features",
                           "oracle_optima",
                           "oracle_mu0",
+                          "train_pass",
                           "sim_warning"};
 constexpr int kNumColumns = sizeof(kColumns) / sizeof(kColumns[0]);
 
@@ -126,7 +127,8 @@ std::string trials_csv_row(const TrialRecord& r) {
     << ',' << r.feature_id << ',' << r.model_features << ',' << num(r.hand_center_error_m, 6) << ','
     << r.sim_steps << ',' << (r.new_features ? 1 : 0) << ','
     << (r.oracle_all_optimal ? std::string("all") : opt_int(r.oracle_optima)) << ','
-    << opt(r.oracle_mu0, 6) << ',' << field(r.sim_warning) << '\n';
+    << opt(r.oracle_mu0, 6) << ',' << (r.train_pass > 0 ? std::to_string(r.train_pass) : "") << ','
+    << field(r.sim_warning) << '\n';
   return o.str();
 }
 
@@ -214,13 +216,17 @@ TrialRecord parse_trials_csv_row(const std::string& line_in, const std::string& 
     r.oracle_optima = static_cast<int>(integer(optima, 0, kIntMax));
   }
   r.oracle_mu0 = optional(at("oracle_mu0"));
+  if (!f[at("train_pass")].empty()) {
+    r.train_pass = static_cast<int>(integer(at("train_pass"), 1, kIntMax));
+  }
   r.sim_warning = f[at("sim_warning")];
   return r;
 }
 
 void sort_records(std::vector<TrialRecord>& records) {
   auto key = [](const TrialRecord& r) {
-    return std::make_tuple(r.fold, r.phase == "train" ? 0 : 1, r.controller, r.trial, r.fingers);
+    return std::make_tuple(r.fold, r.phase == "train" ? 0 : 1, r.train_pass, r.controller, r.trial,
+                           r.fingers);
   };
   std::stable_sort(records.begin(), records.end(),
                    [&](const TrialRecord& a, const TrialRecord& b) { return key(a) < key(b); });
@@ -248,14 +254,17 @@ nlohmann::json number_or_null(double x) {
 nlohmann::json error_stats(const std::vector<const TrialRecord*>& rows) {
   std::vector<double> errors;
   std::set<std::string> objects;
-  int correct = 0;
+  int correct = 0, outliers = 0, poor_outliers = 0;
   bool nothing_to_predict = false;
   for (const TrialRecord* r : rows) {
     nothing_to_predict = nothing_to_predict || r->oracle_all_optimal;
     if (!r->error_deg) continue;
     errors.push_back(*r->error_deg);
     objects.insert(r->object);
-    correct += (r->correct && *r->correct) ? 1 : 0;
+    const bool right = r->correct && *r->correct;
+    correct += right ? 1 : 0;
+    outliers += r->outlier ? 1 : 0;
+    poor_outliers += (r->outlier && !right) ? 1 : 0;
   }
   if (errors.empty() && nothing_to_predict) return nullptr;
   double sum = 0;
@@ -268,6 +277,11 @@ nlohmann::json error_stats(const std::vector<const TrialRecord*>& rows) {
   j["mean_abs_error_deg"] =
       errors.empty() ? nlohmann::json(nullptr) : number_or_null(sum / errors.size());
   j["objects"] = objects;
+  // The paper's "most poor recommendations occur on outliers" (docs/evaluation.md).
+  j["outliers"] = outliers;
+  const size_t poor = errors.size() - static_cast<size_t>(correct);
+  j["poor_on_outliers"] =
+      poor == 0 ? nlohmann::json(nullptr) : number_or_null(double(poor_outliers) / poor);
   return j;
 }
 

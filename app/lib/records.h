@@ -31,7 +31,9 @@ struct TrialRecord {
   std::optional<double> mu0;  // empty when infeasible
   int probes = 0;
   bool stable = false;
-  bool outlier = false;  // the recorded training signal was replaced by a random orientation
+  // Training rows: the recorded training signal was replaced by a random orientation; test rows:
+  // the object was turned after the image was taken (crossval.test_outliers).
+  bool outlier = false;
   // Extras (the contract allows more columns).
   std::optional<double> recorded_orientation_deg;  // training signal given to the learner
   int feature_id = -1;                             // feature behind the recommendation
@@ -44,6 +46,9 @@ struct TrialRecord {
   bool oracle_all_optimal = false;
   std::optional<int> oracle_optima;
   std::optional<double> oracle_mu0;
+  // The training stream's pass (1-based; crossval.train_passes) of a training row, 0 (empty in
+  // trials.csv) on test rows.
+  int train_pass = 0;
   // The simulation's health warning (physics::GraspResult::health_warning; docs/physics.md,
   // "Health checks"), empty when healthy. Last column of trials.csv. A warned trial is counted
   // in results.json ("sim_warnings") and left out of the controller statistics.
@@ -59,8 +64,10 @@ TrialRecord parse_trials_csv_row(const std::string& line, const std::string& ori
 // fingers.
 void sort_records(std::vector<TrialRecord>& records);
 
-// {"trials", "median_error_deg", "correct_rate", "mean_abs_error_deg", "objects"} over rows with
-// an error; "objects" names the objects those rows pool. null when no row has an error and the
+// {"trials", "median_error_deg", "correct_rate", "mean_abs_error_deg", "objects", "outliers",
+// "poor_on_outliers"} over rows with an error; "objects" names the objects those rows pool,
+// "outliers" counts the rows flagged outlier and "poor_on_outliers" is the share of the incorrect
+// rows that are outliers (null when none is incorrect). null when no row has an error and the
 // oracle found every orientation optimal on them (the cylinder: nothing to predict).
 nlohmann::json error_stats(const std::vector<const TrialRecord*>& rows);
 // {"mu0_median", "mu0_p90", "probes_median", "single_probe_fraction", "over20_fraction",

@@ -79,11 +79,27 @@ bool trains_on(const ExperimentConfig& c, const Scene& s, int fold) {
   return c.kind != ExperimentKind::kCrossval || s.fold != fold;
 }
 
+std::vector<StreamPosition> training_stream(const ExperimentConfig& c,
+                                            const std::vector<Scene>& scenes, int fold) {
+  std::vector<int> order;
+  for (const Scene& s : scenes) {
+    if (!trains_on(c, s, fold)) continue;
+    if (c.crossval.train_scenes > 0 && static_cast<int>(order.size()) >= c.crossval.train_scenes) {
+      break;
+    }
+    order.push_back(s.index);
+  }
+  std::vector<StreamPosition> stream;
+  for (int pass = 0; pass < c.crossval.train_passes; ++pass) {
+    for (int scene : order) stream.push_back({scene, pass});
+  }
+  return stream;
+}
+
 int unit_grasp_count(const ExperimentConfig& c, const std::vector<Scene>& scenes, const Unit& u) {
   if (u.kind != UnitKind::kTrain) return 1;
-  int n = 0;
-  for (const Scene& s : scenes) n += trains_on(c, s, u.fold) ? 1 : 0;
-  return n * static_cast<int>(finger_counts(c).size());
+  return static_cast<int>(training_stream(c, scenes, u.fold).size()) *
+         static_cast<int>(finger_counts(c).size());
 }
 
 std::vector<Unit> units_of_shard(const std::vector<Unit>& units, int index, int count) {

@@ -35,6 +35,15 @@ std::vector<Unit> units_of_shard(const std::vector<Unit>& units, int index, int 
 // Whether fold `fold`'s training stream learns from scene `s`: every scene, except in
 // cross-validation the fold's own (test) scenes.
 bool trains_on(const ExperimentConfig& c, const Scene& s, int fold);
+// One position of a fold's training stream: a scene and the pass (0-based) that grasps it.
+struct StreamPosition {
+  int scene = 0;
+  int pass = 0;
+};
+// Fold `fold`'s training stream in order: the scenes it trains on (trains_on), cut to the first
+// crossval.train_scenes of them (0: all), repeated crossval.train_passes times.
+std::vector<StreamPosition> training_stream(const ExperimentConfig& c,
+                                            const std::vector<Scene>& scenes, int fold);
 // Grasps a unit records: a training unit grasps each of its scenes once per finger count, every
 // other unit grasps once.
 int unit_grasp_count(const ExperimentConfig& c, const std::vector<Scene>& scenes, const Unit& u);

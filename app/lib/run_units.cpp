@@ -16,16 +16,17 @@ namespace graspcue::app {
 namespace fs = std::filesystem;
 namespace {
 
-// The row of one grasp of a trial.
-TrialRecord record_of(const Scene& s, const trial::Observation& obs, const trial::TrialResult& t) {
+// The row of one grasp of a trial. The object's pose is the one the grasp met (scene.pose).
+TrialRecord record_of(const Scene& s, const trial::TrialScene& scene, const trial::Observation& obs,
+                      const trial::TrialResult& t) {
   const physics::GraspResult& g = t.grasp;
   TrialRecord r;
   r.fold = s.fold;
   r.trial = s.index;
   r.object = s.object;
-  r.object_x_m = s.pose.x;
-  r.object_y_m = s.pose.y;
-  r.object_yaw_deg = s.pose.yaw_deg;
+  r.object_x_m = scene.pose.x;
+  r.object_y_m = scene.pose.y;
+  r.object_yaw_deg = scene.pose.yaw_deg;
   r.fingers = t.decision.fingers;
   r.initial_orientation_deg = wrap_deg(t.decision.start_deg);
   r.final_orientation_deg = g.final_orientation_deg;
@@ -40,6 +41,7 @@ TrialRecord record_of(const Scene& s, const trial::Observation& obs, const trial
   if (rec.has_value) r.recommended_orientation_deg = wrap_deg(rec.theta_hand_deg);
   r.feature_id = rec.feature_id;
   r.model_features = t.model_features;
+  r.outlier = s.test_turn_deg != 0 && scene.pose.yaw_deg != s.pose.yaw_deg;  // a turned test
   if (t.learned) {
     r.recorded_orientation_deg = t.learned->signal.recorded_deg;
     r.outlier = t.learned->signal.outlier;
@@ -50,12 +52,12 @@ TrialRecord record_of(const Scene& s, const trial::Observation& obs, const trial
 
 // The score of a vision trial's prediction (app/trial/score.h). A grasp whose simulation failed a
 // health check is not scored (docs/physics.md, "Health checks").
-void set_score(TrialRecord* r, const RunModel& model, const Scene& s, const trial::Observation& obs,
-               const trial::TrialResult& t) {
+void set_score(TrialRecord* r, const RunModel& model, const trial::TrialScene& scene,
+               const trial::Observation& obs, const trial::TrialResult& t) {
   if (!r->sim_warning.empty()) return;
   const ExperimentConfig& c = model.config();
-  const trial::Score score = trial::score_prediction(model.trial_scene(s), obs, t.decision, t.grasp,
-                                                     c.grasp, c.learning.error_threshold_deg);
+  const trial::Score score = trial::score_prediction(scene, obs, t.decision, t.grasp, c.grasp,
+                                                     c.learning.error_threshold_deg);
   r->error_deg = score.error_deg;
   r->correct = score.correct;
   r->correction_deg = score.correction_deg;
@@ -72,18 +74,15 @@ class TrainLoop {
 
   void run(TrainState* st, const fs::path& checkpoint, int checkpoint_every) {
     if (!st->model) st->model = std::make_unique<trial::LearnedModel>(c_.learning);
-    std::vector<const Scene*> stream;
-    for (const Scene& s : model_.scenes()) {
-      if (trains_on(c_, s, fold_)) stream.push_back(&s);
-    }
+    const std::vector<StreamPosition> stream = training_stream(c_, model_.scenes(), fold_);
     const int per_scene = static_cast<int>(finger_counts(c_).size());
     progress_->add_done(st->done * per_scene);
     for (size_t i = 0; i < static_cast<size_t>(st->done) && i < stream.size(); ++i) {
-      model_.done_with(stream[i]->index);  // resumed from the checkpoint
+      model_.done_with(stream[i].scene);  // resumed from the checkpoint
     }
     for (size_t i = static_cast<size_t>(st->done); i < stream.size(); ++i) {
-      learn_from(*stream[i], st);
-      model_.done_with(stream[i]->index);
+      learn_from(model_.scenes()[stream[i].scene], stream[i].pass, st);
+      model_.done_with(stream[i].scene);
       st->done = static_cast<int>(i) + 1;
       progress_->add_done(per_scene);
       if (st->done % checkpoint_every == 0 || st->done == static_cast<int>(stream.size())) {
@@ -93,21 +92,23 @@ class TrainLoop {
   }
 
  private:
-  // One scene: observed and perceived once, then a training trial of each finger count's model
-  // (with fingers = "choose" both models learn from their own grasp).
-  void learn_from(const Scene& s, TrainState* st) {
+  // One scene of pass `pass`: observed and perceived once, then a training trial of each finger
+  // count's model (with fingers = "choose" both models learn from their own grasp).
+  void learn_from(const Scene& s, int pass, TrainState* st) {
     const std::shared_ptr<const trial::Observation> obs = model_.observation(s.index);
-    const trial::TrialScene scene = model_.trial_scene(s);
+    trial::TrialScene scene = model_.trial_scene(s);
+    scene.pass = pass;
     const vision::ImagePlanes planes = trial::perceive(*obs, c_.vision);
     for (int fingers : finger_counts(c_)) {
       const uint64_t stream = static_cast<uint64_t>(fold_) * 16 + static_cast<uint64_t>(fingers);
       const trial::TrialResult t = trial::run_training_trial(model_.setup(), scene, *obs, planes,
                                                              *st->model, fingers, stream);
-      TrialRecord r = record_of(s, *obs, t);
+      TrialRecord r = record_of(s, scene, *obs, t);
       r.fold = fold_;
       r.phase = "train";
+      r.train_pass = pass + 1;
       r.controller = "vision";
-      set_score(&r, model_, s, *obs, t);
+      set_score(&r, model_, scene, *obs, t);
       st->records.push_back(r);
     }
   }
@@ -140,8 +141,8 @@ void plan_observation_uses(const RunModel& model, const std::vector<Unit>& units
       model.expect_use(u.scene);
       continue;
     }
-    for (const Scene& s : model.scenes()) {
-      if (trains_on(model.config(), s, u.fold)) model.expect_use(s.index);
+    for (const StreamPosition& p : training_stream(model.config(), model.scenes(), u.fold)) {
+      model.expect_use(p.scene);
     }
   }
 }
@@ -195,10 +196,12 @@ TrialRecord run_test_unit(const RunModel& model, const Unit& u, const FoldModels
   const ExperimentConfig& c = model.config();
   const Scene& s = model.scenes()[u.scene];
   const std::shared_ptr<const trial::Observation> obs = model.observation(s.index);
-  const trial::TrialScene scene = model.trial_scene(s);
+  // A test outlier's object was turned after the image (scene_plan.h): the grasp and the score
+  // meet the turned pose, the image shows the old one.
+  const trial::TrialScene scene = model.test_trial_scene(s);
   if (u.kind == UnitKind::kNative) {
     TrialRecord r =
-        record_of(s, *obs, trial::run_native_trial(model.setup(), scene, *obs, u.fingers));
+        record_of(s, scene, *obs, trial::run_native_trial(model.setup(), scene, *obs, u.fingers));
     r.phase = "test";
     r.controller = u.controller;
     return r;
@@ -206,10 +209,10 @@ TrialRecord run_test_unit(const RunModel& model, const Unit& u, const FoldModels
   const trial::TrialResult t =
       trial::run_test_trial(model.setup(), scene, *obs, *folds.models.at(u.fold), c.fingers.value,
                             folds.fallback_fingers.at(u.fold));
-  TrialRecord r = record_of(s, *obs, t);
+  TrialRecord r = record_of(s, scene, *obs, t);
   r.phase = "test";
   r.controller = "vision";
-  set_score(&r, model, s, *obs, t);
+  set_score(&r, model, scene, *obs, t);
   return r;
 }
 

@@ -33,9 +33,11 @@ class RunModel {
   const trial::TrialSetup& setup() const { return setup_; }
   const std::vector<Scene>& scenes() const { return scenes_; }
   const ObjectPtr& object(const Scene& s) const { return objects_[s.object_index]; }
-  trial::TrialScene trial_scene(const Scene& s) const {
-    return {static_cast<uint64_t>(config_.seed), s.index, object(s), s.pose,
-            surfaces_[s.object_index]};
+  // The scene as imaged and as a training stream grasps it.
+  trial::TrialScene trial_scene(const Scene& s) const { return trial_scene_at(s, s.pose); }
+  // The scene as its test grasps meet it (turned when it is a test outlier: scene_plan.h).
+  trial::TrialScene test_trial_scene(const Scene& s) const {
+    return trial_scene_at(s, test_pose(s));
   }
 
   // Thread-safe. Every use planned with expect_use() ends with done_with().
@@ -55,6 +57,11 @@ class RunModel {
   std::vector<std::shared_ptr<const physics::ObjectSurface>> surfaces_;  // by object index
   trial::TrialSetup setup_;
   mutable ObservationCache cache_;
+
+  trial::TrialScene trial_scene_at(const Scene& s, const Pose2D& pose) const {
+    return {static_cast<uint64_t>(config_.seed), s.index, object(s), pose,
+            surfaces_[s.object_index]};
+  }
 };
 
 // Plans the observation uses of `units`: a training unit uses each scene its stream learns from,
@@ -63,7 +70,7 @@ void plan_observation_uses(const RunModel& model, const std::vector<Unit>& units
 
 // A training stream's durable state (DIR/.state/train-foldK.json).
 struct TrainState {
-  int done = 0;  // training scenes finished
+  int done = 0;  // positions of the training stream finished (training_stream())
   std::vector<TrialRecord> records;
   std::unique_ptr<trial::LearnedModel> model;
 };

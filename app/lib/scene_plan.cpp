@@ -11,6 +11,13 @@ int fold_count(const ExperimentConfig& config) {
   return config.kind == ExperimentKind::kCrossval ? config.crossval.folds : 1;
 }
 
+Pose2D test_pose(const Scene& s) {
+  if (s.test_turn_deg == 0) return s.pose;
+  Pose2D p = s.pose;
+  p.yaw_deg = wrap_deg(p.yaw_deg + s.test_turn_deg);
+  return p;
+}
+
 std::vector<Scene> plan_scenes(const ExperimentConfig& config) {
   const int folds = fold_count(config);
   const int n_obj = static_cast<int>(config.scene.objects.size());
@@ -42,6 +49,13 @@ std::vector<Scene> plan_scenes(const ExperimentConfig& config) {
       s.pose.x = radius * std::cos(angle);
       s.pose.y = radius * std::sin(angle);
       s.pose.yaw_deg = 360.0 * r.uniform();
+      if (config.crossval.test_outliers > 0) {
+        Rng turn(seed, static_cast<uint64_t>(s.index), Purpose::kTestOutlier);
+        if (turn.uniform() < config.crossval.test_outliers) {
+          const double magnitude = 20.0 + 20.0 * turn.uniform();
+          s.test_turn_deg = turn.uniform() < 0.5 ? -magnitude : magnitude;
+        }
+      }
       scenes.push_back(s);
     }
   }

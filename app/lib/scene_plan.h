@@ -15,8 +15,14 @@ struct Scene {
   int fold = 0;          // cross-validation fold (0 for online and native runs)
   int object_index = 0;  // into scene.objects
   std::string object;    // as configured (built-in name or mesh path)
-  Pose2D pose;
+  Pose2D pose;  // where the object stands when imaged (and when a training stream grasps it)
+  // A test-set outlier (crossval.test_outliers): the object is turned about its centre by this
+  // much after the image is taken, before its test grasps; 0 for every other scene.
+  double test_turn_deg = 0;
 };
+
+// The pose a test grasp of `s` meets: the imaged pose, turned when the scene is an outlier.
+Pose2D test_pose(const Scene& s);
 
 // Scenes of every fold: folds x objects x trials_per_object (folds = 1 unless kind = crossval).
 // Within a fold the objects are interleaved in a seeded random order, so an online learner sees a

@@ -32,7 +32,7 @@ physics::GraspResult act(const TrialScene& scene, const Observation& obs, int fi
   req.hand_center_xy = obs.hand_center_xy;
   req.open_radius_m = sensed_open_radius_m(obs, options);
   req.seed = scene.seed;
-  req.trial = static_cast<uint64_t>(scene.index);
+  req.trial = scene.key();
   return physics::run_grasp(req, options);
 }
 

@@ -12,7 +12,7 @@ namespace graspcue::trial {
 
 TrainingSignal training_signal(const TrialScene& scene, int fingers, double final_orientation_deg,
                                const TrainingSignalOptions& options) {
-  Rng noise(scene.seed, static_cast<uint64_t>(scene.index), Purpose::kTrainingNoise,
+  Rng noise(scene.seed, scene.key(), Purpose::kTrainingNoise,
             static_cast<uint64_t>(fingers));
   TrainingSignal s;
   s.recorded_deg = final_orientation_deg;
@@ -47,7 +47,7 @@ LearnStep learn(const ModelFeatures& mf, const ModelResponses& responses,
   learning::FingerModel& model = *mf.model;
   LearnStep step;
   step.signal = training_signal(scene, decision.fingers, grasp.final_orientation_deg, training);
-  const auto trial = static_cast<uint64_t>(scene.index);
+  const uint64_t trial = scene.key();
   // One stream per purpose, so that a change in how one draws never moves the others.
   Rng choice_rng(scene.seed, trial, Purpose::kFeatureChoice, stream);
   Rng primitive_rng(scene.seed, trial, Purpose::kFeaturePrimitive, stream);

@@ -25,12 +25,18 @@ namespace graspcue::trial {
 // One scene of a run: the object at its pose, and the keys of every random stream it uses.
 struct TrialScene {
   uint64_t seed = 1;  // the run's master seed
-  int index = 0;      // the scene's "trial" key
+  int index = 0;      // the scene's index in its run
   ObjectPtr object;
   Pose2D pose;
   // The object's simulated surface, built once per run (physics::build_object_surface); null: the
   // grasp builds its own.
   std::shared_ptr<const physics::ObjectSurface> surface;
+  // A training stream's pass over the scene (crossval.train_passes; 0 = the first). A later pass
+  // grasps the same image again with draws of its own.
+  int pass = 0;
+  // The "trial" key of every random stream of the grasp and the learning step: the index, and
+  // the pass above bit 32 (so the first pass keeps the keys it always had).
+  uint64_t key() const { return static_cast<uint64_t>(index) + (static_cast<uint64_t>(pass) << 32); }
 };
 
 struct ServoOptions {

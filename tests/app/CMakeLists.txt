@@ -24,3 +24,4 @@ graspcue_add_test(test_app_event_loop SOURCES test_event_loop.cpp LIBS graspcue_
   TIMEOUT 600)
 graspcue_add_test(test_app_observation_cache SOURCES test_observation_cache.cpp LIBS graspcue_app
   LABELS unit)
+graspcue_add_test(test_app_scene_plan SOURCES test_scene_plan.cpp LIBS graspcue_app LABELS unit)

@@ -201,6 +201,25 @@ TEST(Config, GeneratedRangeCheckNamesTheKey) {
       {[](ExperimentConfig& c) { c.training.sample_window_px = -1; },
        "learning.sample_window_px: -1 is below 0"},
       {[](ExperimentConfig& c) { c.crossval.folds = 1; }, "crossval.folds: 1 is below 2"},
+      {[](ExperimentConfig& c) { c.crossval.train_passes = 0; },
+       "crossval.train_passes: 0 is below 1"},
+      {[](ExperimentConfig& c) { c.crossval.test_outliers = 1.5; },
+       "crossval.test_outliers: 1.5 is above 1"},
+      {[](ExperimentConfig& c) {
+         c.kind = ExperimentKind::kOnline;
+         c.crossval.train_passes = 2;
+       },
+       "crossval.train_passes: needs kind = \"crossval\""},
+      {[](ExperimentConfig& c) {
+         c.kind = ExperimentKind::kNative;
+         c.crossval.test_outliers = 0.1;
+       },
+       "crossval.test_outliers: needs kind = \"crossval\""},
+      {[](ExperimentConfig& c) {
+         c.kind = ExperimentKind::kOnline;
+         c.crossval.train_scenes = 5;
+       },
+       "crossval.train_scenes: needs kind = \"crossval\""},
       {[](ExperimentConfig& c) { c.compare.controllers.clear(); },
        "compare.controllers: needs at least 1 element(s), got 0"},
   };
@@ -252,8 +271,9 @@ TEST(Config, EnumKeysKeepTheirNames) {
 
 // `config show` of the built-in default experiment, against an expected text written from the
 // branch point's output (before kinds and controllers became enums) plus the keys added since,
-// learning.sample_window_px, grasp.open_radius_m and grasp.tip_height_m (written by hand with their
-// documented defaults). The test data is not produced by the code under test.
+// learning.sample_window_px, grasp.open_radius_m, grasp.tip_height_m, crossval.train_scenes,
+// crossval.train_passes and crossval.test_outliers (written by hand with their documented
+// defaults). The test data is not produced by the code under test.
 TEST(Config, ShowOfTheDefaultExperimentIsUnchanged) {
   std::ifstream in(std::string(GRASPCUE_SOURCE_DIR) + "/tests/app/data/default_config_show.toml");
   ASSERT_TRUE(in) << "missing tests/app/data/default_config_show.toml";

@@ -161,5 +161,105 @@ TEST(EventLoop, CylindersAreNotScoredAndTeachNothingWhileBoxesAre) {
   EXPECT_EQ(j["summary"]["test_trials"], 10);
 }
 
+
+// The learning-curve keys (docs/evaluation.md, "The paper's claims"): with train_scenes = 3 and
+// two passes each fold's stream is its first 3 training scenes twice, the second pass with draws
+// of its own; the first pass is exactly the run with one pass (a second pass only comes after).
+TEST(EventLoop, TrainingPassesRepeatTheFirstScenesOfTheStream) {
+  set_log_level(LogLevel::kError);
+  ExperimentConfig one = small_config();
+  one.compare.controllers = {Controller::kVision};
+  one.crossval.train_scenes = 3;
+  ExperimentConfig two = one;
+  two.crossval.train_passes = 2;
+  const RunOutput a = run(one, "pass1", 2);
+  const RunOutput b = run(two, "pass2", 2);
+  const std::vector<Scene> scenes = plan_scenes(one);
+  for (int fold : {0, 1}) {
+    // The scenes the fold may train on, in order, and the first three of them.
+    std::vector<int> first;
+    for (const Scene& s : scenes) {
+      if (s.fold != fold && first.size() < 3) first.push_back(s.index);
+    }
+    std::map<int, std::vector<int>> by_pass;
+    std::vector<std::string> pass1_rows;
+    for (const TrialRecord& r : b.records) {
+      if (r.phase != "train" || r.fold != fold) continue;
+      by_pass[r.train_pass].push_back(r.trial);
+      if (r.train_pass == 1) pass1_rows.push_back(trials_csv_row(r));
+    }
+    EXPECT_EQ(by_pass[1], first) << fold;
+    EXPECT_EQ(by_pass[2], first) << fold;
+    EXPECT_EQ(by_pass.size(), 2u);
+    std::vector<std::string> single_rows;
+    for (const TrialRecord& r : a.records) {
+      if (r.phase == "train" && r.fold == fold) single_rows.push_back(trials_csv_row(r));
+    }
+    EXPECT_EQ(pass1_rows, single_rows) << fold;
+  }
+  // Every test scene is still tested once; test rows carry no pass.
+  int tests = 0;
+  for (const TrialRecord& r : b.records) {
+    if (r.phase == "test") {
+      ++tests;
+      EXPECT_EQ(r.train_pass, 0);
+    }
+  }
+  EXPECT_EQ(tests, 12);
+  // A second pass grasps again with its own draws: its rows are not copies of the first pass's
+  // (the training-signal noise alone differs).
+  two.training.training_signal_noise_deg = 2.0;
+  const RunOutput c = run(two, "pass2noise", 2);
+  std::map<int, std::map<int, double>> recorded;  // pass -> scene -> recorded theta_H
+  for (const TrialRecord& r : c.records) {
+    if (r.phase == "train" && r.fold == 0) recorded[r.train_pass][r.trial] = *r.recorded_orientation_deg;
+  }
+  int differ = 0;
+  for (const auto& [scene, deg] : recorded[1]) differ += recorded[2].at(scene) != deg;
+  EXPECT_GT(differ, 0);
+}
+
+// Test-set outliers (crossval.test_outliers = 1): every test grasp meets the object turned by
+// 20-40 degrees from the imaged pose; the rows say so and record the turned pose, and the oracle
+// scores against it, so a box prediction read from the image is off by 20-40 degrees whenever the
+// prediction was within a few degrees of the imaged pose's optimum (yaw + k 90 there). Training
+// grasps see the imaged pose.
+TEST(EventLoop, TestOutliersAreGraspedTurnedAndScoredAgainstTheTurnedPose) {
+  set_log_level(LogLevel::kError);
+  ExperimentConfig c = small_config();
+  c.compare.controllers = {Controller::kVision, Controller::kNative2};
+  c.crossval.test_outliers = 1.0;
+  const RunOutput a = run(c, "testout", 2);
+  std::map<int, Scene> scene_of;
+  for (const Scene& s : plan_scenes(c)) scene_of[s.index] = s;
+  int near_imaged = 0;
+  for (const TrialRecord& r : a.records) {
+    const Scene& s = scene_of.at(r.trial);
+    ASSERT_GE(std::fabs(s.test_turn_deg), 20.0);
+    ASSERT_LE(std::fabs(s.test_turn_deg), 40.0);
+    if (r.phase == "train") {
+      EXPECT_FALSE(r.outlier);
+      EXPECT_NEAR(r.object_yaw_deg, s.pose.yaw_deg, 1e-3);
+      continue;
+    }
+    EXPECT_TRUE(r.outlier) << r.trial;
+    EXPECT_LT(dist_deg(r.object_yaw_deg, s.pose.yaw_deg + s.test_turn_deg), 1e-3) << r.trial;
+    if (r.controller != "vision" || !r.error_deg) continue;
+    double to_imaged = 180, to_turned = 180;
+    for (int k = 0; k < 4; ++k) {
+      to_imaged = std::min(to_imaged, dist_deg(r.initial_orientation_deg, s.pose.yaw_deg + 90.0 * k));
+      to_turned = std::min(to_turned, dist_deg(r.initial_orientation_deg, r.object_yaw_deg + 90.0 * k));
+    }
+    EXPECT_NEAR(*r.error_deg, to_turned, 0.05) << r.trial;
+    if (to_imaged < 5) {
+      ++near_imaged;
+      EXPECT_GT(*r.error_deg, 15.0) << r.trial;
+    }
+  }
+  EXPECT_GT(near_imaged, 0) << "no prediction was near the imaged optimum: the check is empty";
+  const nlohmann::json j = nlohmann::json::parse(a.results_json);
+  EXPECT_EQ(j["summary"]["per_object"]["box"]["outliers"], 12);
+}
+
 }  // namespace
 }  // namespace graspcue::app

@@ -408,15 +408,18 @@ TEST(Experiment, RefusesAnotherConfigurationOrALiveRunAndResumes) {
   fs::remove_all(out);
 }
 
+// With two training passes (a checkpoint may fall in either) and test outliers.
 TEST(Experiment, SurvivesSigkillAtRandomMomentsAndResumesByteIdentical) {
   const fs::path ref = fresh_dir("killref"), out = fresh_dir("kill");
-  ASSERT_EQ(run_binary(with({"experiment", "--out", ref.string()}, kSmall)).code, 0);
+  const std::vector<std::string> config =
+      with(kSmall, {"--set", "crossval.train_passes=2", "--set", "crossval.test_outliers=0.3"});
+  ASSERT_EQ(run_binary(with({"experiment", "--out", ref.string()}, config)).code, 0);
   const fs::path log =
       fs::temp_directory_path() / ("graspcue_kill_log_" + std::to_string(::getpid()));
   // Kill after increasing delays; each restart resumes what the previous one committed.
   int finished_code = -1;
   for (int attempt = 0; attempt < 12 && finished_code != 0; ++attempt) {
-    std::vector<std::string> args = with({"experiment", "--out", out.string()}, kSmall);
+    std::vector<std::string> args = with({"experiment", "--out", out.string()}, config);
     if (fs::exists(out / "config.toml")) args.push_back("--resume");
     const pid_t pid = graspcue::testing::spawn_binary(args, log, log.string() + ".err");
     std::this_thread::sleep_for(std::chrono::milliseconds(300 + 250 * attempt));
@@ -429,7 +432,7 @@ TEST(Experiment, SurvivesSigkillAtRandomMomentsAndResumesByteIdentical) {
   }
   if (finished_code != 0) {
     ProcessResult last =
-        run_binary(with({"experiment", "--out", out.string(), "--resume"}, kSmall));
+        run_binary(with({"experiment", "--out", out.string(), "--resume"}, config));
     ASSERT_EQ(last.code, 0) << last.err;
   }
   for (const char* f : {"trials.csv", "results.json", "config.toml"}) {
