@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# Re-chooses or confirms the defaults that were chosen by measuring, on the tuning seeds only
+# (1-5; docs/evaluation.md, "Tuning seeds and evaluation seeds"): for each key, a few values
+# around the default on the same runs, aggregated per object with scripts/aggregate.py into
+# runs/tune/summary.md. The evaluation seeds (101-110) are never used here.
+# Usage: scripts/tune.sh [BUILD_DIR] (default build/release); GRASPCUE_TUNE_SEEDS="1 2" overrides.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${1:-build/release}
+bin=$build/app/graspcue
+out=runs/tune
+mkdir -p "$out"
+read -r -a seeds <<< "${GRASPCUE_TUNE_SEEDS:-1 2 3 4 5}"
+for seed in "${seeds[@]}"; do
+  if (( seed > 100 )); then
+    echo "tune.sh: seed $seed is an evaluation seed (101-110); tuning uses seeds 1-5" >&2
+    exit 2
+  fi
+done
+run() {  # run NAME SEED SETS...
+  local name=$1 seed=$2
+  shift 2
+  local dir=$out/$name-s$seed
+  local sets=(--set "seed=$seed")
+  for s in "$@"; do sets+=(--set "$s"); done
+  if [[ -f $dir/results.json ]]; then return; fi
+  if [[ -f $dir/config.toml ]]; then
+    "$bin" experiment --out "$dir" --resume --jobs 2 -q "${sets[@]}"
+  else
+    "$bin" experiment --out "$dir" --jobs 2 -q "${sets[@]}"
+  fi
+}
+box=('scene.objects=["box"]' 'grasp.fingers=2' 'compare.controllers=["vision"]'
+     'scene.trials_per_object=20' 'learning.training_signal_noise_deg=2')
+for seed in "${seeds[@]}"; do
+  # The finger choice: box, prism and cylinder, the learner picks the count (vision only).
+  for k in 0 2 5 10; do
+    run "fingers-k$k" "$seed" 'compare.controllers=["vision"]' 'scene.trials_per_object=20' \
+      "learning.finger_neighbours=$k"
+  done
+  for kappa in 5 15 30; do run "kappa-$kappa" "$seed" "${box[@]}" "learning.kappa_min=$kappa"; done
+  for floor in 4 8 16; do run "floor-$floor" "$seed" "${box[@]}" "vision.salient_floor=$floor"; done
+  for window in 0 35 70 140; do
+    run "window-$window" "$seed" "${box[@]}" "learning.sample_window_px=$window"
+  done
+done
+python3 scripts/aggregate.py "$out" > "$out/summary.md"
+cat "$out/summary.md"
