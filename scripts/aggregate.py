@@ -47,7 +47,7 @@ def trial_facts(path):
     """What the claims need from a run's trials.csv beyond results.json: per training pass the
     share of training grasps that asked for new features, and the median servoing error (m) of
     the test rows."""
-    facts = {"new_feature_share": {}, "test_centring_median_m": None}
+    facts = {"new_feature_share": {}, "test_centring_median_m": None, "dead_band": {}}
     if not os.path.exists(path):
         return facts
     with open(path, newline="") as f:
@@ -60,9 +60,39 @@ def trial_facts(path):
         if r["phase"] == "test" and r["controller"] == "vision":
             centring.append(float(r["hand_center_error_m"]))
     facts["new_feature_share"] = {p: sum(v) / len(v) for p, v in per_pass.items()}
+    facts["dead_band"] = dead_band(rows)
     if centring:
         facts["test_centring_median_m"] = statistics.median(centring)
     return facts
+
+
+DEAD_BAND_BINS = [(0, 1), (1, 2), (2, 3), (3, 6), (6, 45)]
+
+
+def signed_to_face(deg, yaw):
+    """Signed distance (deg) from `deg` to the nearest of yaw + k 90, in [-45, 45)."""
+    return (deg - yaw + 45.0) % 90.0 - 45.0
+
+
+def dead_band(rows):
+    """The controller's stop rule seen in the training signal: for 2-finger box training grasps,
+    by how far the start was from the nearest face normal (bins of DEAD_BAND_BINS, deg), the mean
+    final offset from that normal, signed positive towards the start's side. 0 means the
+    controller found the normal; the start's own offset means it never turned."""
+    out = {}
+    for lo, hi in DEAD_BAND_BINS:
+        vals = []
+        for r in rows:
+            if r["phase"] != "train" or r["object"] != "box" or r["fingers"] != "2":
+                continue
+            yaw = float(r["object_yaw_deg"])
+            start = signed_to_face(float(r["initial_orientation_deg"]), yaw)
+            if not lo <= abs(start) < hi:
+                continue
+            final = signed_to_face(float(r["final_orientation_deg"]), yaw)
+            vals.append(final if start >= 0 else -final)
+        out[(lo, hi)] = sum(vals) / len(vals) if vals else None
+    return out
 
 
 def load(root):
@@ -130,6 +160,16 @@ def claims(groups):
             out.append(f"| {m} | {p} | {cell(box_stat(runs, 'median_error_deg'))} | "
                        f"{cell(box_stat(runs, 'correct_rate'))} | {cell(share[0])} | "
                        f"{cell(share[1]) if p == '2' else ''} |")
+        out.append("")
+    band = [k for k in groups if re.match(r"^te-box-n\d+-t15$", k)]
+    for key in sorted(band):
+        runs = groups[key]
+        out.append(f"### The stop rule in the training signal ({key}, box training grasps, 2 fingers)")
+        out.append("")
+        out.append("| start's distance to the nearest face normal (deg) | final offset from it, towards the start's side (deg) |")
+        out.append("|---|---|")
+        for b in DEAD_BAND_BINS:
+            out.append(f"| {b[0]}-{b[1]} | {cell([r['_trials']['dead_band'].get(b) for _, r in runs])} |")
         out.append("")
     noise = sorted((int(re.search(r"r(\d+)$", k).group(1)), k) for k in groups
                    if re.match(r"^noise-box-r\d+$", k))
@@ -216,6 +256,14 @@ def self_test():
     _, lo40, hi40 = bootstrap_mean(list(range(1, 11)) * 4)
     assert hi40 - lo40 < hi - lo
     assert bootstrap_mean([1.0, None, 3.0])[0] == 2.0
+    # The signed distance to the nearest face normal, and the dead band's sign convention: a
+    # start 1.5 deg below a normal that ends 0.5 deg below it is +0.5 (towards the start's side).
+    assert abs(signed_to_face(101.5, 10.0) - 1.5) < 1e-9
+    assert abs(signed_to_face(5.0, 10.0) + 5.0) < 1e-9
+    assert abs(signed_to_face(55.0, 10.0) + 45.0) < 1e-9
+    row = {"phase": "train", "object": "box", "fingers": "2", "object_yaw_deg": "10",
+           "initial_orientation_deg": "8.5", "final_orientation_deg": "9.5"}
+    assert abs(dead_band([row])[(1, 2)] - 0.5) < 1e-9 and dead_band([row])[(0, 1)] is None
     print("aggregate self-test: passed")
 
 

@@ -2,8 +2,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "../support/run_binary.h"
 
@@ -12,20 +17,68 @@ namespace fs = std::filesystem;
 using graspcue::testing::run_binary;
 using graspcue::testing::slurp;
 
-nlohmann::json run(const std::string& name, const std::vector<std::string>& sets) {
+// Every claim is checked on an evaluation seed (docs/evaluation.md): no default was chosen on it.
+constexpr const char* kEvaluationSeed = "seed=101";
+
+struct RunOutput {
+  nlohmann::json results;
+  std::vector<std::map<std::string, std::string>> rows;  // trials.csv by column name
+};
+
+// Splits a trials.csv line (no field of these runs holds a comma or a quote).
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> f;
+  std::stringstream in(line);
+  std::string x;
+  while (std::getline(in, x, ',')) f.push_back(x);
+  if (!line.empty() && line.back() == ',') f.emplace_back();
+  return f;
+}
+
+RunOutput run_with_rows(const std::string& name, const std::vector<std::string>& sets) {
   const fs::path out =
       fs::temp_directory_path() / ("graspcue_repro_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(out);
-  std::vector<std::string> args = {"experiment", "--out", out.string(), "--jobs", "2"};
+  std::vector<std::string> args = {"experiment", "--out", out.string(),   "--jobs",
+                                   "2",          "--set", kEvaluationSeed};
   for (const auto& s : sets) {
     args.push_back("--set");
     args.push_back(s);
   }
   auto r = run_binary(args);
   EXPECT_EQ(r.code, 0) << r.err;
-  nlohmann::json j = nlohmann::json::parse(slurp(out / "results.json"));
+  RunOutput run;
+  run.results = nlohmann::json::parse(slurp(out / "results.json"));
+  std::stringstream csv(slurp(out / "trials.csv"));
+  std::string line;
+  std::getline(csv, line);
+  const std::vector<std::string> header = split(line);
+  while (std::getline(csv, line)) {
+    const std::vector<std::string> f = split(line);
+    std::map<std::string, std::string> row;
+    for (size_t i = 0; i < header.size() && i < f.size(); ++i) row[header[i]] = f[i];
+    run.rows.push_back(row);
+  }
   fs::remove_all(out);
-  return j;
+  return run;
+}
+
+nlohmann::json run(const std::string& name, const std::vector<std::string>& sets) {
+  return run_with_rows(name, sets).results;
+}
+
+// Box or prism with 2 fingers, vision only, 20 scenes per fold: the claims' small runs
+// (scripts/reproduce.sh, function claims).
+std::vector<std::string> small(const std::string& object, std::vector<std::string> more) {
+  std::vector<std::string> sets = {"scene.objects=[\"" + object + "\"]", "grasp.fingers=2",
+                                   "compare.controllers=[\"vision\"]",
+                                   "scene.trials_per_object=20"};
+  sets.insert(sets.end(), more.begin(), more.end());
+  return sets;
+}
+
+double median_error(const nlohmann::json& results, const std::string& object) {
+  return results["summary"]["per_object"][object]["median_error_deg"].get<double>();
 }
 
 // Fig. 8, left end: one object class, a little noise in the training signal: the test error is
@@ -78,6 +131,78 @@ TEST(Reproduction, VisionGuidedGraspsAreConsistentlyGoodOnBoxesAndTriangles) {
   // Pooled over both objects, vision beats each native controller on median mu0.
   for (const char* n : {"native2", "native3"}) {
     EXPECT_LT(c["vision"]["mu0_median"].get<double>(), c[n]["mu0_median"].get<double>()) << n;
+  }
+}
+
+// docs/reproduction.md, "The error threshold t_e": on the prism with 2 fingers (optima 60 degrees
+// apart) a threshold of 30 degrees calls every prediction correct, so nothing is learned and the
+// test predictions are as good as random (median about 15 degrees); a threshold above the
+// training noise but low (5 degrees) learns predictions within a few degrees.
+TEST(Reproduction, ALowErrorThresholdAboveTheTrainingNoisePredictsBetter) {
+  const double low = median_error(
+      run("te5", small("triangle",
+                       {"learning.training_signal_noise_deg=2", "learning.error_threshold_deg=5"})),
+      "triangle");
+  const double high =
+      median_error(run("te30", small("triangle", {"learning.training_signal_noise_deg=2",
+                                                  "learning.error_threshold_deg=30"})),
+                   "triangle");
+  EXPECT_LT(low, 4.0);
+  EXPECT_GT(high, 10.0);
+}
+
+// docs/reproduction.md, "Outliers in the test set": with a fifth of the test objects turned after
+// the image, most poor recommendations fall on them, and the others stay correct.
+TEST(Reproduction, MostPoorRecommendationsOnANoisyTestSetFallOnOutliers) {
+  const nlohmann::json j =
+      run("testout", {"scene.objects=[\"box\"]", "grasp.fingers=2",
+                      "compare.controllers=[\"vision\"]", "scene.trials_per_object=40",
+                      "learning.training_signal_noise_deg=2", "crossval.test_outliers=0.2"});
+  const auto& box = j["summary"]["per_object"]["box"];
+  EXPECT_GT(box["outliers"].get<int>(), 5) << box.dump();
+  ASSERT_FALSE(box["poor_on_outliers"].is_null()) << box.dump();
+  EXPECT_GT(box["poor_on_outliers"].get<double>(), 0.5) << box.dump();
+}
+
+// docs/reproduction.md, "A single pass": on 20 training scenes per fold a second pass over the
+// same scenes asks for new features far less often than the first (the set was learned in one
+// pass) and does not change the test error by more than a degree.
+TEST(Reproduction, TheTrainingSetIsLearnedInASinglePass) {
+  const std::vector<std::string> base = {"learning.training_signal_noise_deg=2",
+                                         "crossval.train_scenes=20"};
+  std::vector<std::string> two = base;
+  two.push_back("crossval.train_passes=2");
+  const RunOutput once = run_with_rows("pass1", small("box", base));
+  const RunOutput twice = run_with_rows("pass2", small("box", two));
+  int asked[3] = {0, 0, 0}, grasps[3] = {0, 0, 0};
+  for (const auto& r : twice.rows) {
+    if (r.at("phase") != "train") continue;
+    const int pass = std::stoi(r.at("train_pass"));
+    ASSERT_TRUE(pass == 1 || pass == 2);
+    ++grasps[pass];
+    asked[pass] += r.at("new_features") == "1";
+  }
+  ASSERT_EQ(grasps[1], 40);
+  ASSERT_EQ(grasps[2], 40);
+  EXPECT_GT(asked[1], 0);
+  EXPECT_LT(asked[2], 0.5 * asked[1]) << asked[1] << " then " << asked[2];
+  EXPECT_LT(std::fabs(median_error(twice.results, "box") - median_error(once.results, "box")), 1.0);
+}
+
+// docs/reproduction.md, "Image noise": servoing stays within a millimetre of the object's true
+// centre and the predictions within a few degrees from noise-free images up to 32 grey levels.
+TEST(Reproduction, PredictionAndCentringHoldUpToStrongImageNoise) {
+  for (const char* noise : {"render.noise=0", "render.noise=32"}) {
+    const RunOutput r = run_with_rows(std::string("noise") + noise,
+                                small("box", {"learning.training_signal_noise_deg=2", noise}));
+    std::vector<double> centring;
+    for (const auto& row : r.rows) {
+      if (row.at("phase") == "test") centring.push_back(std::stod(row.at("hand_center_error_m")));
+    }
+    ASSERT_FALSE(centring.empty());
+    std::nth_element(centring.begin(), centring.begin() + centring.size() / 2, centring.end());
+    EXPECT_LT(centring[centring.size() / 2], 0.001) << noise;
+    EXPECT_LT(median_error(r.results, "box"), 5.0) << noise;
   }
 }
 
