@@ -193,8 +193,9 @@ TEST(Reproduction, TheTrainingSetIsLearnedInASinglePass) {
 // centre and the predictions within a few degrees from noise-free images up to 32 grey levels.
 TEST(Reproduction, PredictionAndCentringHoldUpToStrongImageNoise) {
   for (const char* noise : {"render.noise=0", "render.noise=32"}) {
-    const RunOutput r = run_with_rows(std::string("noise") + noise,
-                                small("box", {"learning.training_signal_noise_deg=2", noise}));
+    const RunOutput r =
+        run_with_rows(std::string("noise") + noise,
+                      small("box", {"learning.training_signal_noise_deg=2", noise}));
     std::vector<double> centring;
     for (const auto& row : r.rows) {
       if (row.at("phase") == "test") centring.push_back(std::stod(row.at("hand_center_error_m")));
