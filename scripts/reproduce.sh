@@ -11,19 +11,8 @@ bin=$build/app/graspcue
 out=runs/reproduce
 mkdir -p "$out"
 read -r -a seeds <<< "${GRASPCUE_SEEDS:-101 102 103 104 105 106 107 108 109 110}"
-run() {  # run NAME SEED SETS...
-  local name=$1 seed=$2
-  shift 2
-  local dir=$out/$name-s$seed
-  local sets=(--set "seed=$seed")
-  for s in "$@"; do sets+=(--set "$s"); done
-  if [[ -f $dir/results.json ]]; then return; fi
-  if [[ -f $dir/config.toml ]]; then
-    "$bin" experiment --out "$dir" --resume --jobs 2 -q "${sets[@]}"
-  else
-    "$bin" experiment --out "$dir" --jobs 2 -q "${sets[@]}"
-  fi
-}
+# shellcheck source=scripts/lib/runs.sh
+source scripts/lib/runs.sh
 box=('scene.objects=["box"]' 'grasp.fingers=2' 'compare.controllers=["vision"]' 'scene.trials_per_object=40')
 tri=('scene.objects=["triangle"]' 'grasp.fingers=3' 'compare.controllers=["vision"]' 'scene.trials_per_object=40')
 # The claims of docs/evaluation.md ("The paper's claims"), on smaller runs.

@@ -17,19 +17,8 @@ for seed in "${seeds[@]}"; do
     exit 2
   fi
 done
-run() {  # run NAME SEED SETS...
-  local name=$1 seed=$2
-  shift 2
-  local dir=$out/$name-s$seed
-  local sets=(--set "seed=$seed")
-  for s in "$@"; do sets+=(--set "$s"); done
-  if [[ -f $dir/results.json ]]; then return; fi
-  if [[ -f $dir/config.toml ]]; then
-    "$bin" experiment --out "$dir" --resume --jobs 2 -q "${sets[@]}"
-  else
-    "$bin" experiment --out "$dir" --jobs 2 -q "${sets[@]}"
-  fi
-}
+# shellcheck source=scripts/lib/runs.sh
+source scripts/lib/runs.sh
 box=('scene.objects=["box"]' 'grasp.fingers=2' 'compare.controllers=["vision"]'
      'scene.trials_per_object=20' 'learning.training_signal_noise_deg=2')
 for seed in "${seeds[@]}"; do
