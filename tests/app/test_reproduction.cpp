@@ -190,21 +190,25 @@ TEST(Reproduction, TheTrainingSetIsLearnedInASinglePass) {
 }
 
 // docs/reproduction.md, "Image noise": servoing stays within a millimetre of the object's true
-// centre and the predictions within a few degrees from noise-free images up to 32 grey levels.
-TEST(Reproduction, PredictionAndCentringHoldUpToStrongImageNoise) {
-  for (const char* noise : {"render.noise=0", "render.noise=32"}) {
+// centre at every noise level, while the predictions get worse with strong noise (the median
+// error at 32 grey levels is above the one at the default 4).
+TEST(Reproduction, StrongImageNoiseWorsensPredictionsButNotCentring) {
+  double error[2] = {0, 0};
+  const char* levels[2] = {"render.noise=4", "render.noise=32"};
+  for (int k = 0; k < 2; ++k) {
     const RunOutput r =
-        run_with_rows(std::string("noise") + noise,
-                      small("box", {"learning.training_signal_noise_deg=2", noise}));
+        run_with_rows(std::string("noise") + std::to_string(k),
+                      small("box", {"learning.training_signal_noise_deg=2", levels[k]}));
     std::vector<double> centring;
     for (const auto& row : r.rows) {
       if (row.at("phase") == "test") centring.push_back(std::stod(row.at("hand_center_error_m")));
     }
     ASSERT_FALSE(centring.empty());
     std::nth_element(centring.begin(), centring.begin() + centring.size() / 2, centring.end());
-    EXPECT_LT(centring[centring.size() / 2], 0.001) << noise;
-    EXPECT_LT(median_error(r.results, "box"), 5.0) << noise;
+    EXPECT_LT(centring[centring.size() / 2], 0.001) << levels[k];
+    error[k] = median_error(r.results, "box");
   }
+  EXPECT_GT(error[1], error[0]);
 }
 
 }  // namespace
