@@ -54,13 +54,18 @@ TEST(Records, RowRoundTripsThroughTheParser) {
 
 TEST(Records, SimWarningIsTheLastColumnAndRoundTrips) {
   const std::string header = trials_csv_header();
-  const std::string tail = ",new_features,oracle_optima,oracle_mu0,sim_warning\n";
+  const std::string tail = ",new_features,oracle_optima,oracle_mu0,train_pass,sim_warning\n";
   ASSERT_GE(header.size(), tail.size());
   EXPECT_EQ(header.substr(header.size() - tail.size()), tail);
   TrialRecord r = sample();
   const std::string healthy = trials_csv_row(r);
-  // new_features 0, no oracle, no warning
-  EXPECT_EQ(healthy.substr(healthy.size() - 6), ",0,,,\n");
+  // new_features 0, no oracle, a test row (no pass), no warning
+  EXPECT_EQ(healthy.substr(healthy.size() - 7), ",0,,,,\n");
+  r.phase = "train";
+  r.train_pass = 2;
+  EXPECT_EQ(parse_trials_csv_row(trials_csv_row(r), "test").train_pass, 2);
+  r.phase = "test";
+  r.train_pass = 0;
   r.sim_warning = "runaway at step 41: object speed 20, then more \"quoted\"";
   const std::string row = trials_csv_row(r);
   const TrialRecord back = parse_trials_csv_row(row, "test");
