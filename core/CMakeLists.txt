@@ -6,6 +6,7 @@ add_library(graspcue_core STATIC
   image.cpp
   log.cpp
   object.cpp
+  polygon.cpp
   rng.cpp
   segmentation.cpp
   sha256.cpp
