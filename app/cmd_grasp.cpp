@@ -141,7 +141,8 @@ void add_grasp(CLI::App& root) {
       "grasp", "One haptically guided, probe-based grasp in the Bullet simulation");
   auto a = std::make_shared<GraspArgs>();
   sub->add_option("--object", a->object,
-                  "built-in name (box, cube, triangle, cylinder) or mesh file")
+                  "built-in name (box, cube, triangle, cylinder, l_block, t_block, hammer, arc) or "
+                  "mesh file")
       ->required();
   sub->add_option("--fingers", a->fingers, "2 (thumb and one finger) or 3")->required();
   sub->add_option("--orientation", a->orientation_deg,

@@ -100,7 +100,8 @@ void add_render(CLI::App& root) {
       "render", "Overhead image of an object on the table (Embree path tracer + sensor noise)");
   auto a = std::make_shared<RenderArgs>();
   sub->add_option("--object", a->object,
-                  "built-in name (box, cube, triangle, cylinder) or mesh file")
+                  "built-in name (box, cube, triangle, cylinder, l_block, t_block, hammer, arc) or "
+                  "mesh file")
       ->required();
   sub->add_option("--pose", a->pose, "X,Y,YAW: centre on the table (m) and yaw (deg, ccw)")
       ->capture_default_str();

@@ -32,11 +32,167 @@ std::vector<Eigen::Vector2d> rectangle(double sx, double sy) {
   return {{-sx / 2, -sy / 2}, {sx / 2, -sy / 2}, {sx / 2, sy / 2}, {-sx / 2, sy / 2}};
 }
 
+// A right prism over a simple counterclockwise polygon without collinear vertices: caps from the
+// ear-clipping triangulation, a quad per edge; closed, every edge shared by two triangles in
+// opposite directions.
+TriangleMesh extruded(const Polygon2& poly, double h) {
+  TriangleMesh m;
+  const int n = static_cast<int>(poly.size());
+  for (const auto& p : poly) m.vertices.emplace_back(p.x(), p.y(), 0.0);
+  for (const auto& p : poly) m.vertices.emplace_back(p.x(), p.y(), h);
+  for (const auto& t : triangulate_polygon(poly)) {
+    m.triangles.push_back({t[0], t[2], t[1]});              // bottom, facing -z
+    m.triangles.push_back({n + t[0], n + t[1], n + t[2]});  // top, facing +z
+  }
+  for (int i = 0; i < n; ++i) {
+    int j = (i + 1) % n;
+    m.triangles.push_back({i, j, n + j});
+    m.triangles.push_back({i, n + j, n + i});
+  }
+  return m;
+}
+
+// An axis-aligned rectangle [x0, x1] x [y0, y1], counterclockwise.
+Polygon2 rect(double x0, double y0, double x1, double y1) {
+  return {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+}
+
+Polygon2 scaled(Polygon2 p, double s) {
+  for (auto& v : p) v *= s;
+  return p;
+}
+
+// Built-in extruded objects, authored in centimetres (docs/objects.md).
+constexpr double kCm = 0.01;
+// The arc's ring segments: 20 over 100 degrees, 5 degrees each, so the chords stray at most
+// 6.5 cm (1 - cos 2.5 deg) = 0.06 mm from the outer circle.
+constexpr int kArcSegments = 20;
+
+ObjectPtr make_extruded_builtin(const std::string& name) {
+  const double wood = 600.0;
+  if (name == "l_block") {
+    // Two 8 x 3 cm arms along +x and +y from a common corner, 4 cm tall; simulated as the
+    // 8 x 3 arm and the 3 x 5 rest of the other one.
+    const Polygon2 outline = {{0, 0}, {8, 0}, {8, 3}, {3, 3}, {3, 8}, {0, 8}};
+    return make_prism_object(
+        name, scaled(outline, kCm),
+        {{scaled(rect(0, 0, 8, 3), kCm), wood}, {scaled(rect(0, 3, 3, 8), kCm), wood}}, 0.04,
+        {0.55f, 0.25f, 0.7f});
+  }
+  if (name == "t_block") {
+    // An 8 x 2.5 cm bar along x on top of a 6 x 2.5 cm stem along y, 4 cm tall.
+    const Polygon2 outline = {{-1.25, 0}, {1.25, 0}, {1.25, 6}, {4, 6},
+                              {4, 8.5},   {-4, 8.5}, {-4, 6},   {-1.25, 6}};
+    return make_prism_object(
+        name, scaled(outline, kCm),
+        {{scaled(rect(-1.25, 0, 1.25, 6), kCm), wood}, {scaled(rect(-4, 6, 4, 8.5), kCm), wood}},
+        0.04, {0.15f, 0.55f, 0.6f});
+  }
+  if (name == "hammer") {
+    // A 14 x 2 cm handle along +x ending in a 3 x 6 cm head of four times its density, 2 cm
+    // tall (17 cm long in all).
+    const Polygon2 outline = {{0, -1}, {14, -1}, {14, -3}, {17, -3},
+                              {17, 3}, {14, 3},  {14, 1},  {0, 1}};
+    return make_prism_object(
+        name, scaled(outline, kCm),
+        {{scaled(rect(0, -1, 14, 1), kCm), wood}, {scaled(rect(14, -3, 17, 3), kCm), 4 * wood}},
+        0.02, {0.6f, 0.4f, 0.2f});
+  }
+  if (name == "arc") {
+    // The ring between radii 4 and 6.5 cm from 40 to 140 degrees (bulging towards +y), 2 cm
+    // tall: kArcSegments ring segments, each a convex quadrilateral between two rays.
+    const double r_in = 4 * kCm, r_out = 6.5 * kCm;
+    Polygon2 outer, inner;
+    for (int i = 0; i <= kArcSegments; ++i) {
+      const double a = deg_to_rad(40.0 + 100.0 * i / kArcSegments);
+      outer.emplace_back(r_out * std::cos(a), r_out * std::sin(a));
+      inner.emplace_back(r_in * std::cos(a), r_in * std::sin(a));
+    }
+    Polygon2 outline = outer;
+    outline.insert(outline.end(), inner.rbegin(), inner.rend());
+    std::vector<PrismPart> parts;
+    parts.reserve(kArcSegments);
+    for (int i = 0; i < kArcSegments; ++i) {
+      parts.push_back({{inner[i], outer[i], outer[i + 1], inner[i + 1]}, wood});
+    }
+    return make_prism_object(name, outline, parts, 0.02, {0.85f, 0.6f, 0.15f});
+  }
+  return nullptr;
+}
+
 }  // namespace
 
 const std::vector<std::string>& builtin_object_names() {
-  static const std::vector<std::string> names = {"box", "cube", "triangle", "cylinder"};
+  static const std::vector<std::string> names = {"box",     "cube",    "triangle", "cylinder",
+                                                 "l_block", "t_block", "hammer",   "arc"};
   return names;
+}
+
+MassProperties prism_mass_properties(const std::vector<PrismPart>& parts, double h) {
+  MassProperties out;
+  Eigen::Vector3d moment = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d about_origin = Eigen::Matrix3d::Zero();
+  for (const PrismPart& part : parts) {
+    const double area = polygon_signed_area(part.polygon);
+    const Eigen::Vector2d c = polygon_centroid(part.polygon);
+    const Eigen::Vector3d s = polygon_second_moments(part.polygon);  // x^2, y^2, xy
+    const double rho = part.density_kg_m3;
+    const double m = rho * area * h;
+    out.mass_kg += m;
+    moment += m * Eigen::Vector3d(c.x(), c.y(), h / 2);
+    const double xx = rho * h * s.x(), yy = rho * h * s.y(), zz = m * h * h / 3;
+    const double xy = rho * h * s.z(), xz = m * c.x() * h / 2, yz = m * c.y() * h / 2;
+    Eigen::Matrix3d i;
+    i << yy + zz, -xy, -xz, -xy, xx + zz, -yz, -xz, -yz, xx + yy;
+    about_origin += i;
+  }
+  if (!(out.mass_kg > 0)) return out;
+  const Eigen::Vector3d com = moment / out.mass_kg;
+  out.centre_of_mass = com;
+  out.inertia_kg_m2 =
+      about_origin -
+      out.mass_kg * (com.squaredNorm() * Eigen::Matrix3d::Identity() - com * com.transpose());
+  return out;
+}
+
+ObjectPtr make_prism_object(const std::string& name, const Polygon2& footprint,
+                            const std::vector<PrismPart>& parts, double height_m,
+                            const std::array<float, 3>& albedo) {
+  const Eigen::Vector2d c = polygon_centroid(footprint);
+  auto obj = std::make_shared<ObjectModel>();
+  obj->name = name;
+  obj->kind = ShapeKind::kPrism;
+  for (const auto& v : footprint) obj->footprint.push_back(v - c);
+  for (const auto& part : parts) {
+    PrismPart p = part;
+    for (auto& v : p.polygon) v -= c;
+    obj->parts.push_back(std::move(p));
+  }
+  Eigen::Vector2d lo = obj->footprint.front(), hi = lo;
+  for (const auto& v : obj->footprint) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  obj->size = {hi.x() - lo.x(), hi.y() - lo.y(), height_m};
+  obj->mesh = extruded(drop_collinear_vertices(obj->footprint), height_m);
+  obj->mass_kg = prism_mass_properties(obj->parts, height_m).mass_kg;
+  obj->symmetry_period_deg = 360.0;
+  obj->albedo = albedo;
+  return obj;
+}
+
+ObjectPtr make_polygon_object(const PolygonSpec& spec, const std::string& key) {
+  const std::string problem = polygon_spec_problem(spec);
+  if (!problem.empty()) throw BadInput(key + "." + problem);
+  const Polygon2 footprint = drop_collinear_vertices(spec.vertices);
+  std::vector<PrismPart> parts;
+  for (const auto& piece : convex_decomposition(footprint)) {
+    PrismPart part;
+    for (int i : piece) part.polygon.push_back(footprint[static_cast<size_t>(i)]);
+    part.density_kg_m3 = spec.density_kg_m3;
+    parts.push_back(std::move(part));
+  }
+  return make_prism_object(spec.name, footprint, parts, spec.height_m, {0.45f, 0.5f, 0.6f});
 }
 
 bool is_builtin_object(const std::string& name) {
@@ -47,6 +203,7 @@ bool is_builtin_object(const std::string& name) {
 }
 
 ObjectPtr make_builtin_object(const std::string& name, const std::string& flag) {
+  if (ObjectPtr extruded_object = make_extruded_builtin(name)) return extruded_object;
   auto obj = std::make_shared<ObjectModel>();
   obj->name = name;
   // Densities of painted wood (~600 kg/m^3); friction 0.5 against the fingertips.

@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -112,6 +113,9 @@ struct HandSim::Impl {
   std::array<const btCollisionObject*, 3> fingertips = {nullptr, nullptr, nullptr};
   const btCollisionObject* palm = nullptr;
   Eigen::Vector3d com_in_object = Eigen::Vector3d::Zero();  // body frame origin, object frame
+  // Extruded polygons: the body frame's axes in the object frame, the principal axes of inertia
+  // (a turn about z); empty for the other kinds, whose body axes are the object's.
+  std::optional<Eigen::Matrix3d> body_axes;
 
   ~Impl() {
     if (!world) return;
@@ -164,7 +168,10 @@ struct HandSim::Impl {
   btConvexHullShape* convex_shape(const ConvexHull& hull, double margin) const {
     std::vector<double> coords;
     for (const auto& v : hull.vertices) {
-      const Eigen::Vector3d c = (v - com_in_object) * kS;
+      const Eigen::Vector3d c =
+          (body_axes ? Eigen::Vector3d(body_axes->transpose() * (v - com_in_object))
+                     : Eigen::Vector3d(v - com_in_object)) *
+          kS;
       coords.insert(coords.end(), {c.x(), c.y(), c.z()});
     }
     btConvexHullComputer shrunk;
@@ -233,14 +240,28 @@ HandSim::HandSim(const HandSimSetup& setup, const GraspOptions& options)
     const WorldSetup& w = setup.world;
     const ObjectModel& obj = *w.object;
     s.com_in_object = w.surface->centre_of_mass();
-    btCollisionShape* shape = s.object_shape(obj, *w.surface);
     btVector3 inertia(0, 0, 0);
-    shape->calculateLocalInertia(obj.mass_kg, inertia);
+    double principal_turn = 0;  // rad about z, object frame to body frame
+    if (w.surface->inertia()) {
+      // The exact inertia of the parts and their densities. An extruded solid of uniform height
+      // has no xz or yz products about its centre of mass, so z is a principal axis and a turn
+      // about it by phi, tan(2 phi) = 2 I_xy / (I_xx - I_yy), diagonalises the rest.
+      const Eigen::Matrix3d& I = *w.surface->inertia();
+      principal_turn = 0.5 * std::atan2(2 * I(0, 1), I(0, 0) - I(1, 1));
+      const Eigen::Matrix3d axes =
+          Eigen::AngleAxisd(principal_turn, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      s.body_axes = axes;
+      const Eigen::Vector3d diag = (axes.transpose() * I * axes).diagonal();
+      inertia = btVector3(diag.x(), diag.y(), diag.z()) * (kS * kS);
+    }
+    btCollisionShape* shape = s.object_shape(obj, *w.surface);
+    if (!w.surface->inertia()) shape->calculateLocalInertia(obj.mass_kg, inertia);
     const Eigen::Vector3d com_world = pose_point(w.object_pose, s.com_in_object);
     btTransform t;
     t.setIdentity();
     t.setOrigin(to_bt(com_world));
-    t.setRotation(btQuaternion(btVector3(0, 0, 1), deg_to_rad(w.object_pose.yaw_deg)));
+    t.setRotation(
+        btQuaternion(btVector3(0, 0, 1), deg_to_rad(w.object_pose.yaw_deg) + principal_turn));
     btRigidBody::btRigidBodyConstructionInfo ci(obj.mass_kg, nullptr, shape, inertia);
     ci.m_startWorldTransform = t;
     ci.m_friction = obj.friction;
@@ -573,6 +594,10 @@ Eigen::Vector3d HandSim::fingertip_centre_world(int f) const {
 
 Eigen::Isometry3d HandSim::world_from_object() const {
   Eigen::Isometry3d t = to_eigen(impl_->object->getWorldTransform());
+  if (impl_->body_axes) {
+    return t * Eigen::Isometry3d(impl_->body_axes->transpose()) *
+           Eigen::Translation3d(-impl_->com_in_object);
+  }
   return t * Eigen::Translation3d(-impl_->com_in_object);
 }
 

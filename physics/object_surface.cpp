@@ -16,6 +16,16 @@ ObjectSurface::ObjectSurface(const ObjectModel& object, const DecompositionOptio
     Decomposition decomposition = decompose_convex(object.mesh, options);
     hull_ = std::move(decomposition.hull);
     parts_ = std::move(decomposition.parts);
+  } else if (object.kind == ShapeKind::kPrism) {
+    hull_ = convex_hull(vertices);
+    for (const PrismPart& part : object.parts) {
+      std::vector<Eigen::Vector3d> corners;
+      for (const auto& p : part.polygon) corners.emplace_back(p.x(), p.y(), 0.0);
+      for (const auto& p : part.polygon) corners.emplace_back(p.x(), p.y(), object.height());
+      parts_.push_back(convex_hull(corners));
+      if (parts_.back().volume <= 0) throw std::invalid_argument("object part has no volume");
+    }
+    if (parts_.empty()) throw std::invalid_argument("extruded object without parts");
   } else {
     hull_ = convex_hull(vertices);
     parts_ = {hull_};
@@ -28,6 +38,11 @@ ObjectSurface::ObjectSurface(const ObjectModel& object, const DecompositionOptio
     moment += part.volume * part.centroid;
   }
   com_ = moment / volume;
+  if (object.kind == ShapeKind::kPrism) {
+    const MassProperties mass = prism_mass_properties(object.parts, object.height());
+    com_ = mass.centre_of_mass;
+    inertia_ = mass.inertia_kg_m2;
+  }
   for (const auto& v : hull_.vertices) {
     footprint_radius_ = std::max(footprint_radius_, std::hypot(v.x(), v.y()));
     height_ = std::max(height_, v.z());

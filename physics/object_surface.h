@@ -3,15 +3,17 @@
 // and the tactile sensor"): the face a fingertip touches is the face whose plane the fingertip is
 // most in front of, and the contact normal is that face's normal, not Bullet's pseudo-normal at
 // an edge. Polyhedra (box, cube, triangle, near-convex meshes) use the planar faces of their
-// convex hull, which is exactly the shape Bullet simulates; far-from-convex meshes use the faces
-// of the convex part the fingertip is nearest (convex_hull.h: the same parts Bullet simulates as a
-// compound); the cylinder uses its exact radial normal. Object frame (core/object.h).
+// convex hull, which is exactly the shape Bullet simulates; far-from-convex meshes and extruded
+// polygons (kind kPrism: the convex parts the model lists, each of its own density) use the faces
+// of the convex part the fingertip is nearest (the same parts Bullet simulates as a compound); the
+// cylinder uses its exact radial normal. Object frame (core/object.h).
 //
 // An ObjectSurface is an immutable value: built once per object (a decomposition costs
 // milliseconds to seconds) by whoever owns the object, typically once per run, and shared by every
 // trial of that object through GraspRequest::surface (physics/grasp.h). Nothing here is cached.
-#include <Eigen/Core>
+#include <Eigen/Dense>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "core/object.h"
@@ -27,8 +29,9 @@ struct SurfaceContact {
 class ObjectSurface {
  public:
   // Computes the convex hull of the mesh (merging coplanar triangles into faces), and for a mesh
-  // (kind kMesh) far from convex its convex decomposition. Throws std::invalid_argument when the
-  // hull is degenerate (flat or empty).
+  // (kind kMesh) far from convex its convex decomposition; an extruded polygon (kPrism) keeps the
+  // model's convex parts. Throws std::invalid_argument when the hull is degenerate (flat or
+  // empty).
   explicit ObjectSurface(const ObjectModel& object, const DecompositionOptions& options = {});
 
   // The face touched by a fingertip whose centre is `tip_centre` (object frame) at the measured
@@ -43,10 +46,16 @@ class ObjectSurface {
   // The faces of the whole object's convex hull.
   const std::vector<FacePlane>& faces() const { return hull_.faces; }
   const std::vector<Eigen::Vector3d>& hull_vertices() const { return hull_.vertices; }
-  // The convex parts Bullet simulates: one (the hull) unless the mesh was decomposed.
+  // The convex parts Bullet simulates: one (the hull) unless the mesh was decomposed or the
+  // object is an extruded polygon.
   const std::vector<ConvexHull>& parts() const { return parts_; }
-  // Centre of mass of the (uniform-density) simulated solid: the hull, or the union of the parts.
+  // Centre of mass of the simulated solid: the hull, or the union of the parts (uniform density,
+  // except an extruded polygon's parts, each of its own density).
   const Eigen::Vector3d& centre_of_mass() const { return com_; }
+  // Extruded polygons: the exact inertia tensor about the centre of mass (object frame axes,
+  // kg m^2) from the parts and their densities; empty for the other kinds, whose inertia Bullet
+  // computes from its shape.
+  const std::optional<Eigen::Matrix3d>& inertia() const { return inertia_; }
   // Largest horizontal distance of the surface from the object frame's vertical axis.
   double footprint_radius() const { return footprint_radius_; }
   double height() const { return height_; }
@@ -61,6 +70,7 @@ class ObjectSurface {
   ConvexHull hull_;
   std::vector<ConvexHull> parts_;
   Eigen::Vector3d com_ = Eigen::Vector3d::Zero();
+  std::optional<Eigen::Matrix3d> inertia_;
   double footprint_radius_ = 0;
 };
 

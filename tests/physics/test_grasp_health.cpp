@@ -11,6 +11,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "core/object.h"
 #include "physics/grasp.h"
@@ -89,6 +90,22 @@ void expect_not_scored(const GraspResult& r, HealthCheck check, const std::strin
   EXPECT_EQ(r.health_warning.rfind(prefix, 0), 0u) << r.health_warning;
   EXPECT_FALSE(r.stable);
   EXPECT_FALSE(r.mu0.has_value());
+}
+
+TEST(GraspHealth, ExtrudedBuiltinsGraspWithoutWarnings) {
+  for (const char* name : {"l_block", "t_block", "hammer", "arc"}) {
+    GraspOptions options;
+    // The hammer reaches 10.4 cm from its footprint's centroid, where the hand is centred.
+    if (std::string(name) == "hammer") options.open_radius_m = 0.12;
+    for (const auto& [fingers, start] : {std::pair<int, double>{2, 17.0}, {3, 61.0}}) {
+      const GraspResult r = run_grasp(request(name, fingers, start), options);
+      SCOPED_TRACE(std::string(name) + "/" + std::to_string(fingers));
+      EXPECT_EQ(r.health_warning, "");
+      EXPECT_EQ(r.health_check, HealthCheck::kNone);
+      EXPECT_GE(r.probes, 1);
+      EXPECT_GT(r.sim_steps, 100);
+    }
+  }
 }
 
 TEST(GraspHealth, WithoutAFaultTheSameGraspIsScored) {

@@ -7,6 +7,9 @@
 
 #include "core/angles.h"
 #include "core/object.h"
+#include "core/polygon.h"
+#include "physics/convex_hull.h"
+#include "physics/grasp_options.h"
 #include "physics/object_surface.h"
 
 namespace graspcue::physics {
@@ -63,6 +66,42 @@ TEST(ObjectSurface, CylinderNormalsAreExactlyRadial) {
     EXPECT_NEAR((c.normal_out - dir).norm(), 0.0, 1e-12);
     EXPECT_NEAR((c.position - (0.025 * dir + Eigen::Vector3d(0, 0, 0.02))).norm(), 0.0, 1e-12);
   }
+}
+
+TEST(ObjectSurface, ExtrudedBuiltinsAreTheirConvexPartsWithTheirMassProperties) {
+  for (const char* name : {"l_block", "t_block", "hammer", "arc"}) {
+    SCOPED_TRACE(name);
+    const ObjectPtr o = make_builtin_object(name);
+    const ObjectSurface s(*o);
+    ASSERT_EQ(s.parts().size(), o->parts.size());
+    double volume = 0;
+    for (size_t i = 0; i < s.parts().size(); ++i) {
+      const ConvexHull& part = s.parts()[i];
+      // Convex: the hull of the part's corners is no larger than the part's own prism.
+      EXPECT_NEAR(part.volume, polygon_signed_area(o->parts[i].polygon) * o->height(), 1e-15);
+      for (const auto& v : part.vertices) EXPECT_LE(part.plane_distance(v), 1e-12);
+      volume += part.volume;
+    }
+    // The parts tile the object: their volumes add up to the mesh's.
+    EXPECT_NEAR(volume, mesh_volume(o->mesh), 1e-15);
+    const MassProperties mp = prism_mass_properties(o->parts, o->height());
+    EXPECT_NEAR((s.centre_of_mass() - mp.centre_of_mass).norm(), 0.0, 1e-15);
+    ASSERT_TRUE(s.inertia().has_value());
+    EXPECT_NEAR((*s.inertia() - mp.inertia_kg_m2).norm(), 0.0, 1e-15);
+    EXPECT_NEAR(s.height(), o->height(), 1e-15);
+  }
+  // The hammer's centre of mass lies 2.79 cm from its footprint's centroid towards the head.
+  const ObjectSurface hammer(*make_builtin_object("hammer"));
+  EXPECT_NEAR(hammer.centre_of_mass().x(), 0.1312 - (28 * 0.07 + 18 * 0.155) / 46, 1e-9);
+  // The box keeps Bullet's own inertia.
+  EXPECT_FALSE(ObjectSurface(*make_builtin_object("box")).inertia().has_value());
+}
+
+TEST(ObjectSurface, ConfiguredPolygonsFitTheHandsReach) {
+  // core/polygon.h's limit is the hand's reach less the default fingertip radius and clearance.
+  const GraspOptions o;
+  EXPECT_NEAR(PolygonLimits{}.max_radius_m, kHandReachM - o.fingertip_radius_m - o.open_clearance_m,
+              1e-15);
 }
 
 TEST(ObjectSurface, FlatMeshIsRejected) {

@@ -134,6 +134,35 @@ TEST(Oracle, AMeshBoxHasTheBuiltInBoxesOptima) {
   expect_optima(o, {-20, 70, 160, 250}, 0.02);
 }
 
+// The L's long arm (8 x 3 cm) seen from a hand centred over it, 6 cm from the corner along the
+// arm and 1.5 cm from its faces (corner frame): across the arm (thumb at 90 deg) the fingers meet
+// its long faces head on, mu0 = 0; turned theta from along the arm they meet its end face x = 8 cm
+// and the L's outer face x = 0 at heights 1.5 + (2 + r) tan(theta) and 1.5 - (6 + r) tan(theta)
+// cm (fingertip radius r = 0.5 cm), so the line between the contacts is (8 + 2 r) tan(theta) / 8
+// off both normals (for tan(theta) < 2 / 6.5, where the finger still meets the outer face).
+TEST(Oracle, LBlockTwoFingersOnTheLongArmMatchTheClosedForm) {
+  const ObjectSurface s(*make_builtin_object("l_block"));
+  const double c = (24 * 4 + 15 * 1.5) / 39 * 0.01;  // the centroid in the corner's frame
+  for (const Pose2D& pose : {Pose2D{0, 0, 0}, Pose2D{0.01, -0.005, 30}}) {
+    SCOPED_TRACE(pose.yaw_deg);
+    const Eigen::Vector3d centre = pose_point(pose, Eigen::Vector3d(0.06 - c, 0.015 - c, 0));
+    OracleHand hand = hand_at(pose, 0, 0, 2);
+    hand.center_xy = centre.head<2>();
+    const auto across = closing_mu0(s, pose, hand, pose.yaw_deg + 90);
+    ASSERT_TRUE(across.has_value());
+    EXPECT_NEAR(*across, 0.0, 1e-9);
+    for (double theta : {5.0, 10.0, 15.0}) {
+      const auto m = closing_mu0(s, pose, hand, pose.yaw_deg + theta);
+      ASSERT_TRUE(m.has_value());
+      EXPECT_NEAR(*m, (0.08 + 2 * 0.005) / 0.08 * std::tan(deg_to_rad(theta)), 1e-9) << theta;
+    }
+    const OrientationOracle o = orientation_oracle(s, pose, hand);
+    EXPECT_NEAR(o.mu0_min, 0.0, 1e-9);
+    ASSERT_TRUE(o.distance_deg(pose.yaw_deg + 90).has_value());
+    EXPECT_LT(*o.distance_deg(pose.yaw_deg + 90), 0.2);
+  }
+}
+
 TEST(Oracle, InvalidOptionsThrow) {
   const ObjectSurface s(*make_builtin_object("box"));
   OracleOptions bad;
