@@ -18,6 +18,9 @@
 //   v.field(key, bool&, doc)
 //   v.field(key, std::string&, doc, std::vector<std::string> choices /* empty: any */)
 //   v.field(key, std::vector<std::string>&, doc, std::vector<std::string> choices, size_t min_size)
+//   v.field(key, std::vector<std::string>& names, std::vector<P>& entries, doc, size_t min_size)
+//       // names mixed with structured entries (scene.objects: names, paths and polygon tables;
+//       // each entry is listed in `names` by its name)
 //   v.field(key, E&, doc, const EnumNames<E>& names)               // an enum, named in TOML
 //   v.field(key, std::vector<E>&, doc, const EnumNames<E>& names, size_t min_size)
 //
@@ -134,6 +137,16 @@ class RangeCheck {
     (void)doc;
     for (const auto& s : x) choice(key, s, choices);
     size(key, x.size(), min_size);
+  }
+  template <class P>
+  void field(const char* key, std::vector<std::string>& names, std::vector<P>& entries,
+             const char* doc, size_t min_size) {
+    (void)doc;
+    size(key, names.size(), min_size);
+    for (const P& e : entries) {
+      std::string why;
+      if (!check_option_value(e, &why)) fail(key, why);
+    }
   }
   template <class E, class = std::enable_if_t<std::is_enum_v<E>>>
   void field(const char* key, E& x, const char* doc, const EnumNames<E>& names) {

@@ -13,6 +13,8 @@
 #include "app/lib/config_parts.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/object.h"
+#include "core/polygon.h"
 
 namespace graspcue::app {
 using namespace config_parts;
@@ -135,6 +137,102 @@ std::vector<std::string> enum_names(const FieldInfo& f, const EnumRef& r, const 
   return {s->get()};
 }
 
+// A number of a polygon table (an integer or a float; finiteness and ranges are checked with the
+// polygon).
+double polygon_number(const toml::node& n, const std::string& key, const std::string& origin,
+                      const char* what) {
+  if (auto fp = n.as_floating_point()) return fp->get();
+  if (auto i = n.as_integer()) return static_cast<double>(i->get());
+  bad(origin, key, std::string("must be ") + what + ", got " + node_type_name(n));
+}
+
+// One extruded polygon of scene.objects, the table at `item` ("scene.objects[i]"): polygon (an
+// array of [x, y] pairs, metres) required; height (m), density (kg/m^3) and name optional.
+PolygonSpec read_polygon(const toml::table& t, const std::string& item, size_t index,
+                         const std::string& origin) {
+  PolygonSpec spec;
+  spec.name = "polygon" + std::to_string(index);
+  bool has_polygon = false;
+  for (const auto& [k, node] : t) {
+    const std::string key(k.str());
+    const std::string full = item + "." + key;
+    if (key == "polygon") {
+      has_polygon = true;
+      auto a = node.as_array();
+      if (!a) bad(origin, full, "must be an array of [x, y] pairs, got " + node_type_name(node));
+      for (size_t i = 0; i < a->size(); ++i) {
+        auto xy = a->get(i)->as_array();
+        const std::string vertex = full + "[" + std::to_string(i) + "]";
+        if (!xy || xy->size() != 2) bad(origin, vertex, "must be a pair [x, y] of numbers");
+        spec.vertices.emplace_back(polygon_number(*xy->get(0), vertex, origin, "[x, y] numbers"),
+                                   polygon_number(*xy->get(1), vertex, origin, "[x, y] numbers"));
+      }
+    } else if (key == "height") {
+      spec.height_m = polygon_number(node, full, origin, "a number (m)");
+    } else if (key == "density") {
+      spec.density_kg_m3 = polygon_number(node, full, origin, "a number (kg/m^3)");
+    } else if (key == "name") {
+      auto n = node.as_string();
+      if (!n) bad(origin, full, "must be a string, got " + node_type_name(node));
+      spec.name = n->get();
+      if (is_builtin_object(spec.name)) {
+        bad(origin, full, "= \"" + spec.name + "\" is a built-in object's name");
+      }
+    } else {
+      throw BadInput(origin + ": unknown key '" + full +
+                     "' (a polygon entry takes polygon, height, density and name)");
+    }
+  }
+  if (!has_polygon) {
+    bad(origin, item,
+        "is a table without 'polygon': an extruded polygon is { polygon = [[x, y], ...], "
+        "height = 0.04, density = 600 }");
+  }
+  // "FIELD: what is wrong" -> ORIGIN: key 'ITEM.FIELD' what is wrong.
+  const std::string problem = polygon_spec_problem(spec);
+  if (!problem.empty()) {
+    const auto colon = problem.find(": ");
+    bad(origin, item + "." + problem.substr(0, colon), problem.substr(colon + 2));
+  }
+  return spec;
+}
+
+// scene.objects: strings (built-in names, mesh paths) and polygon tables, in order.
+void read_object_list(const FieldInfo& f, const ObjectList& list, const toml::node& n,
+                      const std::string& origin) {
+  auto a = n.as_array();
+  if (!a) {
+    bad(origin, f.key,
+        "must be an array of strings (names, mesh paths) and polygon tables, got " +
+            node_type_name(n));
+  }
+  std::vector<std::string> names;
+  std::vector<PolygonSpec> polygons;
+  for (size_t i = 0; i < a->size(); ++i) {
+    const toml::node& e = *a->get(i);
+    if (auto s = e.as_string()) {
+      names.push_back(s->get());
+    } else if (auto t = e.as_table()) {
+      polygons.push_back(read_polygon(*t, f.key + "[" + std::to_string(i) + "]", i, origin));
+      names.push_back(polygons.back().name);
+    } else {
+      bad(origin, f.key,
+          "must contain only strings (names, mesh paths) and polygon tables, found " +
+              node_type_name(e));
+    }
+  }
+  if (names.size() < f.min_size) {
+    bad(origin, f.key, "needs at least " + std::to_string(f.min_size) + " element(s)");
+  }
+  for (const PolygonSpec& p : polygons) {
+    if (std::count(names.begin(), names.end(), p.name) > 1) {
+      bad(origin, f.key, "names \"" + p.name + "\" twice (a polygon's name must be unique)");
+    }
+  }
+  *list.names = std::move(names);
+  *list.polygons = std::move(polygons);
+}
+
 // Applies one TOML value to one field; throws BadInput naming the origin and key.
 void apply(const FieldInfo& f, const toml::node& n, const std::string& origin) {
   std::visit(
@@ -165,6 +263,8 @@ void apply(const FieldInfo& f, const toml::node& n, const std::string& origin) {
           const std::vector<std::string> names = enum_names(f, *p, n, origin);
           for (const auto& name : names) check_choice(origin, f, name);
           p->set(names);
+        } else if constexpr (std::is_same_v<T, ObjectList>) {
+          read_object_list(f, *p, n, origin);
         }
       },
       f.ref);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/options.h"
+#include "core/polygon.h"
 
 namespace graspcue::app {
 
@@ -36,17 +37,25 @@ struct EnumRef {
   std::function<void(const std::vector<std::string>&)> set;  // names already checked
 };
 
+// scene.objects: names and mesh paths (TOML strings) mixed with extruded polygons (TOML inline
+// tables), each polygon listed in `names` by its name.
+struct ObjectList {
+  std::vector<std::string>* names = nullptr;
+  std::vector<PolygonSpec>* polygons = nullptr;
+};
+
 using FieldRef = std::variant<double*, int*, int64_t*, bool*, std::string*,
-                              std::vector<std::string>*, FingerSetting*, EnumRef*>;
+                              std::vector<std::string>*, FingerSetting*, EnumRef*, ObjectList*>;
 
 struct FieldInfo {
   std::string key;  // dotted: "render.noise", or "seed" at top level
   std::string doc;
   FieldRef ref;
-  double lo = 0, hi = 0;              // numeric range, inclusive
-  std::vector<std::string> choices;   // strings / string lists: allowed values (empty: any)
-  size_t min_size = 0;                // string lists: minimum length
-  std::shared_ptr<EnumRef> enum_ref;  // owns what ref points to for enum fields
+  double lo = 0, hi = 0;                    // numeric range, inclusive
+  std::vector<std::string> choices;         // strings / string lists: allowed values (empty: any)
+  size_t min_size = 0;                      // string lists: minimum length
+  std::shared_ptr<EnumRef> enum_ref;        // owns what ref points to for enum fields
+  std::shared_ptr<ObjectList> object_list;  // owns what ref points to for scene.objects
 };
 
 // Collects the fields of a visit()-able struct tree. Sections are set with section().
@@ -71,6 +80,13 @@ class FieldCollector {
              std::vector<std::string> choices = {}, size_t min_size = 0) {
     FieldInfo& f = add(key, doc, &x, 0, 0);
     f.choices = std::move(choices);
+    f.min_size = min_size;
+  }
+  void field(const char* key, std::vector<std::string>& names, std::vector<PolygonSpec>& polygons,
+             const char* doc, size_t min_size) {
+    auto r = std::make_shared<ObjectList>(ObjectList{&names, &polygons});
+    FieldInfo& f = add(key, doc, r.get(), 0, 0);
+    f.object_list = std::move(r);
     f.min_size = min_size;
   }
   void field(const char* key, FingerSetting& x, const char* doc) { add(key, doc, &x, 0, 0); }

@@ -43,6 +43,13 @@ bool ExperimentConfig::IsValid(std::string* error) const {
     if (error) *error = what;
     return false;
   };
+  for (const PolygonSpec& p : scene.polygons) {
+    const auto n = std::count(scene.objects.begin(), scene.objects.end(), p.name);
+    if (n != 1) {
+      return fail("scene.objects: the polygon \"" + p.name +
+                  "\" must be listed exactly once, not " + std::to_string(n) + " times");
+    }
+  }
   const auto& ctrls = compare.controllers;
   for (size_t i = 0; i < ctrls.size(); ++i) {
     for (size_t j = 0; j < i; ++j) {

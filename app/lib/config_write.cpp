@@ -67,6 +67,27 @@ std::string quote(const std::string& s) {
   return out + "\"";
 }
 
+// A float that reads back as x, whole numbers in full ("700.0", not "7e+02").
+std::string table_number(double x) {
+  if (std::isfinite(x) && x == std::floor(x) && std::fabs(x) < 1e15) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.1f", x);
+    return buf;
+  }
+  return format_double(x);
+}
+
+// An extruded polygon as a TOML inline table, every field written out.
+std::string polygon_table_text(const PolygonSpec& p) {
+  std::string out = "{ name = " + quote(p.name) + ", polygon = [";
+  for (size_t i = 0; i < p.vertices.size(); ++i) {
+    out += (i ? ", [" : "[") + table_number(p.vertices[i].x()) + ", " +
+           table_number(p.vertices[i].y()) + "]";
+  }
+  return out + "], height = " + table_number(p.height_m) +
+         ", density = " + table_number(p.density_kg_m3) + " }";
+}
+
 }  // namespace
 
 std::string toml_value_text(const FieldInfo& f) {
@@ -87,6 +108,18 @@ std::string toml_value_text(const FieldInfo& f) {
           return out + "]";
         } else if constexpr (std::is_same_v<T, FingerSetting>) {
           return p->choose() ? std::string("\"choose\"") : std::to_string(p->value);
+        } else if constexpr (std::is_same_v<T, ObjectList>) {
+          std::string out = "[";
+          for (size_t i = 0; i < p->names->size(); ++i) {
+            const std::string& name = (*p->names)[i];
+            out += i ? ", " : "";
+            const PolygonSpec* polygon = nullptr;
+            for (const PolygonSpec& q : *p->polygons) {
+              if (q.name == name) polygon = &q;
+            }
+            out += polygon ? polygon_table_text(*polygon) : quote(name);
+          }
+          return out + "]";
         } else {
           const std::vector<std::string> names = p->get();
           if (!p->list) return quote(names.at(0));
@@ -114,6 +147,8 @@ std::string field_type_name(const FieldInfo& f) {
           return "array of strings";
         } else if constexpr (std::is_same_v<T, FingerSetting>) {
           return "2, 3 or \"choose\"";
+        } else if constexpr (std::is_same_v<T, ObjectList>) {
+          return "array of strings and polygon tables";
         } else {
           return p->list ? "array of strings" : "string";
         }

@@ -17,7 +17,6 @@
 #include "core/atomic_file.h"
 #include "core/log.h"
 #include "core/sha256.h"
-#include "mesh/mesh_loader.h"
 #include "physics/grasp.h"
 
 namespace graspcue::app {
@@ -46,11 +45,9 @@ void make_context(const DatasetRequest& request, Context& ctx,
   ctx.identity = identity_of(config);
   ctx.renderer = std::make_unique<render::Renderer>(config.render);
   ctx.setup = trial_setup(config);
-  const char up = config.scene.mesh_up.empty() ? 'z' : config.scene.mesh_up[0];
   for (size_t i = 0; i < config.scene.objects.size(); ++i) {
     const std::string& name = config.scene.objects[i];
-    const double scale = is_builtin_object(name) ? 1.0 : config.scene.mesh_scale;
-    ctx.objects.push_back(mesh::resolve_object(name, scale, up, "scene.objects"));
+    ctx.objects.push_back(resolve_scene_object(config, name));
     trial::check_tip_height(*ctx.objects.back(), config.grasp);
     ctx.surfaces.push_back(physics::build_object_surface(*ctx.objects.back()));
     auto it = std::find(category_names.begin(), category_names.end(), name);

@@ -8,6 +8,7 @@
 #include "app/lib/config_fields.h"
 #include "app/trial/trial.h"
 #include "core/options.h"
+#include "core/polygon.h"
 #include "learning/options.h"
 #include "physics/grasp_options.h"
 #include "render/renderer.h"
@@ -17,6 +18,9 @@ namespace graspcue::app {
 
 struct SceneOptions {
   std::vector<std::string> objects = {"box", "triangle", "cylinder"};
+  // The extruded polygons among the objects (inline tables in scene.objects, docs/objects.md),
+  // each listed in `objects` by its name.
+  std::vector<PolygonSpec> polygons;
   int trials_per_object = 40;
   double pose_jitter_m = 0.02;
   double mesh_scale = 1.0;
@@ -24,8 +28,11 @@ struct SceneOptions {
 
   template <class V>
   void visit(V& v) {
-    v.field("objects", objects,
-            "built-in object names (box, cube, triangle, cylinder) or mesh paths", {}, 1);
+    v.field("objects", objects, polygons,
+            "built-in object names (box, cube, triangle, cylinder, l_block, t_block, hammer, arc), "
+            "mesh paths, or extruded polygons { polygon = [[x, y], ...], height = 0.04, density "
+            "= 600 } (docs/objects.md)",
+            1);
     v.field("trials_per_object", trials_per_object, "grasps per object and fold", 1, 100000);
     v.field("pose_jitter_m", pose_jitter_m,
             "object centre drawn uniformly within this radius of the origin; yaw uniform", 0.0,

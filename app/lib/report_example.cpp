@@ -6,10 +6,10 @@
 #include <memory>
 
 #include "app/lib/report_parts.h"
+#include "app/lib/scene_plan.h"
 #include "app/trial/trial.h"
 #include "core/angles.h"
 #include "core/atomic_file.h"
-#include "mesh/mesh_loader.h"
 #include "render/renderer.h"
 #include "vision/features.h"
 #include "vision/planes.h"
@@ -67,8 +67,7 @@ bool example_image(const ExperimentConfig& config, const std::vector<TrialRecord
     if (!def) continue;
     const vision::Feature feature = vision::Feature::from_json(*def);
     if (!obj) {
-      obj = mesh::resolve_object(object, config.scene.mesh_scale, config.scene.mesh_up[0],
-                                 "scene.objects");
+      obj = resolve_scene_object(config, object);
       renderer = std::make_unique<render::Renderer>(config.render);
     }
     Pose2D pose{r.object_x_m, r.object_y_m, r.object_yaw_deg};

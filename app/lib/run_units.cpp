@@ -9,7 +9,6 @@
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "learning/learner.h"
-#include "mesh/mesh_loader.h"
 #include "vision/planes.h"
 
 namespace graspcue::app {
@@ -127,8 +126,7 @@ RunModel::RunModel(const ExperimentConfig& config, size_t observation_budget_byt
       scenes_(plan_scenes(config)),
       cache_(scenes_.size(), observation_budget_bytes) {
   for (const std::string& name : config.scene.objects) {
-    objects_.push_back(mesh::resolve_object(name, config.scene.mesh_scale, config.scene.mesh_up[0],
-                                            "scene.objects"));
+    objects_.push_back(resolve_scene_object(config, name));
     trial::check_tip_height(*objects_.back(), config.grasp);
     surfaces_.push_back(physics::build_object_surface(*objects_.back()));
   }

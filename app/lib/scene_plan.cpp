@@ -1,14 +1,27 @@
 #include "app/lib/scene_plan.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/angles.h"
 #include "core/rng.h"
+#include "mesh/mesh_loader.h"
 
 namespace graspcue::app {
 
 int fold_count(const ExperimentConfig& config) {
   return config.kind == ExperimentKind::kCrossval ? config.crossval.folds : 1;
+}
+
+ObjectPtr resolve_scene_object(const ExperimentConfig& config, const std::string& name) {
+  const auto& objects = config.scene.objects;
+  for (const PolygonSpec& p : config.scene.polygons) {
+    if (p.name != name) continue;
+    const auto at = std::find(objects.begin(), objects.end(), name) - objects.begin();
+    return make_polygon_object(p, "scene.objects[" + std::to_string(at) + "]");
+  }
+  const char up = config.scene.mesh_up.empty() ? 'z' : config.scene.mesh_up[0];
+  return mesh::resolve_object(name, config.scene.mesh_scale, up, "scene.objects");
 }
 
 Pose2D test_pose(const Scene& s) {

@@ -31,4 +31,9 @@ std::vector<Scene> plan_scenes(const ExperimentConfig& config);
 
 int fold_count(const ExperimentConfig& config);
 
+// The object an entry of scene.objects names: a configured polygon (scene.polygons, by name), a
+// built-in, or a mesh file (with scene.mesh_scale and scene.mesh_up). Throws BadInput naming
+// scene.objects.
+ObjectPtr resolve_scene_object(const ExperimentConfig& config, const std::string& name);
+
 }  // namespace graspcue::app

@@ -3,9 +3,13 @@
 #include <fstream>
 #include <functional>
 #include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "app/default_experiment.h"
 #include "app/lib/config.h"
+#include "app/lib/scene_plan.h"
 #include "core/errors.h"
 
 namespace graspcue::app {
@@ -280,6 +284,111 @@ TEST(Config, ShowOfTheDefaultExperimentIsUnchanged) {
   std::stringstream ss;
   ss << in.rdbuf();
   EXPECT_EQ(config_to_toml(resolve_config(text(kDefaultExperimentToml))), ss.str());
+}
+
+// Extruded polygons in scene.objects (docs/objects.md, "Extruded polygons from the
+// configuration"): inline tables mixed with names, named "polygon<i>" by their place unless they
+// carry a name, written back as tables, and every problem one line naming the key.
+const char* kPolygonToml =
+    "[scene]\n"
+    "objects = [\"box\", { polygon = [[0, 0], [0.06, 0], [0, 0.06]], height = 0.03, density = 800 "
+    "},\n"
+    "           { polygon = [[0, 0], [0.05, 0], [0.05, 0.04], [0, 0.04]], name = \"slab\" }]\n";
+
+TEST(ConfigPolygons, TablesMixWithNamesAndRoundTrip) {
+  const ExperimentConfig c = resolve_config(text(kPolygonToml));
+  EXPECT_EQ(c.scene.objects, (std::vector<std::string>{"box", "polygon1", "slab"}));
+  ASSERT_EQ(c.scene.polygons.size(), 2u);
+  EXPECT_EQ(c.scene.polygons[0].name, "polygon1");
+  EXPECT_EQ(c.scene.polygons[0].vertices.size(), 3u);
+  EXPECT_EQ(c.scene.polygons[0].height_m, 0.03);
+  EXPECT_EQ(c.scene.polygons[0].density_kg_m3, 800);
+  // Defaults: 4 cm tall, 600 kg/m^3.
+  EXPECT_EQ(c.scene.polygons[1].height_m, 0.04);
+  EXPECT_EQ(c.scene.polygons[1].density_kg_m3, 600);
+  const std::string printed = config_to_toml(c);
+  EXPECT_NE(printed.find("objects = [\"box\", { name = \"polygon1\", polygon = [[0.0, 0.0], "
+                         "[0.06, 0.0], [0.0, 0.06]], height = 0.03, density = 800.0 }, { name = "
+                         "\"slab\""),
+            std::string::npos)
+      << printed;
+  const ExperimentConfig b = resolve_config(text(printed));
+  EXPECT_EQ(config_to_toml(b), printed);
+  EXPECT_EQ(b.scene.objects, c.scene.objects);
+  // A run resolves each by its name: re-centred on its centroid, 600 kg/m^3 of 5 x 4 x 4 cm.
+  const ObjectPtr slab = resolve_scene_object(c, "slab");
+  EXPECT_EQ(slab->kind, ShapeKind::kPrism);
+  EXPECT_EQ(slab->name, "slab");
+  EXPECT_NEAR(slab->mass_kg, 600 * 0.05 * 0.04 * 0.04, 1e-12);
+  EXPECT_NEAR(slab->footprint[0].x(), -0.025, 1e-15);
+  EXPECT_EQ(resolve_scene_object(c, "box")->kind, ShapeKind::kBox);
+  // --set takes the same tables.
+  const ExperimentConfig d = resolve_config(
+      text("", {"scene.objects=[{ polygon = [[0, 0], [0.06, 0], [0, 0.06]] }, \"cube\"]"}));
+  EXPECT_EQ(d.scene.objects, (std::vector<std::string>{"polygon0", "cube"}));
+}
+
+TEST(ConfigPolygons, EachProblemIsOneLineNamingTheKey) {
+  const auto error = [](const std::string& entry) {
+    return error_of(text("", {"scene.objects=[\"box\", " + entry + "]"}));
+  };
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"{ polygon = [[0, 0], [0.05, 0.05], [0.05, 0], [0, 0.05]] }",
+       "key 'scene.objects[1].polygon' is not simple"},
+      {"{ polygon = [[0, 0], [0, 0.06], [0.06, 0]] }",
+       "key 'scene.objects[1].polygon' is clockwise"},
+      {"{ polygon = [[0, 0], [0.3, 0], [0.3, 0.05], [0, 0.05]] }",
+       "key 'scene.objects[1].polygon' reaches 0.1521 m from its centroid"},
+      {"{ polygon = [[0, 0], [0.05, 0]] }",
+       "key 'scene.objects[1].polygon' needs at least 3 vertices, got 2"},
+      {"{ polygon = [[0, 0], [0.05, 0], [nan, 0.05]] }",
+       "key 'scene.objects[1].polygon' has a non-finite vertex 2"},
+      {"{ polygon = [[0, 0], [0.05, 0], [inf, 0.05]] }",
+       "key 'scene.objects[1].polygon' has a non-finite vertex 2"},
+      {"{ polygon = [[0, 0], [0.06, 0], [0, 0.06]], height = 0 }",
+       "key 'scene.objects[1].height' = 0 is out of range [0.005, 0.2] (m)"},
+      {"{ polygon = [[0, 0], [0.06, 0], [0, 0.06]], density = 1e6 }",
+       "key 'scene.objects[1].density' = 1000000 is out of range [10, 25000] (kg/m^3)"},
+      {"{ polygon = [[0, 0], [0.06, 0], [0, 0.06]], name = \"cube\" }",
+       "key 'scene.objects[1].name' = \"cube\" is a built-in object's name"},
+      {"{ polygon = [[0, 0], [0.06, 0], [0, 0.06]], name = \"box\" }",
+       "is a built-in object's name"},
+      {"{ polygon = [[0, 0], [0.06, 0], [0, 0.06]], name = \"a/b\" }",
+       "key 'scene.objects[1].name' = \"a/b\" must be"},
+      {"{ polygon = [[0, 0], [0.06, 0], [0, 0.06]], heigth = 0.04 }",
+       "unknown key 'scene.objects[1].heigth'"},
+      {"{ polygon = [[0, 0], [0.06], [0, 0.06]] }",
+       "key 'scene.objects[1].polygon[1]' must be a pair [x, y] of numbers"},
+      {"{ polygon = \"square\" }",
+       "key 'scene.objects[1].polygon' must be an array of [x, y] pairs"},
+      {"{ height = 0.04 }", "key 'scene.objects[1]' is a table without 'polygon'"},
+      {"{ polygon = [[0, 0], [0.06, 0], [0, 0.06]], name = \"box2\" }, \"box2\"",
+       "names \"box2\" twice"},
+  };
+  for (const auto& [entry, expected] : cases) {
+    const std::string e = error(entry);
+    EXPECT_EQ(e.rfind("--set: ", 0) == 0 || e.rfind("--set ", 0) == 0, true) << e;
+    EXPECT_NE(e.find(expected), std::string::npos) << entry << "\n" << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+  }
+}
+
+TEST(ConfigPolygons, ProgrammaticConfigurationsAreCheckedToo) {
+  ExperimentConfig c;
+  PolygonSpec p;
+  p.name = "wedge";
+  p.vertices = {{0, 0}, {0, 0.06}, {0.06, 0}};  // clockwise
+  c.scene.polygons = {p};
+  c.scene.objects = {"wedge"};
+  std::string why;
+  EXPECT_FALSE(c.IsValid(&why));
+  EXPECT_NE(why.find("scene.objects: wedge: polygon: is clockwise"), std::string::npos) << why;
+  c.scene.polygons[0].vertices = {{0, 0}, {0.06, 0}, {0, 0.06}};
+  EXPECT_TRUE(c.IsValid(&why)) << why;
+  c.scene.objects = {"box"};
+  EXPECT_FALSE(c.IsValid(&why));
+  EXPECT_NE(why.find("the polygon \"wedge\" must be listed exactly once"), std::string::npos)
+      << why;
 }
 
 TEST(Config, EditDistance) {
