@@ -12,8 +12,7 @@ namespace graspcue::trial {
 
 TrainingSignal training_signal(const TrialScene& scene, int fingers, double final_orientation_deg,
                                const TrainingSignalOptions& options) {
-  Rng noise(scene.seed, scene.key(), Purpose::kTrainingNoise,
-            static_cast<uint64_t>(fingers));
+  Rng noise(scene.seed, scene.key(), Purpose::kTrainingNoise, static_cast<uint64_t>(fingers));
   TrainingSignal s;
   s.recorded_deg = final_orientation_deg;
   if (noise.uniform() < options.outlier_fraction) {

@@ -36,7 +36,9 @@ struct TrialScene {
   int pass = 0;
   // The "trial" key of every random stream of the grasp and the learning step: the index, and
   // the pass above bit 32 (so the first pass keeps the keys it always had).
-  uint64_t key() const { return static_cast<uint64_t>(index) + (static_cast<uint64_t>(pass) << 32); }
+  uint64_t key() const {
+    return static_cast<uint64_t>(index) + (static_cast<uint64_t>(pass) << 32);
+  }
 };
 
 struct ServoOptions {

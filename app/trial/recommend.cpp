@@ -17,8 +17,7 @@ Decision start_from(const learning::Recommendation& rec, int fingers, const Tria
 }  // namespace
 
 double random_start_deg(const TrialScene& scene, int fingers) {
-  Rng r(scene.seed, scene.key(), Purpose::kNativeStart,
-        static_cast<uint64_t>(fingers));
+  Rng r(scene.seed, scene.key(), Purpose::kNativeStart, static_cast<uint64_t>(fingers));
   return 360.0 * r.uniform();
 }
 

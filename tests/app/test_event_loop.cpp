@@ -161,7 +161,6 @@ TEST(EventLoop, CylindersAreNotScoredAndTeachNothingWhileBoxesAre) {
   EXPECT_EQ(j["summary"]["test_trials"], 10);
 }
 
-
 // The learning-curve keys (docs/evaluation.md, "The paper's claims"): with train_scenes = 3 and
 // two passes each fold's stream is its first 3 training scenes twice, the second pass with draws
 // of its own; the first pass is exactly the run with one pass (a second pass only comes after).
@@ -212,7 +211,8 @@ TEST(EventLoop, TrainingPassesRepeatTheFirstScenesOfTheStream) {
   const RunOutput c = run(two, "pass2noise", 2);
   std::map<int, std::map<int, double>> recorded;  // pass -> scene -> recorded theta_H
   for (const TrialRecord& r : c.records) {
-    if (r.phase == "train" && r.fold == 0) recorded[r.train_pass][r.trial] = *r.recorded_orientation_deg;
+    if (r.phase == "train" && r.fold == 0)
+      recorded[r.train_pass][r.trial] = *r.recorded_orientation_deg;
   }
   int differ = 0;
   for (const auto& [scene, deg] : recorded[1]) differ += recorded[2].at(scene) != deg;
@@ -247,8 +247,10 @@ TEST(EventLoop, TestOutliersAreGraspedTurnedAndScoredAgainstTheTurnedPose) {
     if (r.controller != "vision" || !r.error_deg) continue;
     double to_imaged = 180, to_turned = 180;
     for (int k = 0; k < 4; ++k) {
-      to_imaged = std::min(to_imaged, dist_deg(r.initial_orientation_deg, s.pose.yaw_deg + 90.0 * k));
-      to_turned = std::min(to_turned, dist_deg(r.initial_orientation_deg, r.object_yaw_deg + 90.0 * k));
+      to_imaged =
+          std::min(to_imaged, dist_deg(r.initial_orientation_deg, s.pose.yaw_deg + 90.0 * k));
+      to_turned =
+          std::min(to_turned, dist_deg(r.initial_orientation_deg, r.object_yaw_deg + 90.0 * k));
     }
     EXPECT_NEAR(*r.error_deg, to_turned, 0.05) << r.trial;
     if (to_imaged < 5) {

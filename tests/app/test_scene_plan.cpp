@@ -63,8 +63,7 @@ TEST(RunPlan, TrainingStreamIsTheFirstScenesOfTheOtherFoldsRepeatedPerPass) {
   c.crossval.train_scenes = 7;
   c.crossval.train_passes = 2;
   const std::vector<StreamPosition> cut = training_stream(c, scenes, 1);
-  EXPECT_EQ(scenes_of(cut),
-            (std::vector<int>{0, 1, 2, 3, 4, 10, 11, 0, 1, 2, 3, 4, 10, 11}));
+  EXPECT_EQ(scenes_of(cut), (std::vector<int>{0, 1, 2, 3, 4, 10, 11, 0, 1, 2, 3, 4, 10, 11}));
   for (size_t i = 0; i < cut.size(); ++i) EXPECT_EQ(cut[i].pass, i < 7 ? 0 : 1);
   // A limit above the stream's length is the whole stream.
   c.crossval.train_scenes = 100;
