@@ -40,7 +40,6 @@ TrialRecord record_of(const Scene& s, const trial::TrialScene& scene, const tria
   if (rec.has_value) r.recommended_orientation_deg = wrap_deg(rec.theta_hand_deg);
   r.feature_id = rec.feature_id;
   r.model_features = t.model_features;
-  r.outlier = s.test_turn_deg != 0 && scene.pose.yaw_deg != s.pose.yaw_deg;  // a turned test
   if (t.learned) {
     r.recorded_orientation_deg = t.learned->signal.recorded_deg;
     r.outlier = t.learned->signal.outlier;
@@ -201,6 +200,7 @@ TrialRecord run_test_unit(const RunModel& model, const Unit& u, const FoldModels
     TrialRecord r =
         record_of(s, scene, *obs, trial::run_native_trial(model.setup(), scene, *obs, u.fingers));
     r.phase = "test";
+    r.outlier = s.test_turn_deg != 0;
     r.controller = u.controller;
     return r;
   }
@@ -209,6 +209,7 @@ TrialRecord run_test_unit(const RunModel& model, const Unit& u, const FoldModels
                             folds.fallback_fingers.at(u.fold));
   TrialRecord r = record_of(s, scene, *obs, t);
   r.phase = "test";
+  r.outlier = s.test_turn_deg != 0;
   r.controller = "vision";
   set_score(&r, model, scene, *obs, t);
   return r;
