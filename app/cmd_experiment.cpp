@@ -4,20 +4,34 @@
 
 #include <ctime>
 #include <memory>
+#include <string>
 
 #include "app/command.h"
 #include "app/lib/config.h"
 #include "app/lib/experiment.h"
 #include "app/lib/run_store.h"
+#include "app/version.h"
+#include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/log.h"
+#include "core/sha256.h"
+#include "render/linear_cache.h"
 
 namespace graspcue::app {
 namespace {
 
 struct ExperimentArgs : RunArgs {
   std::string shard;
+  std::string render_cache;
 };
+
+// What identifies this build for the render cache (render/linear_cache.h): the program version
+// and the SHA-256 of the executable's bytes, so a rebuilt renderer never reads another build's
+// images.
+std::string build_id() {
+  return std::string(kVersion) + "/" +
+         sha256_hex(read_file("/proc/self/exe", "--render-cache (the program's own executable)"));
+}
 
 nlohmann::json summary_json(const RunSummary& s, const std::string& out) {
   nlohmann::json j = {{"out", out},
@@ -25,6 +39,12 @@ nlohmann::json summary_json(const RunSummary& s, const std::string& out) {
                       {"grasps", s.grasps},
                       {"grasps_run", s.grasps_run},
                       {"seconds", s.seconds}};
+  if (s.render_cache.hits + s.render_cache.misses > 0) {
+    j["render_cache"] = {{"hits", s.render_cache.hits},
+                         {"misses", s.render_cache.misses},
+                         {"rejected", s.render_cache.rejected},
+                         {"write_errors", s.render_cache.write_errors}};
+  }
   if (!s.results.is_null()) {
     j["summary"] = s.results["summary"];
     j["controllers"] = s.results["controllers"];
@@ -44,6 +64,9 @@ void add_experiment(CLI::App& root) {
        "results do not depend on it"})
       .jobs->check(CLI::Range(1, 256));
   sub->add_option("--shard", a->shard, "run only part I of N (1-based), for merge");
+  sub->add_option("--render-cache", a->render_cache,
+                  "folder of path-traced images shared between runs (created if needed); the "
+                  "results do not depend on it");
   sub->callback([a] {
     const ExperimentConfig config = resolve_run_config(*a).config;
     RunOptions opt;
@@ -58,6 +81,9 @@ void add_experiment(CLI::App& root) {
     opt.out_dir = a->out;
     opt.resume = a->resume;
     opt.jobs = resolve_jobs(a->jobs);
+    if (!a->render_cache.empty()) {
+      opt.render_cache = std::make_shared<const render::LinearCache>(a->render_cache, build_id());
+    }
     opt.progress_line = ::isatty(2) && log_level() >= LogLevel::kWarn;
     const RunSummary s = run_experiment(config, config_to_toml(config), opt);
     log_info("experiment finished in ", s.seconds, " s: ", a->out);

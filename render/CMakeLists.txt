@@ -2,6 +2,7 @@
 # embree_scene.cpp, and linked PRIVATE.
 add_library(graspcue_render STATIC
   embree_scene.cpp
+  linear_cache.cpp
   renderer.cpp
   sensor.cpp
   table_texture.cpp

@@ -17,6 +17,8 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <optional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -24,6 +26,7 @@
 #include "core/errors.h"
 #include "core/rng.h"
 #include "render/embree_scene.h"
+#include "render/linear_cache.h"
 #include "render/table_texture.h"
 
 namespace graspcue::render {
@@ -364,7 +367,7 @@ struct Renderer::Impl {
     }
     // Rendered outside the lock (two threads may both render it: same bytes, one is kept).
     auto img = std::make_shared<const LinearRender>(
-        r.render_linear({nullptr, {}}, key.seed, key.exposure_index));
+        r.cached_linear({nullptr, {}}, key.seed, key.exposure_index));
     std::lock_guard<std::mutex> lock(empty_mutex);
     for (const auto& [k, cached] : empty_cache) {
       if (k == key) return cached;
@@ -386,9 +389,10 @@ struct Renderer::Impl {
   }
 };
 
-Renderer::Renderer(const RenderOptions& options)
+Renderer::Renderer(const RenderOptions& options, std::shared_ptr<const LinearCache> cache)
     : options_(checked(options)),
       camera_(options_),
+      cache_(std::move(cache)),
       impl_(std::make_unique<Impl>(options_, camera_)) {}
 
 Renderer::~Renderer() = default;
@@ -553,12 +557,22 @@ LinearRender Renderer::render_linear(const SceneDesc& desc, uint64_t seed,
   return out;
 }
 
+LinearRender Renderer::cached_linear(const SceneDesc& desc, uint64_t seed,
+                                     uint32_t exposure_index) const {
+  if (!cache_) return render_linear(desc, seed, exposure_index);
+  const std::string key = linear_cache_key(options_, desc, seed, exposure_index, cache_->salt());
+  if (std::optional<LinearRender> hit = cache_->load(key)) return std::move(*hit);
+  LinearRender lin = render_linear(desc, seed, exposure_index);
+  cache_->store(key, lin);
+  return lin;
+}
+
 RenderOutput Renderer::render(const SceneDesc& desc, uint64_t seed, uint64_t trial,
                               uint32_t exposure_index) const {
   const auto t0 = std::chrono::steady_clock::now();
   RenderOutput out;
   if (desc.object) {
-    LinearRender lin = render_linear(desc, seed, exposure_index);
+    LinearRender lin = cached_linear(desc, seed, exposure_index);
     out.rgb = apply_sensor(lin.rgb, options_, seed, trial, exposure_index);
     out.depth_mm = std::move(lin.depth_mm);
     out.mask = std::move(lin.mask);

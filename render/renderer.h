@@ -149,9 +149,14 @@ struct LinearRender {
 Image8 apply_sensor(const ImageF& linear, const RenderOptions& options, uint64_t seed,
                     uint64_t trial, uint32_t exposure_index = kSceneExposure);
 
+class LinearCache;
+
 class Renderer {
  public:
-  explicit Renderer(const RenderOptions& options);  // throws BadInput unless options.IsValid
+  // Throws BadInput unless options.IsValid. With `cache` (linear_cache.h), path-traced images are
+  // looked up there before they are traced and stored after: the bytes are the same either way.
+  explicit Renderer(const RenderOptions& options,
+                    std::shared_ptr<const LinearCache> cache = nullptr);
   ~Renderer();
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
@@ -167,6 +172,10 @@ class Renderer {
   // The path-traced linear image before the sensor model (never cached).
   LinearRender render_linear(const SceneDesc& scene, uint64_t seed,
                              uint32_t exposure_index = kSceneExposure) const;
+  // render_linear through the cache given to the constructor (render_linear without one).
+  LinearRender cached_linear(const SceneDesc& scene, uint64_t seed,
+                             uint32_t exposure_index = kSceneExposure) const;
+  const LinearCache* cache() const { return cache_.get(); }
 
   const RenderOptions& options() const { return options_; }
   const Camera& camera() const { return camera_; }
@@ -175,6 +184,7 @@ class Renderer {
   struct Impl;
   RenderOptions options_;
   Camera camera_;
+  std::shared_ptr<const LinearCache> cache_;
   std::unique_ptr<Impl> impl_;
 };
 

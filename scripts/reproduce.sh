@@ -48,7 +48,10 @@ claims() {  # claims SEED
   done
 }
 if [[ "${GRASPCUE_REPRODUCE_CLAIMS_ONLY:-0}" == "1" ]]; then
-  for seed in "${seeds[@]}"; do claims "$seed"; done
+  for seed in "${seeds[@]}"; do
+    claims "$seed"
+    seed_done "$seed"
+  done
   python3 scripts/aggregate.py "$out" > "$out/summary.md"
   exit 0
 fi
@@ -65,6 +68,7 @@ for seed in "${seeds[@]}"; do
   run "outliers-box-o20" "$seed" "${box[@]}" "learning.outlier_fraction=0.2"
   # Fig. 9 and the finger choice: the built-in default experiment.
   run "default" "$seed"
+  seed_done "$seed"
 done
 python3 scripts/aggregate.py "$out" > "$out/summary.md"
 cat "$out/summary.md"

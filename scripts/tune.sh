@@ -20,18 +20,18 @@ done
 # shellcheck source=scripts/lib/runs.sh
 source scripts/lib/runs.sh
 box=('scene.objects=["box"]' 'grasp.fingers=2' 'compare.controllers=["vision"]'
-     'scene.trials_per_object=20' 'learning.training_signal_noise_deg=2')
+     'scene.trials_per_object=40' 'learning.training_signal_noise_deg=2')
 for seed in "${seeds[@]}"; do
   # The finger choice: box, prism and cylinder, the learner picks the count (vision only).
   for k in 0 2 5 10; do
-    run "fingers-k$k" "$seed" 'compare.controllers=["vision"]' 'scene.trials_per_object=20' \
-      "learning.finger_neighbours=$k"
+    run "fingers-k$k" "$seed" 'compare.controllers=["vision"]' "learning.finger_neighbours=$k"
   done
   for kappa in 5 15 30; do run "kappa-$kappa" "$seed" "${box[@]}" "learning.kappa_min=$kappa"; done
   for floor in 4 8 16; do run "floor-$floor" "$seed" "${box[@]}" "vision.salient_floor=$floor"; done
   for window in 0 35 70 140; do
     run "window-$window" "$seed" "${box[@]}" "learning.sample_window_px=$window"
   done
+  seed_done "$seed"
 done
 python3 scripts/aggregate.py "$out" > "$out/summary.md"
 cat "$out/summary.md"

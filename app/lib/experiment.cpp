@@ -186,7 +186,7 @@ RunSummary run_experiment(const ExperimentConfig& config, const std::string& con
                           const RunOptions& options) {
   const auto t0 = Clock::now();
   // Resolves objects first: a bad mesh fails before any file is written.
-  RunModel model(config, options.observation_cache_bytes);
+  RunModel model(config, options.observation_cache_bytes, options.render_cache);
   const std::vector<Unit> mine =
       units_of_shard(plan_units(config, model.scenes()), options.shard_index, options.shard_count);
   prepare_run_folder(options.out_dir, config_toml, options.resume);
@@ -213,6 +213,7 @@ RunSummary run_experiment(const ExperimentConfig& config, const std::string& con
     write_final_outputs(options.out_dir, config, config_toml, collected.records, collected.models);
     summary.results = make_results(config, collected.records);
   }
+  if (options.render_cache) summary.render_cache = options.render_cache->stats();
   summary.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return summary;
 }

@@ -7,12 +7,14 @@
 // results.
 #include <cstddef>
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "app/lib/experiment_config.h"
 #include "app/lib/records.h"
+#include "render/linear_cache.h"
 
 namespace graspcue::app {
 
@@ -28,6 +30,9 @@ struct RunOptions {
   // Observations kept for later units of the same scene (observation_cache.h); beyond it they
   // are recomputed. Never changes a result.
   size_t observation_cache_bytes = size_t{256} << 20;
+  // Path-traced images shared with other runs (--render-cache, render/linear_cache.h); null =
+  // none. Never changes a result.
+  std::shared_ptr<const render::LinearCache> render_cache;
 };
 
 struct RunSummary {
@@ -35,7 +40,8 @@ struct RunSummary {
   int grasps = 0;         // grasps recorded (including resumed ones)
   int grasps_run = 0;     // grasps run by this process
   double seconds = 0;
-  nlohmann::json results;  // results.json (complete unsharded runs)
+  nlohmann::json results;                 // results.json (complete unsharded runs)
+  render::LinearCacheStats render_cache;  // this process's lookups (with --render-cache)
 };
 
 // Parses "I/N" (1-based I); throws BadInput naming --shard.

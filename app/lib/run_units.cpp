@@ -119,9 +119,10 @@ class TrainLoop {
 
 }  // namespace
 
-RunModel::RunModel(const ExperimentConfig& config, size_t observation_budget_bytes)
+RunModel::RunModel(const ExperimentConfig& config, size_t observation_budget_bytes,
+                   std::shared_ptr<const render::LinearCache> render_cache)
     : config_(config),
-      renderer_(config.render),
+      renderer_(config.render, std::move(render_cache)),
       scenes_(plan_scenes(config)),
       cache_(scenes_.size(), observation_budget_bytes) {
   for (const std::string& name : config.scene.objects) {

@@ -19,6 +19,7 @@
 #include "app/lib/scene_plan.h"
 #include "app/trial/trial.h"
 #include "physics/object_surface.h"
+#include "render/linear_cache.h"
 #include "render/renderer.h"
 
 namespace graspcue::app {
@@ -27,7 +28,9 @@ namespace graspcue::app {
 class RunModel {
  public:
   // Resolves every object (a bad mesh fails here) and builds its simulated surface once.
-  RunModel(const ExperimentConfig& config, size_t observation_budget_bytes);
+  // `render_cache` (may be null): path-traced images shared with other runs.
+  RunModel(const ExperimentConfig& config, size_t observation_budget_bytes,
+           std::shared_ptr<const render::LinearCache> render_cache = nullptr);
 
   const ExperimentConfig& config() const { return config_; }
   const trial::TrialSetup& setup() const { return setup_; }

@@ -285,6 +285,44 @@ TEST(Experiment, JobsDoNotChangeResultsAndRerunsAreIdentical) {
   fs::remove_all(c);
 }
 
+// The render cache (docs/rendering.md, "The render cache"): runs that share it give the bytes of
+// a run without it; the second run traces nothing, and a run with other sensor noise reads the
+// same path-traced images.
+TEST(Experiment, ARenderCacheSharedBetweenRunsChangesNoByte) {
+  const fs::path plain = fresh_dir("cache_plain"), first = fresh_dir("cache_first"),
+                 second = fresh_dir("cache_second"), cache = fresh_dir("cache_dir");
+  ASSERT_EQ(run_binary(with({"experiment", "--out", plain.string(), "--jobs", "2"}, kSmall)).code,
+            0);
+  auto cached_run = [&](const fs::path& out, std::vector<std::string> extra) {
+    std::vector<std::string> args = {"experiment", "--out",          out.string(),   "--jobs",
+                                     "2",          "--render-cache", cache.string(), "--json"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    ProcessResult r = run_binary(with(args, kSmall));
+    EXPECT_EQ(r.code, 0) << r.err;
+    return nlohmann::json::parse(r.out)["render_cache"];
+  };
+  const nlohmann::json cold = cached_run(first, {});
+  EXPECT_GT(cold["misses"].get<int>(), 0);
+  const nlohmann::json warm = cached_run(second, {});
+  EXPECT_EQ(warm["misses"], 0);
+  EXPECT_GT(warm["hits"].get<int>(), 0);
+  for (const char* f : {"trials.csv", "results.json", "config.toml", "report.html"}) {
+    EXPECT_EQ(slurp(plain / f), slurp(first / f)) << f;
+    EXPECT_EQ(slurp(plain / f), slurp(second / f)) << f;
+  }
+  // Other sensor noise: the same entries, the bytes of an uncached run with that noise.
+  const fs::path noisy_plain = fresh_dir("cache_noisy_plain"), noisy = fresh_dir("cache_noisy");
+  ASSERT_EQ(
+      run_binary(
+          with({"experiment", "--out", noisy_plain.string(), "--set", "render.noise=12"}, kSmall))
+          .code,
+      0);
+  const nlohmann::json other_noise = cached_run(noisy, {"--set", "render.noise=12"});
+  EXPECT_EQ(other_noise["misses"], 0);
+  EXPECT_EQ(slurp(noisy_plain / "trials.csv"), slurp(noisy / "trials.csv"));
+  for (const fs::path& d : {plain, first, second, cache, noisy_plain, noisy}) fs::remove_all(d);
+}
+
 // Fig. 9: box plots grouped by object (each object's name one tic), one colour and one legend
 // entry per controller, and the histograms per controller pooled over the objects; the numbers
 // drawn are recomputed from trials.csv.
@@ -498,7 +536,8 @@ TEST(Experiment, BadInputIsRefusedBeforeAnyOutput) {
                                              {"--set", "grasp.tip_height_m=0.055"},
                                              {"--shard", "4/3"},
                                              {"--shard", "x"},
-                                             {"--jobs", "0"}}) {
+                                             {"--jobs", "0"},
+                                             {"--render-cache", "/dev/null/cache"}}) {
     ProcessResult r = run_binary(with({"experiment", "--out", out.string()}, args));
     EXPECT_EQ(r.code, 2) << args[1] << ": " << r.err;
     EXPECT_EQ(graspcue::testing::count_lines(r.err), 1) << r.err;
