@@ -1,15 +1,18 @@
 // `graspcue grasp --object OBJ --fingers 2|3 --orientation DEG [--pose X,Y,YAW] [--seed N]
-// [--open-radius M] [--tip-height M] [--json]`: one haptically guided, probe-based grasp in the
-// Bullet simulation (CONTRACT.md, docs/physics.md), with the hand centred on the given pose and the
-// default [grasp] options. There is no image: the opening and the fingertip height are the
-// configured ones (grasp.open_radius_m, grasp.tip_height_m) or the flags'; the command refuses an
-// object the hand so set up would start inside of, or whose top the palm would hit.
+// [--open-radius M] [--tip-height M] [--offset DX,DY] [--azimuths A,B[,C]] [--json]`: one
+// haptically guided, probe-based grasp in the Bullet simulation (CONTRACT.md, docs/physics.md),
+// with the hand centred on the given pose (or `--offset` from it) and the default [grasp] options.
+// `--offset` and `--azimuths` give a start configuration (docs/physics.md, "The controller"). There
+// is no image: the opening and the fingertip height are the configured ones (grasp.open_radius_m,
+// grasp.tip_height_m) or the flags'; the command refuses an object the hand so set up would start
+// inside of, or whose top the palm would hit.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "app/command.h"
 #include "core/angles.h"
@@ -31,6 +34,8 @@ struct GraspArgs {
   uint64_t seed = 1;
   double open_radius_m = physics::GraspOptions{}.open_radius_m;
   double tip_height_m = physics::GraspOptions{}.tip_height_m;
+  std::string offset;    // DX,DY (m, world frame): hand centre minus the pose's centre
+  std::string azimuths;  // A,B[,C] (deg, hand frame, thumb first)
   bool json = false;
 };
 
@@ -60,16 +65,19 @@ std::string metres_text(double m) {
   return buf;
 }
 
-void check_set_up_fits(const ObjectModel& object, const physics::GraspOptions& o) {
+// `offset_m`: how far the hand stands from the object's centre (--offset).
+void check_set_up_fits(const ObjectModel& object, const physics::GraspOptions& o, double offset_m) {
   double footprint = 0;
   for (const auto& v : object.mesh.vertices)
     footprint = std::max(footprint, std::hypot(v.x(), v.y()));
-  const double needed = footprint + o.fingertip_radius_m;
+  const double needed = footprint + offset_m + o.fingertip_radius_m;
   if (!(o.open_radius_m > needed)) {
     throw BadInput("--open-radius: " + metres_text(o.open_radius_m) +
                    " m starts the fingertips inside the object (its footprint reaches " +
-                   metres_text(footprint) + " m from its centre; needs more than " +
-                   metres_text(needed) + " m)");
+                   metres_text(footprint) + " m from its centre" +
+                   (offset_m > 0 ? ", the hand stands " + metres_text(offset_m) + " m off it"
+                                 : std::string()) +
+                   "; needs more than " + metres_text(needed) + " m)");
   }
   std::string why;
   if (!physics::tip_height_suits(object.height(), o, &why)) {
@@ -94,15 +102,36 @@ void run_grasp_command(const GraspArgs& a) {
   if (!std::isfinite(pose.yaw_deg)) throw BadInput("--pose: yaw must be finite");
   if (a.up != "z" && a.up != "y") throw BadInput("--up: must be z or y, got '" + a.up + "'");
   const physics::GraspOptions options = grasp_options(a);
+  Eigen::Vector2d offset = Eigen::Vector2d::Zero();
+  if (!a.offset.empty()) {
+    const std::vector<double> d = parse_numbers(a.offset, "--offset", "DX,DY (two numbers)", 2, 2);
+    offset = {d[0], d[1]};
+    if (offset.norm() > physics::kHandReachM) {
+      throw BadInput("--offset: " + metres_text(offset.norm()) +
+                     " m from the object's centre is beyond the hand's reach (" +
+                     metres_text(physics::kHandReachM) + " m)");
+    }
+  }
+  std::vector<double> azimuths;
+  if (!a.azimuths.empty()) {
+    azimuths =
+        parse_numbers(a.azimuths, "--azimuths", "A,B or A,B,C (one per finger, thumb first)", 2, 3);
+    std::string why;
+    if (!physics::start_azimuths_valid(azimuths, a.fingers, options.open_radius_m, options, &why)) {
+      throw BadInput("--azimuths: " + why);
+    }
+  }
   const ObjectPtr object = mesh::resolve_object(a.object, a.scale, a.up[0], "--object");
-  check_set_up_fits(*object, options);
+  check_set_up_fits(*object, options, offset.norm());
 
   physics::GraspRequest req;
   req.object = object;
   req.object_pose = pose;
   req.fingers = a.fingers;
   req.initial_orientation_deg = a.orientation_deg;
-  req.hand_center_xy = {pose.x, pose.y};  // the command centres the hand on the pose
+  // The command centres the hand on the pose, or --offset from it.
+  req.hand_center_xy = Eigen::Vector2d(pose.x, pose.y) + offset;
+  req.start_azimuths_deg = azimuths;
   req.seed = a.seed;
   req.trial = 0;
   // No image: no sensed opening, the hand opens to grasp.open_radius_m (--open-radius).
@@ -130,6 +159,12 @@ void run_grasp_command(const GraspArgs& a) {
   out["converged"] = g.converged;
   out["hit_probe_limit"] = g.hit_probe_limit;
   out["pose"] = {pose.x, pose.y, pose.yaw_deg};
+  out["hand_center_xy"] = {req.hand_center_xy.x(), req.hand_center_xy.y()};
+  nlohmann::json start_azimuths = nlohmann::json::array();
+  for (const double az : azimuths.empty() ? physics::nominal_azimuths_deg(a.fingers) : azimuths) {
+    start_azimuths.push_back(az);
+  }
+  out["start_azimuths_deg"] = start_azimuths;
   out["seed"] = a.seed;
   // The simulation's health (docs/physics.md, "Health checks"): "" when every check passed.
   out["sim_warning"] = g.health_warning;
@@ -161,6 +196,11 @@ void add_grasp(CLI::App& root) {
                   "height of the fingertip centres above the table (m; grasp.tip_height_m); the "
                   "palm sits finger_length_m above them")
       ->capture_default_str();
+  sub->add_option("--offset", a->offset,
+                  "DX,DY: start the hand this far (m, world frame) from the object's centre");
+  sub->add_option("--azimuths", a->azimuths,
+                  "A,B[,C]: the fingers' start azimuths (deg, hand frame, thumb first; default "
+                  "0,180 or 0,120,-120)");
   sub->add_flag("--json", a->json, "print one JSON object on stdout");
   sub->callback([a] { run_grasp_command(*a); });
 }

@@ -266,21 +266,27 @@ double symmetric_error_deg(double a_deg, double b_deg, double symmetry_period_de
   return dist_deg(a_deg, b_deg, symmetry_period_deg);
 }
 
-Pose2D parse_pose(const std::string& text, const std::string& flag) {
-  double v[3];
+std::vector<double> parse_numbers(const std::string& text, const std::string& flag,
+                                  const std::string& form, size_t min_count, size_t max_count) {
+  const std::string expected = flag + ": expected " + form + ", got '" + text + "'";
+  std::vector<double> v;
   std::stringstream ss(text);
   std::string item;
-  int n = 0;
   while (std::getline(ss, item, ',')) {
-    if (n >= 3) throw BadInput(flag + ": expected X,Y,YAW (three numbers), got '" + text + "'");
+    if (v.size() >= max_count) throw BadInput(expected);
     char* end = nullptr;
     const double d = std::strtod(item.c_str(), &end);
     if (item.empty() || end == item.c_str() || *end != '\0' || !std::isfinite(d)) {
       throw BadInput(flag + ": '" + item + "' is not a finite number in '" + text + "'");
     }
-    v[n++] = d;
+    v.push_back(d);
   }
-  if (n != 3) throw BadInput(flag + ": expected X,Y,YAW (three numbers), got '" + text + "'");
+  if (v.size() < min_count || text.empty() || text.back() == ',') throw BadInput(expected);
+  return v;
+}
+
+Pose2D parse_pose(const std::string& text, const std::string& flag) {
+  const std::vector<double> v = parse_numbers(text, flag, "X,Y,YAW (three numbers)", 3, 3);
   if (std::fabs(v[0]) > 1.0 || std::fabs(v[1]) > 1.0) {
     throw BadInput(flag + ": position (" + std::to_string(v[0]) + ", " + std::to_string(v[1]) +
                    ") is off the table (|x|, |y| <= 1 m)");

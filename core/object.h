@@ -95,6 +95,10 @@ double symmetric_error_deg(double a_deg, double b_deg, double symmetry_period_de
 
 // Parses "X,Y,YAW" (metres, metres, degrees); throws BadInput naming `flag` when malformed.
 Pose2D parse_pose(const std::string& text, const std::string& flag = "--pose");
+// Comma-separated finite numbers, min_count to max_count of them; throws BadInput naming `flag`
+// and the expected `form` (e.g. "DX,DY (two numbers)").
+std::vector<double> parse_numbers(const std::string& text, const std::string& flag,
+                                  const std::string& form, size_t min_count, size_t max_count);
 
 // Vertices of the mesh transformed into world coordinates for a pose (z unchanged).
 Eigen::Vector3d pose_point(const Pose2D& pose, const Eigen::Vector3d& p_object);

@@ -7,8 +7,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "core/angles.h"
 #include "core/errors.h"
@@ -259,7 +262,7 @@ GraspResult Controller::run() {
   HandSimSetup setup;
   setup.world = {req_.object.get(), &surface_, req_.object_pose};
   setup.hand = hand_start(req_.hand_center_xy, req_.initial_orientation_deg, req_.fingers,
-                          req_.open_radius_m, opt_);
+                          req_.open_radius_m, opt_, req_.start_azimuths_deg);
   open_radius_ = setup.hand.open_radius_m;
   sim_ = std::make_unique<HandSim>(setup, opt_);
   if (timed_) sim_->enable_step_timer();
@@ -404,6 +407,12 @@ void check_request(const GraspRequest& request, const GraspOptions& options) {
   if (request.surface && !request.surface->built_from(*request.object)) {
     throw std::invalid_argument("run_grasp: the surface was built from another object");
   }
+  std::string why;
+  if (!request.start_azimuths_deg.empty() &&
+      !start_azimuths_valid(request.start_azimuths_deg, request.fingers,
+                            request.open_radius_m.value_or(options.open_radius_m), options, &why)) {
+    throw std::invalid_argument("run_grasp: " + why);
+  }
 }
 
 // The request's surface, or one built for this call.
@@ -412,6 +421,39 @@ std::shared_ptr<const ObjectSurface> surface_for(const GraspRequest& request) {
   return build_object_surface(*request.object);
 }
 }  // namespace
+
+bool start_azimuths_valid(const std::vector<double>& azimuths_deg, int fingers,
+                          double open_radius_m, const GraspOptions& options, std::string* why) {
+  auto fail = [&](const std::string& text) {
+    if (why) *why = text;
+    return false;
+  };
+  if (static_cast<int>(azimuths_deg.size()) != fingers) {
+    return fail("needs " + std::to_string(fingers) + " finger azimuths (thumb first), got " +
+                std::to_string(azimuths_deg.size()));
+  }
+  for (const double a : azimuths_deg) {
+    if (!std::isfinite(a)) return fail("finger azimuths must be finite");
+  }
+  // Fingertip capsules of radius r on the opening circle of radius R touch when their centres are
+  // 2 r apart: a separation of 2 asin(r / R).
+  const double min_sep_deg =
+      rad_to_deg(2 * std::asin(std::min(1.0, options.fingertip_radius_m / open_radius_m)));
+  for (size_t i = 0; i < azimuths_deg.size(); ++i) {
+    for (size_t j = i + 1; j < azimuths_deg.size(); ++j) {
+      const double sep = dist_deg(azimuths_deg[i], azimuths_deg[j]);
+      if (sep < min_sep_deg) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf,
+                      "fingers %zu and %zu start %.3g deg apart: their fingertips overlap at the "
+                      "opening (at least %.3g deg)",
+                      i, j, sep, min_sep_deg);
+        return fail(buf);
+      }
+    }
+  }
+  return true;
+}
 
 GraspResult run_grasp(const GraspRequest& request, const GraspOptions& options) {
   check_request(request, options);

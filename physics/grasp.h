@@ -29,6 +29,10 @@ struct GraspRequest {
   // Where the arm centres the hand: the pose centre for `graspcue grasp`, the image centroid in
   // experiments. The controller never sees the simulator's object pose.
   Eigen::Vector2d hand_center_xy = Eigen::Vector2d::Zero();
+  // The fingers' start azimuths (deg, hand frame, thumb first; one per finger used). Empty: the
+  // nominal ones (nominal_azimuths_deg in grasp_options.h). A start configuration the caller
+  // recommends or a user gives (`graspcue grasp --azimuths`); checked by start_azimuths_valid.
+  std::vector<double> start_azimuths_deg;
   // The radius the fingertips open to (fingertip centres, from the palm axis), sensed: in
   // experiments the segmented region's extent in the image plus the fingertip radius and
   // grasp.open_clearance_m (docs/physics.md, "The scene"). Empty: grasp.open_radius_m. When set
@@ -82,6 +86,13 @@ struct GraspResult {
 // object, a finger count other than 2 or 3, an opening outside (fingertip radius, kHandReachM],
 // or a surface built from another object (callers validate user input first and throw BadInput).
 GraspResult run_grasp(const GraspRequest& request, const GraspOptions& options);
+
+// Whether `azimuths_deg` can start a grasp with `fingers` fingers opened to `open_radius_m`: one
+// finite azimuth per finger, and every two of them far enough apart that their fingertips do not
+// overlap at the opening (2 asin(fingertip radius / opening) degrees at least). False with *why,
+// one line.
+bool start_azimuths_valid(const std::vector<double>& azimuths_deg, int fingers,
+                          double open_radius_m, const GraspOptions& options, std::string* why);
 
 // Height of the palm's underside above the table at the start (grasp.tip_height_m +
 // grasp.finger_length_m - the palm's half thickness): the palm clears an object lower than this.

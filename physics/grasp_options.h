@@ -13,6 +13,11 @@ namespace graspcue::physics {
 // (docs/physics.md, "The scene"). No opening, configured or sensed, may exceed it.
 constexpr double kHandReachM = 0.15;
 
+// The nominal azimuths (deg, hand frame, thumb first) of the fingers a grasp uses: 2 fingers 0 and
+// 180, 3 fingers 0, +120 and -120. The hand starts there (hand_start) and the scoring oracle
+// closes the fingers along them (oracle.h).
+std::vector<double> nominal_azimuths_deg(int fingers);
+
 struct GraspOptions {
   // --- Controller (docs/physics.md, "The controller") ----------------------------------------
   int max_probes = 40;              // a trial needing more probes ends unstable

@@ -640,15 +640,19 @@ bool tip_height_suits(double height_m, const GraspOptions& options, std::string*
 }
 
 HandStart hand_start(const Eigen::Vector2d& hand_xy, double orientation_deg, int fingers,
-                     std::optional<double> open_radius_m, const GraspOptions& options) {
+                     std::optional<double> open_radius_m, const GraspOptions& options,
+                     const std::vector<double>& azimuths_deg) {
   HandStart start;
   start.hand_xy = hand_xy;
   start.hand_yaw_rad = deg_to_rad(orientation_deg);
   start.tip_height_m = options.tip_height_m;
   start.open_radius_m = open_radius_m.value_or(options.open_radius_m);
   start.azimuth_rad = {0, 0, kPi / 2};  // with 2 fingers, finger 2 stays parked at 90 deg
-  const std::vector<double> nominal = nominal_azimuths_deg(fingers);
-  for (size_t f = 0; f < nominal.size(); ++f) start.azimuth_rad[f] = deg_to_rad(nominal[f]);
+  const std::vector<double> azimuths =
+      azimuths_deg.empty() ? nominal_azimuths_deg(fingers) : azimuths_deg;
+  for (size_t f = 0; f < azimuths.size() && f < 3; ++f) {
+    start.azimuth_rad[f] = deg_to_rad(azimuths[f]);
+  }
   return start;
 }
 

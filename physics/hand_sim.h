@@ -63,13 +63,10 @@ int64_t raw_step_world(const HandSimSetup& setup, const GraspOptions& options, i
 // start orientation, fingertips at grasp.tip_height_m, open to `open_radius_m` when it is given
 // (the sensed opening) and to grasp.open_radius_m otherwise; 2 fingers: thumb at 0 and finger 1
 // at 180 deg (finger 2 parked at 90 deg, unused), 3 fingers: 0, +120, -120 deg in the hand frame.
+// `azimuths_deg` (hand frame, thumb first), when not empty, replaces the nominal azimuths.
 HandStart hand_start(const Eigen::Vector2d& hand_xy, double orientation_deg, int fingers,
-                     std::optional<double> open_radius_m, const GraspOptions& options);
-
-// The nominal azimuths (deg, hand frame, thumb first) of the fingers a grasp uses: 2 fingers 0 and
-// 180, 3 fingers 0, +120 and -120. The hand starts there (hand_start) and the scoring oracle
-// closes the fingers along them (oracle.h).
-std::vector<double> nominal_azimuths_deg(int fingers);
+                     std::optional<double> open_radius_m, const GraspOptions& options,
+                     const std::vector<double>& azimuths_deg = {});
 
 class HandSim {
  public:

@@ -9,7 +9,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "core/angles.h"
@@ -233,6 +235,86 @@ TEST(GraspRequestChecks, RejectsBadFingerCountsAndMissingObject) {
   req.fingers = 2;
   req.object = nullptr;
   EXPECT_THROW(run_grasp(req, {}), std::invalid_argument);
+}
+
+// A start configuration (GraspRequest::start_azimuths_deg, a hand centre off the object's): the
+// first probe closes each finger radially along its own azimuth, so on the 8 x 5 cm box at the
+// origin the first contacts are where those rays meet the faces, offset by the fingertip radius.
+GraspRequest box_start(double orientation_deg, Eigen::Vector2d hand_xy,
+                       std::vector<double> azimuths) {
+  GraspRequest req;
+  req.object = make_builtin_object("box");
+  req.fingers = static_cast<int>(azimuths.empty() ? 2 : azimuths.size());
+  req.initial_orientation_deg = orientation_deg;
+  req.hand_center_xy = hand_xy;
+  req.start_azimuths_deg = std::move(azimuths);
+  return req;
+}
+
+GraspOptions noiseless() {
+  GraspOptions o;
+  o.contact_noise_deg = 0;
+  o.contact_noise_m = 0;
+  return o;
+}
+
+TEST(GraspStart, TheNominalAzimuthsGivenExplicitlyAreTheDefaultGrasp) {
+  for (int fingers : {2, 3}) {
+    GraspRequest implicit = box_start(38.0, {0.003, -0.002}, {});
+    implicit.fingers = fingers;
+    GraspRequest explicit_start = implicit;
+    explicit_start.start_azimuths_deg = nominal_azimuths_deg(fingers);
+    const GraspResult a = run_grasp(implicit, {}), b = run_grasp(explicit_start, {});
+    EXPECT_EQ(a.sim_steps, b.sim_steps) << fingers;
+    EXPECT_EQ(a.probes, b.probes) << fingers;
+    EXPECT_EQ(a.final_orientation_deg, b.final_orientation_deg) << fingers;
+  }
+}
+
+TEST(GraspStart, TheFirstContactsLieWhereTheStartAzimuthsMeetTheFaces) {
+  GraspOptions one_probe = noiseless();
+  one_probe.max_probes = 1;
+  // Thumb at 0 deg meets the face x = +4 cm on the x axis; finger 1 at 165 deg: its fingertip
+  // centre (radius r) reaches x = -(4 cm + r) at t = (0.04 + r) / cos 15, so it touches the face
+  // x = -4 cm at y = t sin 15.
+  const GraspResult r = run_grasp(box_start(0.0, {0, 0}, {0, 165}), one_probe);
+  ASSERT_EQ(r.contacts.size(), 2u);
+  const double radius = one_probe.fingertip_radius_m;
+  const double t = (0.04 + radius) / std::cos(deg_to_rad(15.0));
+  EXPECT_NEAR(r.contacts[0].position.x(), 0.04, 5e-4);
+  EXPECT_NEAR(r.contacts[0].position.y(), 0.0, 5e-4);
+  EXPECT_NEAR(r.contacts[1].position.x(), -0.04, 5e-4);
+  EXPECT_NEAR(r.contacts[1].position.y(), t * std::sin(deg_to_rad(15.0)), 5e-4);
+  // Not antipodal (8.6 deg off): the one probe allowed is not enough.
+  EXPECT_TRUE(r.hit_probe_limit);
+}
+
+TEST(GraspStart, AnOffsetHandTouchesTheFacesOnItsOwnLine) {
+  // Hand 1 cm off the box's centre along y, fingers at 0 and 180: the contacts are antipodal on
+  // the line y = 1 cm, so the first probe already converges (mu0 = 0 < the target).
+  const GraspResult r = run_grasp(box_start(0.0, {0, 0.01}, {}), noiseless());
+  ASSERT_EQ(r.contacts.size(), 2u);
+  EXPECT_EQ(r.probes, 1);
+  EXPECT_TRUE(r.converged);
+  for (const auto& c : r.contacts) {
+    EXPECT_NEAR(std::abs(c.position.x()), 0.04, 5e-4);
+    EXPECT_NEAR(c.position.y(), 0.01, 5e-4);
+  }
+}
+
+TEST(GraspStart, AzimuthsMustBeOnePerFingerFiniteAndApart) {
+  const GraspOptions o;
+  std::string why;
+  EXPECT_TRUE(start_azimuths_valid({0, 180}, 2, 0.07, o, &why)) << why;
+  EXPECT_FALSE(start_azimuths_valid({0, 120, 240}, 2, 0.07, o, &why));
+  EXPECT_NE(why.find("needs 2"), std::string::npos) << why;
+  EXPECT_FALSE(start_azimuths_valid({0, std::nan("")}, 2, 0.07, o, &why));
+  // Fingertips of 5 mm radius on a 7 cm opening touch below 2 asin(5/70) = 8.19 deg apart (also
+  // across 0/360).
+  EXPECT_FALSE(start_azimuths_valid({0, 8}, 2, 0.07, o, &why));
+  EXPECT_FALSE(start_azimuths_valid({2, 355}, 2, 0.07, o, &why));
+  EXPECT_TRUE(start_azimuths_valid({0, 8.5}, 2, 0.07, o, &why)) << why;
+  EXPECT_THROW(run_grasp(box_start(0, {0, 0}, {0, 4}), o), std::invalid_argument);
 }
 
 FingerContact at(int finger, double x, double y) {

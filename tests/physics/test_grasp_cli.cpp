@@ -149,6 +149,28 @@ TEST(GraspCli, UBlockMeshThumbTouchesTheNotchFloor) {
   EXPECT_NEAR(contacts[1].at("position")[1].get<double>(), -0.025, 0.002) << r.out;
 }
 
+// A start configuration on the command line: the hand stands at the pose plus --offset and the
+// fingers start at --azimuths (the JSON says so); with the hand 1 cm off the box's centre along y
+// the two fingers at 0 and 180 deg touch the faces on the line y = 1 cm, antipodal at once.
+TEST(GraspCli, AStartConfigurationMovesTheHandAndTheFingers) {
+  const CliRun r =
+      run("grasp --object box --fingers 2 --orientation 0 --pose 0.01,0,0 --offset 0,0.01 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["hand_center_xy"][0].get<double>(), 0.01, 1e-12);
+  EXPECT_NEAR(j["hand_center_xy"][1].get<double>(), 0.01, 1e-12);
+  EXPECT_EQ(j["start_azimuths_deg"], nlohmann::json::array({0.0, 180.0}));
+  EXPECT_EQ(j["probes"], 1);
+  for (const auto& c : j["contacts"]) {
+    EXPECT_NEAR(c["position"][1].get<double>(), 0.01, 1e-3) << c;
+  }
+  const CliRun turned =
+      run("grasp --object box --fingers 3 --orientation 0 --azimuths 0,90,-90 --json");
+  ASSERT_EQ(turned.code, 0) << turned.err;
+  EXPECT_EQ(nlohmann::json::parse(turned.out)["start_azimuths_deg"],
+            nlohmann::json::array({0.0, 90.0, -90.0}));
+}
+
 TEST(GraspCli, BadInputExitsTwoWithOneLineNamingTheFlag) {
   { std::ofstream(scratch() / "garbage.obj") << "v 1 2\nf 1 2 3 4 5\n\x01\x02 garbage\n"; }
   write_box_mm_obj();
@@ -176,6 +198,17 @@ TEST(GraspCli, BadInputExitsTwoWithOneLineNamingTheFlag) {
       {"grasp --object '" + (scratch() / "box_mm.obj").string() +
            "' --scale 0.0025 --fingers 2 --orientation 0 --open-radius 0.14",
        "--tip-height"},
+      // A start configuration: one azimuth per finger, finite, fingertips apart; an offset of two
+      // numbers within reach that leaves the object inside the opening.
+      {"grasp --object box --fingers 2 --orientation 0 --azimuths 0,120,240", "--azimuths"},
+      {"grasp --object box --fingers 3 --orientation 0 --azimuths 0,180", "--azimuths"},
+      {"grasp --object box --fingers 2 --orientation 0 --azimuths 0,nan", "--azimuths"},
+      {"grasp --object box --fingers 2 --orientation 0 --azimuths 10,14", "--azimuths"},
+      {"grasp --object box --fingers 2 --orientation 0 --azimuths 0,", "--azimuths"},
+      {"grasp --object box --fingers 2 --orientation 0 --offset 0.01", "--offset"},
+      {"grasp --object box --fingers 2 --orientation 0 --offset 0.01,y", "--offset"},
+      {"grasp --object box --fingers 2 --orientation 0 --offset 0.2,0", "--offset"},
+      {"grasp --object box --fingers 2 --orientation 0 --offset 0.03,0", "--open-radius"},
   };
   for (const auto& [args, flag] : cases) {
     const CliRun r = run(args);
