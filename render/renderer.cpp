@@ -60,15 +60,76 @@ Camera::Camera(const RenderOptions& o)
       width(o.width),
       height(o.height) {}
 
+Camera Camera::looking_at_table(const RenderOptions& o, double tilt_deg, double yaw_deg) {
+  Camera cam(o);
+  if (tilt_deg == 0.0 && yaw_deg == 0.0) return cam;
+  cam.straight_down = false;
+  cam.tilt_deg = tilt_deg;
+  cam.yaw_deg = yaw_deg;
+  const double yaw = deg_to_rad(yaw_deg), tilt = deg_to_rad(tilt_deg);
+  // Image right and image up on the table after the yaw; the tilt moves the camera away from
+  // image up (so it looks up the image) about the horizontal axis `right` through the origin.
+  const double right[3] = {std::cos(yaw), std::sin(yaw), 0.0};
+  const double up[3] = {-std::sin(yaw), std::cos(yaw), 0.0};
+  const double h = o.camera_height_m;
+  for (int k = 0; k < 3; ++k) {
+    cam.position[k] = h * (std::cos(tilt) * (k == 2 ? 1.0 : 0.0) - std::sin(tilt) * up[k]);
+  }
+  double forward[3];
+  for (int k = 0; k < 3; ++k) forward[k] = -cam.position[k] / h;
+  // Camera y (image down) = z x x, so (x, y, z) is right-handed.
+  const double down[3] = {forward[1] * right[2] - forward[2] * right[1],
+                          forward[2] * right[0] - forward[0] * right[2],
+                          forward[0] * right[1] - forward[1] * right[0]};
+  for (int k = 0; k < 3; ++k) {
+    cam.r_w2c[k] = right[k];
+    cam.r_w2c[3 + k] = down[k];
+    cam.r_w2c[6 + k] = forward[k];
+  }
+  return cam;
+}
+
+void Camera::to_camera(double x, double y, double z, double c[3]) const {
+  const double d[3] = {x - position[0], y - position[1], z - position[2]};
+  for (int r = 0; r < 3; ++r) {
+    c[r] = r_w2c[3 * r] * d[0] + r_w2c[3 * r + 1] * d[1] + r_w2c[3 * r + 2] * d[2];
+  }
+}
+
+std::array<double, 3> Camera::t_w2c() const {
+  std::array<double, 3> t{};
+  for (int r = 0; r < 3; ++r) {
+    t[r] = -(r_w2c[3 * r] * position[0] + r_w2c[3 * r + 1] * position[1] +
+             r_w2c[3 * r + 2] * position[2]);
+  }
+  return t;
+}
+
 void Camera::project(double x, double y, double z, double* u, double* v) const {
-  const double depth = height_m - z;
-  *u = cx + focal_px * x / depth;
-  *v = cy - focal_px * y / depth;
+  if (straight_down) {
+    const double depth = height_m - z;
+    *u = cx + focal_px * x / depth;
+    *v = cy - focal_px * y / depth;
+    return;
+  }
+  double c[3];
+  to_camera(x, y, z, c);
+  *u = cx + focal_px * c[0] / c[2];
+  *v = cy + focal_px * c[1] / c[2];
 }
 
 void Camera::pixel_to_table(double col, double row, double* x, double* y) const {
-  *x = (col + 0.5 - cx) * height_m / focal_px;
-  *y = -(row + 0.5 - cy) * height_m / focal_px;
+  if (straight_down) {
+    *x = (col + 0.5 - cx) * height_m / focal_px;
+    *y = -(row + 0.5 - cy) * height_m / focal_px;
+    return;
+  }
+  const double a = (col + 0.5 - cx) / focal_px, b = (row + 0.5 - cy) / focal_px;
+  double d[3];  // the ray's world direction: R_w2c^T (a, b, 1)
+  for (int k = 0; k < 3; ++k) d[k] = r_w2c[k] * a + r_w2c[3 + k] * b + r_w2c[6 + k];
+  const double t = d[2] < -1e-9 ? -position[2] / d[2] : 1e3;
+  *x = position[0] + t * d[0];
+  *y = position[1] + t * d[1];
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -154,7 +215,25 @@ struct Scene {
   const detail::TableTexture* texture = nullptr;
   float light_x, light_y, light_z, light_size, light_area, light_radiance, ambient, exposure;
   float camera_z, inv_focal, cx, cy;
+  // A camera other than the straight-down one (Camera::straight_down false): its centre and its
+  // axes in world coordinates (right, down, forward = the rows of R_w2c).
+  bool general_camera = false;
+  V3 cam_pos{0.0f, 0.0f, 0.0f}, cam_right{1.0f, 0.0f, 0.0f}, cam_down{0.0f, -1.0f, 0.0f},
+      cam_forward{0.0f, 0.0f, -1.0f};
   int max_bounces;
+
+  // The primary ray through continuous image point (px, py) (pixel column + offset, row +
+  // offset); the straight-down camera keeps the formula it always had.
+  V3 primary(float px, float py) const {
+    if (!general_camera) return normalize({(px - cx) * inv_focal, -(py - cy) * inv_focal, -1.0f});
+    return normalize(((px - cx) * inv_focal) * cam_right + ((py - cy) * inv_focal) * cam_down +
+                     cam_forward);
+  }
+  // Depth along the optical axis of a hit point, millimetres.
+  float depth_mm(V3 p) const {
+    if (!general_camera) return (camera_z - p.z) * 1000.0f;
+    return dot(p - cam_pos, cam_forward) * 1000.0f;
+  }
 
   void to_object(V3 o, V3 d, float* oo, float* dd) const {
     const float x = o.x - tx, y = o.y - ty;
@@ -331,6 +410,19 @@ struct Strata {
   }
 };
 
+// Depth, mask and hit id of pixel (x, y) from its pixel-centre ray.
+void label_pixel(const Scene& sc, V3 cam, int x, int y, LinearRender& out, uint64_t* rays) {
+  const V3 d = sc.primary(x + 0.5f, y + 0.5f);
+  Hit hit;
+  ++*rays;
+  if (sc.trace(cam, d, &hit)) {
+    const float depth_mm = sc.depth_mm(hit.p);
+    out.depth_mm.at(x, y) = static_cast<uint16_t>(std::clamp(std::lround(depth_mm), 0L, 65535L));
+    out.mask.at(x, y) = hit.object ? 255 : 0;
+    out.hit_id.at(x, y) = hit.object ? 1 : 0;  // one object per scene today: id 1
+  }
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -395,7 +487,18 @@ Renderer::~Renderer() = default;
 
 LinearRender Renderer::render_linear(const SceneDesc& desc, uint64_t seed,
                                      uint32_t exposure_index) const {
+  return trace_image(desc, seed, exposure_index, false);
+}
+
+LabelRender Renderer::render_labels(const SceneDesc& desc) const {
+  LinearRender lin = trace_image(desc, 0, kSceneExposure, true);
+  return {std::move(lin.depth_mm), std::move(lin.mask), std::move(lin.hit_id)};
+}
+
+LinearRender Renderer::trace_image(const SceneDesc& desc, uint64_t seed, uint32_t exposure_index,
+                                   bool labels_only) const {
   const RenderOptions& o = options_;
+  const Camera& camera = desc.camera ? *desc.camera : camera_;
   std::shared_ptr<const detail::ObjectBvh> bvh;
   Scene sc;
   if (desc.object) {
@@ -426,17 +529,27 @@ LinearRender Renderer::render_linear(const SceneDesc& desc, uint64_t seed,
   sc.light_radiance = static_cast<float>(o.light_radiance);
   sc.ambient = static_cast<float>(o.ambient_radiance);
   sc.exposure = static_cast<float>(o.exposure);
-  sc.camera_z = static_cast<float>(camera_.height_m);
-  sc.inv_focal = static_cast<float>(1.0 / camera_.focal_px);
-  sc.cx = static_cast<float>(camera_.cx);
-  sc.cy = static_cast<float>(camera_.cy);
+  sc.camera_z = static_cast<float>(camera.height_m);
+  sc.inv_focal = static_cast<float>(1.0 / camera.focal_px);
+  sc.cx = static_cast<float>(camera.cx);
+  sc.cy = static_cast<float>(camera.cy);
   sc.max_bounces = o.max_bounces;
+  if (!camera.straight_down) {
+    sc.general_camera = true;
+    const auto& r = camera.r_w2c;
+    sc.cam_pos = {static_cast<float>(camera.position[0]), static_cast<float>(camera.position[1]),
+                  static_cast<float>(camera.position[2])};
+    sc.cam_right = {static_cast<float>(r[0]), static_cast<float>(r[1]), static_cast<float>(r[2])};
+    sc.cam_down = {static_cast<float>(r[3]), static_cast<float>(r[4]), static_cast<float>(r[5])};
+    sc.cam_forward = {static_cast<float>(r[6]), static_cast<float>(r[7]), static_cast<float>(r[8])};
+  }
 
   const int w = o.width, h = o.height, spp = o.spp;
   LinearRender out;
   out.rgb = ImageF(w, h, 3);
   out.depth_mm = Image16(w, h, 1);
   out.mask = Image8(w, h, 1);
+  out.hit_id = Image16(w, h, 1);
   const Strata strata(spp);
   constexpr int kTile = 16;
   const int tiles_x = (w + kTile - 1) / kTile, tiles_y = (h + kTile - 1) / kTile;
@@ -450,9 +563,13 @@ LinearRender Renderer::render_linear(const SceneDesc& desc, uint64_t seed,
     uint64_t rays = 0;
     std::vector<int> perm(3 * static_cast<size_t>(strata.n));
     const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
-    const V3 cam = {0.0f, 0.0f, sc.camera_z};
+    const V3 cam = sc.general_camera ? sc.cam_pos : V3{0.0f, 0.0f, sc.camera_z};
     for (int y = y0; y < std::min(y0 + kTile, h); ++y) {
       for (int x = x0; x < std::min(x0 + kTile, w); ++x) {
+        if (labels_only) {
+          label_pixel(sc, cam, x, y, out, &rays);
+          continue;
+        }
         const uint64_t pixel = static_cast<uint64_t>(y) * w + x;
         // Path samples depend on (seed, exposure index, pixel, sample), not on the trial: the empty
         // table's linear image is one image per (seed, exposure index) (cached). The scene
@@ -471,19 +588,7 @@ LinearRender Renderer::render_linear(const SceneDesc& desc, uint64_t seed,
             std::swap(p[i], p[((r >> 32) * static_cast<uint64_t>(i + 1)) >> 32]);
           }
         }
-        // Depth and mask from the pixel-centre ray.
-        {
-          const V3 d = normalize(
-              {(x + 0.5f - sc.cx) * sc.inv_focal, -(y + 0.5f - sc.cy) * sc.inv_focal, -1.0f});
-          Hit hit;
-          ++rays;
-          if (sc.trace(cam, d, &hit)) {
-            const float depth_mm = (sc.camera_z - hit.p.z) * 1000.0f;
-            out.depth_mm.at(x, y) =
-                static_cast<uint16_t>(std::clamp(std::lround(depth_mm), 0L, 65535L));
-            out.mask.at(x, y) = hit.object ? 255 : 0;
-          }
-        }
+        label_pixel(sc, cam, x, y, out, &rays);  // depth, mask and hit id
         float acc[3] = {0.0f, 0.0f, 0.0f};
         for (int s = 0; s < spp; ++s) {
           // The sample's own stream: a pure function of (seed, exposure index, pixel, sample).
@@ -492,8 +597,7 @@ LinearRender Renderer::render_linear(const SceneDesc& desc, uint64_t seed,
           float u, v;
           const float j0 = uf(rng), j1 = uf(rng);
           strata.point(strat ? perm[s] : -1, j0, j1, &u, &v);
-          V3 dir =
-              normalize({(x + u - sc.cx) * sc.inv_focal, -(y + v - sc.cy) * sc.inv_focal, -1.0f});
+          V3 dir = sc.primary(x + u, y + v);
           V3 org = cam;
           std::array<float, 3> beta = {1.0f, 1.0f, 1.0f};
           float radiance[3] = {0.0f, 0.0f, 0.0f};
@@ -557,11 +661,12 @@ RenderOutput Renderer::render(const SceneDesc& desc, uint64_t seed, uint64_t tri
                               uint32_t exposure_index) const {
   const auto t0 = std::chrono::steady_clock::now();
   RenderOutput out;
-  if (desc.object) {
+  if (desc.object || (desc.camera && !desc.camera->straight_down)) {
     LinearRender lin = render_linear(desc, seed, exposure_index);
     out.rgb = apply_sensor(lin.rgb, options_, seed, trial, exposure_index);
     out.depth_mm = std::move(lin.depth_mm);
     out.mask = std::move(lin.mask);
+    out.hit_id = std::move(lin.hit_id);
     out.rays = lin.rays;
   } else {
     const std::shared_ptr<const LinearRender> empty =
@@ -569,6 +674,7 @@ RenderOutput Renderer::render(const SceneDesc& desc, uint64_t seed, uint64_t tri
     out.rgb = apply_sensor(empty->rgb, options_, seed, trial, exposure_index);
     out.depth_mm = empty->depth_mm;
     out.mask = empty->mask;
+    out.hit_id = empty->hit_id;
     out.rays = 0;  // nothing traced: the cached image of this (seed, exposure index)
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -13,9 +13,12 @@
 // are two real exposures: neither path samples nor sensor noise are shared, so |image - empty|
 // carries the noise of two independent draws away from the object (docs/rendering.md,
 // "Determinism").
+#include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/image.h"
@@ -109,30 +112,72 @@ constexpr uint64_t exposure_stream_index(uint32_t exposure_index, uint64_t pixel
   return (static_cast<uint64_t>(exposure_index) << 32) | pixel;
 }
 
-struct SceneDesc {
-  ObjectPtr object;  // nullptr = the empty table
-  Pose2D pose;
-};
-
 struct RenderOutput {
   Image8 rgb;        // 3 channels, sRGB-encoded, degraded by the sensor model
   Image16 depth_mm;  // distance along the optical axis, millimetres (pixel-centre rays)
   Image8 mask;       // 255 where the pixel-centre ray hits the object, else 0
+  // The hit id of the pixel-centre ray: 0 = the table (or nothing), k = the scene's object k - 1
+  // (today a scene holds one object, so 0 or 1). The dataset's visible masks come from it.
+  Image16 hit_id;
   double seconds = 0.0;
   uint64_t rays = 0;  // rays traced (primary, shadow, bounce); 0 for a cached empty table
 };
 
 // The pinhole camera of a set of options: projections both ways. Pixel (col, row) has its centre at
 // continuous image coordinates (col + 0.5, row + 0.5).
+//
+// Pose (docs/rendering.md, "Camera"): the options' camera hangs height_m above the world origin
+// and looks straight down (world +x image right, world +y image up). looking_at_table() gives a
+// camera turned by a yaw about the vertical and tilted away from it, still looking at the table
+// origin from height_m away (datasets only). Frames as OpenCV and BOP: camera x = image right,
+// y = image down, z = the optical axis; a world point p has camera coordinates R_w2c p + t_w2c.
 struct Camera {
   double height_m = 1.0, focal_px = 1000.0, cx = 160.0, cy = 120.0;
   int width = 320, height = 240;
+  // The straight-down camera keeps its own (exactly the old) formulas in project, pixel_to_table
+  // and the renderer, so default images stay byte-identical; any other pose uses the general ones.
+  bool straight_down = true;
+  double tilt_deg = 0.0, yaw_deg = 0.0;
+  std::array<double, 9> r_w2c = {1, 0, 0, 0, -1, 0, 0, 0, -1};  // row-major; rows = camera axes
+  std::array<double, 3> position = {0, 0, 1};                   // camera centre, world (m)
+
   explicit Camera(const RenderOptions& o);
+  // The options' camera turned by yaw_deg (counterclockwise seen from above: the image content
+  // turns clockwise) and tilted by tilt_deg away from straight down, towards the image's lower
+  // edge, about the horizontal axis through the table origin: it stays height_m from the origin,
+  // looks at it, and its image x axis stays horizontal (no roll). tilt = yaw = 0 is Camera(o).
+  static Camera looking_at_table(const RenderOptions& o, double tilt_deg, double yaw_deg);
+
   // Continuous image coordinates (u right, v down) of a world point.
   void project(double x, double y, double z, double* u, double* v) const;
+  // Camera coordinates (m) of a world point: z is the depth along the optical axis.
+  void to_camera(double x, double y, double z, double cam[3]) const;
+  // t_w2c = -R_w2c * position (m).
+  std::array<double, 3> t_w2c() const;
   // The table point (z = 0) seen at the centre of pixel (col, row); fractional indices allowed (an
-  // image centroid given as mean column / row index maps to the table point under it).
+  // image centroid given as mean column / row index maps to the table point under it). A pixel
+  // whose ray misses the table (none within the supported tilt) gives the point at infinity's
+  // direction clamped far away.
   void pixel_to_table(double col, double row, double* x, double* y) const;
+};
+
+struct SceneDesc {
+  SceneDesc() = default;
+  SceneDesc(ObjectPtr object_in, Pose2D pose_in, std::optional<Camera> camera_in = std::nullopt)
+      : object(std::move(object_in)), pose(pose_in), camera(std::move(camera_in)) {}
+  ObjectPtr object;  // nullptr = the empty table
+  Pose2D pose;
+  // The camera of this image; empty = the options' camera (Renderer::camera()). An image with
+  // another camera is never taken from or put into the empty-table cache.
+  std::optional<Camera> camera;
+};
+
+// The renderer's labels alone, from one pixel-centre ray per pixel (no path tracing): what the
+// dataset's full (unoccluded) masks are rendered with, one instance at a time.
+struct LabelRender {
+  Image16 depth_mm;
+  Image8 mask;
+  Image16 hit_id;
 };
 
 // The linear image before the sensor (3 channels, scene radiance times exposure; 1.0 = full scale).
@@ -140,6 +185,7 @@ struct LinearRender {
   ImageF rgb;
   Image16 depth_mm;
   Image8 mask;
+  Image16 hit_id;
   uint64_t rays = 0;
 };
 
@@ -167,11 +213,17 @@ class Renderer {
   // The path-traced linear image before the sensor model (never cached).
   LinearRender render_linear(const SceneDesc& scene, uint64_t seed,
                              uint32_t exposure_index = kSceneExposure) const;
+  // Depth, mask and hit id of the pixel-centre rays only (exactly those of render()), without
+  // the path tracer: about one ray per pixel.
+  LabelRender render_labels(const SceneDesc& scene) const;
 
   const RenderOptions& options() const { return options_; }
   const Camera& camera() const { return camera_; }
 
  private:
+  // render_linear, or only the pixel-centre labels (render_labels).
+  LinearRender trace_image(const SceneDesc& scene, uint64_t seed, uint32_t exposure_index,
+                           bool labels_only) const;
   struct Impl;
   RenderOptions options_;
   Camera camera_;

@@ -7,3 +7,4 @@ graspcue_add_test(test_render_cli SOURCES test_render_cli.cpp
                   LIBS graspcue_core nlohmann_json::nlohmann_json LABELS cli)
 add_dependencies(test_render_cli graspcue)
 graspcue_add_test(test_render_options SOURCES test_render_options.cpp LIBS graspcue_render LABELS unit)
+graspcue_add_test(test_render_camera_pose SOURCES test_render_camera_pose.cpp LIBS graspcue_render LABELS unit)
