@@ -29,6 +29,7 @@ enum class Purpose : uint64_t {
   kFeaturePrimitive = 11,  // the pixel a new primitive feature is sampled at
   kFeatureExpand = 12,     // the primitive an expansion adds to a feature
   kTestOutlier = 13,       // which test scenes are turned after the image, and by how much
+  kDatasetCamera = 14,     // a dataset image's camera tilt and yaw
   kTest = 1000,            // unit tests
 };
 

@@ -36,7 +36,8 @@ void check_choice(const std::string& origin, const FieldInfo& f, const std::stri
 
 bool ExperimentConfig::IsValid(std::string* error) const {
   if (!check_ranges(*this, "", error) || !render.IsValid(error) || !grasp.IsValid(error) ||
-      !servo.IsValid(error) || !vision.IsValid(error) || !learning.IsValid(error)) {
+      !servo.IsValid(error) || !vision.IsValid(error) || !learning.IsValid(error) ||
+      !dataset.IsValid(error)) {
     return false;
   }
   auto fail = [&](const std::string& what) {

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <ctime>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -68,10 +69,11 @@ void make_context(const DatasetRequest& request, Context& ctx,
 // The locked folder made ready: the image folders, no stale temporaries, this configuration's
 // identity; a fresh (non-resumed) run starts over, so earlier records of this configuration are
 // dropped.
-void prepare_state(const fs::path& out, const std::string& identity, bool resume) {
+void prepare_state(const fs::path& out, const ExperimentConfig& config, const std::string& identity,
+                   bool resume) {
   const fs::path state = out / kStateDir;
   check_identity(out, identity);
-  for (const char* sub : {"images", "depth", "masks"}) make_dirs(out / sub);
+  for (const std::string& sub : image_folders(config.dataset)) make_dirs(out / sub);
   remove_stale_temporaries(out);
   write_file_atomic(state / "config.sha256", identity + "\n");
   if (!resume) {
@@ -80,8 +82,71 @@ void prepare_state(const fs::path& out, const std::string& identity, bool resume
   }
 }
 
-// labels.csv and coco.json from the records, in scene order, with their hashes added to `files`
-// (which collects every file of the dataset); fills the summary's counts.
+// A JSON object keyed by image id (as text, in image order: BOP's scene files), one entry per
+// line.
+std::string keyed_by_image(const std::vector<std::pair<int, json>>& entries) {
+  std::string text = "{";
+  for (size_t i = 0; i < entries.size(); ++i) {
+    text += (i ? ",\n  " : "\n  ") + json(std::to_string(entries[i].first)).dump() + ": " +
+            entries[i].second.dump();
+  }
+  return text + (entries.empty() ? "}\n" : "\n}\n");
+}
+
+void put(const fs::path& out, const std::string& rel, const std::string& text, json& files) {
+  write_file_atomic(out / rel, text);
+  files[rel] = sha256_hex(text);
+}
+
+// The BOP files assembled at the end (docs/datasets.md, "BOP"): the scene's scene_camera.json,
+// scene_gt.json and scene_gt_info.json from the records, camera.json, and the models.
+void write_bop(const fs::path& out, const Context& ctx, const std::vector<ImageRecord>& records,
+               json& files) {
+  std::vector<std::pair<int, json>> cameras, gts, infos;
+  for (size_t i = 0; i < records.size(); ++i) {
+    const json& meta = records[i].meta;
+    const int id = static_cast<int>(i);
+    cameras.emplace_back(id, json{{"cam_K", meta["camera"]["cam_K"]},
+                                  {"cam_R_w2c", meta["camera"]["cam_R_w2c"]},
+                                  {"cam_t_w2c", meta["camera"]["cam_t_w2c"]},
+                                  {"depth_scale", 1.0}});
+    gts.emplace_back(id, meta["bop_gt"]);
+    infos.emplace_back(id, meta["bop_gt_info"]);
+  }
+  const std::string scene = kBopScene;
+  put(out, scene + "/scene_camera.json", keyed_by_image(cameras), files);
+  put(out, scene + "/scene_gt.json", keyed_by_image(gts), files);
+  put(out, scene + "/scene_gt_info.json", keyed_by_image(infos), files);
+
+  const render::Camera& cam = ctx.renderer->camera();
+  json camera;  // the straight-down camera's intrinsics (per-image ones in scene_camera.json)
+  camera["cx"] = cam.cx;
+  camera["cy"] = cam.cy;
+  camera["depth_scale"] = 1.0;
+  camera["fx"] = cam.focal_px;
+  camera["fy"] = cam.focal_px;
+  camera["height"] = cam.height;
+  camera["width"] = cam.width;
+  put(out, "bop/camera.json", camera.dump(2) + "\n", files);
+
+  // One model per object id (the first configured object of each).
+  std::vector<std::pair<int, json>> infos_by_id;
+  for (size_t k = 0; k < ctx.objects.size(); ++k) {
+    const int id = ctx.category_ids[k];
+    if (std::any_of(infos_by_id.begin(), infos_by_id.end(),
+                    [&](const auto& e) { return e.first == id; })) {
+      continue;
+    }
+    char name[32];
+    std::snprintf(name, sizeof name, "obj_%06d.ply", id);
+    put(out, std::string("bop/models/") + name, bop_model_ply(*ctx.objects[k]), files);
+    infos_by_id.emplace_back(id, bop_model_info(*ctx.objects[k]));
+  }
+  put(out, "bop/models/models_info.json", keyed_by_image(infos_by_id), files);
+}
+
+// labels.csv and coco.json (when configured) from the records, in scene order, with their hashes
+// added to `files` (which collects every file of the dataset); fills the summary's counts.
 void write_labels_and_coco(const fs::path& out, const ExperimentConfig& config,
                            const std::vector<ImageRecord>& records,
                            const std::vector<std::string>& category_names, json& files,
@@ -99,10 +164,13 @@ void write_labels_and_coco(const fs::path& out, const ExperimentConfig& config,
     im["height"] = config.render.height;
     im["depth_file"] = "depth/" + dataset_image_stem(i) + ".png";
     im["mask_file"] = "masks/" + dataset_image_stem(i) + ".png";
+    im["instance_file"] = "instances/" + dataset_image_stem(i) + ".png";
+    for (const auto& [key, value] : r.meta["camera"].items()) im[key] = value;
     images.push_back(std::move(im));
-    if (!r.annotation.empty()) {
-      annotations.push_back(json::parse(r.annotation));
-      ++summary.annotations;
+    for (const json& a : r.meta["annotations"]) {
+      json an = a;
+      an["id"] = ++summary.annotations;  // COCOeval uses 0 as "unmatched": ids start at 1
+      annotations.push_back(std::move(an));
     }
     for (const auto& [rel, sha] : r.files) files[rel] = sha;
     if (r.resumed) {
@@ -114,6 +182,9 @@ void write_labels_and_coco(const fs::path& out, const ExperimentConfig& config,
     summary.render_seconds += r.render_seconds;
     summary.grasp_seconds += r.grasp_seconds;
   }
+  write_file_atomic(out / "labels.csv", labels);
+  files["labels.csv"] = sha256_hex(labels);
+  if (!config.dataset.wants("coco")) return;
   for (size_t c = 0; c < category_names.size(); ++c) {
     categories.push_back({{"id", static_cast<int>(c) + 1},
                           {"name", category_names[c]},
@@ -129,9 +200,7 @@ void write_labels_and_coco(const fs::path& out, const ExperimentConfig& config,
   coco["annotations"] = std::move(annotations);
   coco["categories"] = std::move(categories);
   const std::string coco_text = coco.dump() + "\n";
-  write_file_atomic(out / "labels.csv", labels);
   write_file_atomic(out / "coco.json", coco_text);
-  files["labels.csv"] = sha256_hex(labels);
   files["coco.json"] = sha256_hex(coco_text);
 }
 
@@ -150,13 +219,26 @@ void write_manifest(const DatasetRequest& request, const Context& ctx,
   m["images"] = summary.images;
   m["annotations"] = summary.annotations;
   m["fingers"] = ctx.finger_counts;
+  m["formats"] = config.dataset.format;
   m["rgb"] = {{"folder", "images"}, {"format", "PNG, 8-bit sRGB, 3 channels (RGB)"}};
   m["depth"] = {{"folder", "depth"},
                 {"format", "PNG, 16-bit unsigned, 1 channel"},
                 {"units", "mm"},
                 {"scale_m_per_unit", 0.001},
                 {"meaning", "distance from the camera along the optical axis, pixel-centre ray"}};
-  m["masks"] = {{"folder", "masks"}, {"format", "PNG, 8-bit, 1 channel, 255 on the object"}};
+  m["masks"] = {{"folder", "masks"},
+                {"format",
+                 "PNG, 8-bit, 1 channel, 255 on an object (the union of the visible "
+                 "masks)"}};
+  m["instances"] = {{"folder", "instances"},
+                    {"format", "PNG, 16-bit unsigned, 1 channel: 0 = table, k = instance k - 1"}};
+  if (config.dataset.wants("bop")) {
+    m["bop"] = {{"root", "bop"},
+                {"scene", kBopScene},
+                {"depth_scale", 1.0},
+                {"models", "bop/models"},
+                {"units", "mm"}};
+  }
   m["files"] = std::move(files);
   m["created_utc"] = utc_now();
   m["out"] = fs::absolute(request.out).string();
@@ -181,7 +263,7 @@ DatasetSummary write_dataset(const DatasetRequest& request) {
   prepare_out_dir(out);
   make_dirs(out / kStateDir / "done");
   const FolderLock lock = lock_dataset(out / kStateDir / "lock");
-  prepare_state(out, ctx.identity, request.resume);
+  prepare_state(out, config, ctx.identity, request.resume);
 
   const int n = static_cast<int>(scenes.size());
   std::vector<ImageRecord> records(static_cast<size_t>(n));
@@ -201,6 +283,7 @@ DatasetSummary write_dataset(const DatasetRequest& request) {
   summary.jobs = jobs;
   json files = json::object();
   write_labels_and_coco(out, config, records, category_names, files, summary);
+  if (config.dataset.wants("bop")) write_bop(out, ctx, records, files);
   summary.seconds = seconds_since(t_start);
   write_manifest(request, ctx, summary, std::move(files));
   return summary;

@@ -13,18 +13,23 @@
 // record parses and whose files still hash to the recorded values, and redoes the rest.
 // labels.csv, coco.json and manifest.json are assembled from the records at the end, in scene
 // order, so the result does not depend on --jobs, on interruptions or on the order of work.
+#include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "app/lib/experiment_config.h"
 #include "core/image.h"
+#include "render/renderer.h"
 
 namespace graspcue::app {
 
 // Version of the dataset layout (manifest.json "schema"); bump on any incompatible change.
-inline constexpr int kDatasetSchema = 1;
+// 2: instances (instance-id masks, one labels.csv row and COCO annotation per instance), BOP.
+inline constexpr int kDatasetSchema = 2;
 
 struct DatasetRequest {
   ExperimentConfig config;
@@ -66,6 +71,34 @@ bool mask_bbox(const Image8& mask, int bbox[4], int64_t* area);
 
 // Column names of labels.csv, in order.
 const std::vector<std::string>& dataset_label_columns();
+
+// ---- BOP (docs/datasets.md, "BOP") -------------------------------------------------------------
+
+// The BOP model frame of an object: its own frame shifted to the centre of the mesh's bounding
+// box (BOP: z up, origin at the box centre), so the origin sits at half the object's height.
+// Returns that centre in the object frame (metres).
+Eigen::Vector3d bop_model_origin(const ObjectModel& object);
+
+// The pose of the model in the camera: p_cam = r p_model + t_mm (BOP cam_R_m2c row-major, and
+// cam_t_m2c in millimetres) for the object resting on the table at `pose`.
+struct BopPose {
+  std::array<double, 9> r{};
+  std::array<double, 3> t_mm{};
+};
+BopPose bop_model_to_camera(const render::Camera& camera, const ObjectModel& object,
+                            const Pose2D& pose);
+
+// The object as an ASCII PLY in millimetres in the BOP model frame, with normals (each triangle
+// with its own vertices and its face normal).
+std::string bop_model_ply(const ObjectModel& object);
+
+// The models_info.json entry: diameter (largest vertex distance), min_x/y/z, size_x/y/z (mm),
+// symmetries_discrete (4 x 4 row-major, mm) and symmetries_continuous ({axis, offset}) where
+// known (the convex built-ins; none for meshes and extruded polygons).
+nlohmann::json bop_model_info(const ObjectModel& object);
+
+// The intrinsic matrix K, row-major (pixels; BOP cam_K).
+std::array<double, 9> camera_matrix(const render::Camera& camera);
 
 // File stem of image i: six digits, zero-padded ("000042"); wider past 999999.
 std::string dataset_image_stem(int index);

@@ -86,16 +86,16 @@ void check_identity(const fs::path& out, const std::string& identity) {
 // Temporary files of write_file_atomic (".NAME.tmp.XXXXXX") that a killed run left behind; safe to
 // remove while we hold the lock.
 void remove_stale_temporaries(const fs::path& out) {
-  for (const fs::path& dir : {out, out / "images", out / "depth", out / "masks", out / kStateDir,
-                              out / kStateDir / "done"}) {
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator(dir, ec)) {
-      const std::string name = e.path().filename().string();
-      if (name.size() > 12 && name[0] == '.' && name.find(".tmp.") == name.size() - 11) {
-        fs::remove(e.path(), ec);
-      }
+  std::error_code ec;
+  std::vector<fs::path> stale;
+  for (auto it = fs::recursive_directory_iterator(out, ec); !ec && it != fs::end(it);
+       it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() > 12 && name[0] == '.' && name.find(".tmp.") == name.size() - 11) {
+      stale.push_back(it->path());
     }
   }
+  for (const fs::path& p : stale) fs::remove(p, ec);
 }
 
 std::optional<ImageRecord> load_record(const fs::path& out, int index,
@@ -106,8 +106,15 @@ std::optional<ImageRecord> load_record(const fs::path& out, int index,
   if (!j.is_object() || j.value("schema", 0) != kDatasetSchema ||
       j.value("image_id", -1) != index || j.value("config_identity_sha256", "") != identity ||
       !j.contains("label_row") || !j["label_row"].is_string() || !j.contains("files") ||
-      !j["files"].is_object() || !j.contains("annotation") ||
-      !(j["annotation"].is_null() || j["annotation"].is_object())) {
+      !j["files"].is_object() || j["files"].empty() || !j.contains("meta") ||
+      !j["meta"].is_object()) {
+    return std::nullopt;
+  }
+  const json& meta = j["meta"];
+  if (!meta.contains("camera") || !meta["camera"].is_object() || !meta.contains("annotations") ||
+      !meta["annotations"].is_array() || meta.contains("bop_gt") != meta.contains("bop_gt_info") ||
+      (meta.contains("bop_gt") &&
+       (!meta["bop_gt"].is_array() || !meta["bop_gt_info"].is_array()))) {
     return std::nullopt;
   }
   ImageRecord r;
@@ -117,9 +124,8 @@ std::optional<ImageRecord> load_record(const fs::path& out, int index,
     if (!bytes || sha256_hex(*bytes) != sha.get<std::string>()) return std::nullopt;
     r.files.emplace_back(rel, sha.get<std::string>());
   }
-  if (r.files.size() != 3) return std::nullopt;
   r.label_row = j["label_row"].get<std::string>();
-  r.annotation = j["annotation"].is_null() ? std::string() : j["annotation"].dump();
+  r.meta = meta;
   r.done = true;
   r.resumed = true;
   return r;
@@ -132,7 +138,7 @@ void write_record(const fs::path& out, int index, const std::string& identity,
   r["image_id"] = index;
   r["config_identity_sha256"] = identity;
   r["label_row"] = rec.label_row;
-  r["annotation"] = rec.annotation.empty() ? json() : json::parse(rec.annotation);
+  r["meta"] = rec.meta;
   json files = json::object();
   for (const auto& [rel, sha] : rec.files) files[rel] = sha;
   r["files"] = files;

@@ -7,6 +7,7 @@
 
 #include "app/lib/dataset_parts.h"
 #include "core/atomic_file.h"
+#include "core/rng.h"
 #include "core/sha256.h"
 #include "physics/grasp.h"
 
@@ -74,51 +75,83 @@ size_t best_of(const std::vector<Done>& grasps) {
   return best;
 }
 
-// The image triple, each file atomically.
-void write_triple(const fs::path& out, const std::string& stem, const trial::Observation& obs,
-                  ImageRecord& rec) {
-  const std::pair<std::string, std::string> outputs[3] = {
-      {"images/" + stem + ".png", encode_png(obs.rgb)},
-      {"depth/" + stem + ".png", encode_png(obs.depth_mm)},
-      {"masks/" + stem + ".png", encode_png(obs.mask)}};
-  for (const auto& [rel, bytes] : outputs) {
-    write_file_atomic(out / rel, bytes);
-    rec.files.emplace_back(rel, sha256_hex(bytes));
-  }
+// One object instance of an image (docs/datasets.md, "Conventions"): today every scene holds
+// one, the scene's object; a scene with several objects adds instances and nothing else.
+struct Instance {
+  int index = 0;         // within the image; the instance-id mask holds index + 1
+  int object_index = 0;  // into Context::objects
+  int obj_id = 1;        // COCO category id = BOP obj_id
+  Pose2D pose;
+  Image8 full;   // 255 where the instance alone would be seen (rendered alone)
+  Image8 visib;  // 255 where it is seen in the image (the hit id of the scene render)
+};
+
+// 255 where `ids` holds `id`.
+Image8 mask_of_id(const Image16& ids, uint16_t id) {
+  Image8 m(ids.width, ids.height, 1);
+  for (size_t i = 0; i < ids.data.size(); ++i) m.data[i] = ids.data[i] == id ? 255 : 0;
+  return m;
 }
 
-// COCO annotation as JSON text.
-std::string coco_annotation(const Scene& scene, int category, const int bbox[4], int64_t area,
-                            const Image8& mask) {
+// Written atomically, its hash recorded.
+void put_file(const fs::path& out, const std::string& rel, const std::string& bytes,
+              ImageRecord& rec) {
+  write_file_atomic(out / rel, bytes);
+  rec.files.emplace_back(rel, sha256_hex(bytes));
+}
+
+// COCO annotation as JSON (its "id" is given at assembly).
+json coco_annotation(const Scene& scene, const Instance& in, const int bbox[4], int64_t area) {
   json a;
-  a["id"] = scene.index + 1;  // COCOeval uses 0 as "unmatched": annotation ids start at 1
   a["image_id"] = scene.index;
-  a["category_id"] = category;
+  a["category_id"] = in.obj_id;
   a["bbox"] = {bbox[0], bbox[1], bbox[2], bbox[3]};
   a["area"] = area;
   a["iscrowd"] = 0;
-  a["segmentation"] = {{"size", {mask.height, mask.width}}, {"counts", mask_to_rle_counts(mask)}};
-  return a.dump();
+  a["segmentation"] = {{"size", {in.visib.height, in.visib.width}},
+                       {"counts", mask_to_rle_counts(in.visib)}};
+  a["instance"] = in.index;
+  return a;
+}
+
+json bbox_json(const Image8& mask) {
+  int b[4] = {-1, -1, -1, -1};  // BOP's box of an empty mask
+  int64_t n = 0;
+  mask_bbox(mask, b, &n);
+  return {b[0], b[1], b[2], b[3]};
+}
+
+// As a JSON array, without negative zeros (x + 0.0 is +0 for x = -0).
+json array_of(const std::array<double, 9>& a) {
+  json out = json::array();
+  for (double x : a) out.push_back(x + 0.0);
+  return out;
 }
 
 std::string mu0_text(const physics::GraspResult& r) {
   return r.mu0 ? num(*r.mu0, 6) : std::string();
 }
 
-// The labels.csv row (dataset_label_columns()): the reported grasp, then each finger count's.
+// The labels.csv row (dataset_label_columns()) of one instance: the reported grasp, then each
+// finger count's, then the instance and the camera.
 std::string label_row(const ExperimentConfig& config, const Scene& scene, const std::string& stem,
-                      int category, const trial::Observation& obs, const std::vector<Done>& grasps,
-                      size_t best, bool visible, const int bbox[4], int64_t area) {
+                      const Instance& in, const trial::Observation& obs,
+                      const std::vector<Done>& grasps, size_t best, const render::Camera& cam) {
+  int bbox[4] = {0, 0, 0, 0};
+  int64_t area = 0, full_area = 0;
+  const bool visible = mask_bbox(in.visib, bbox, &area);
+  int full_bbox[4];
+  mask_bbox(in.full, full_bbox, &full_area);
   const physics::GraspResult& primary = grasps[best].result;
   std::vector<std::string> f = {
       std::to_string(scene.index),
       stem + ".png",
       std::to_string(scene.fold),
       csv_field(scene.object),
-      std::to_string(category),
-      num(scene.pose.x, 6),
-      num(scene.pose.y, 6),
-      num(scene.pose.yaw_deg, 4),
+      std::to_string(in.obj_id),
+      num(in.pose.x, 6),
+      num(in.pose.y, 6),
+      num(in.pose.yaw_deg, 4),
       std::to_string(grasps[best].fingers),
       num(primary.initial_orientation_deg, 4),
       num(primary.final_orientation_deg, 4),
@@ -151,10 +184,42 @@ std::string label_row(const ExperimentConfig& config, const Scene& scene, const 
       f.push_back(d->result.stable ? "1" : "0");
     }
   }
+  f.push_back(std::to_string(in.index));
+  f.push_back(std::to_string(full_area));
+  f.push_back(full_area > 0 ? num(static_cast<double>(area) / full_area, 6) : "0.000000");
+  f.push_back(num(cam.tilt_deg, 4));
+  f.push_back(num(cam.yaw_deg, 4));
+  for (double p : cam.position) f.push_back(num(p, 6));
+  f.push_back(num(cam.focal_px, 4));
+  f.push_back(num(cam.focal_px, 4));
+  f.push_back(num(cam.cx, 4));
+  f.push_back(num(cam.cy, 4));
   return join_row(f);
 }
 
 }  // namespace
+
+std::optional<render::Camera> dataset_camera(const ExperimentConfig& config, int index) {
+  const DatasetOptions& d = config.dataset;
+  if (!d.varies_camera()) return std::nullopt;
+  Rng rng(static_cast<uint64_t>(config.seed), static_cast<uint64_t>(index),
+          Purpose::kDatasetCamera);
+  const double tilt = rng.uniform(d.camera_tilt_min_deg, d.camera_tilt_max_deg);
+  const double yaw = rng.uniform(d.camera_yaw_min_deg, d.camera_yaw_max_deg);
+  return render::Camera::looking_at_table(config.render, tilt, yaw);
+}
+
+std::vector<std::string> image_folders(const DatasetOptions& options) {
+  std::vector<std::string> dirs;
+  if (options.wants("coco")) dirs = {"images", "depth", "masks", "instances"};
+  if (options.wants("bop")) {
+    for (const char* sub : {"rgb", "depth", "mask", "mask_visib"}) {
+      dirs.push_back(std::string(kBopScene) + "/" + sub);
+    }
+    dirs.emplace_back("bop/models");
+  }
+  return dirs;
+}
 
 ImageRecord make_image(const Context& ctx, const Scene& scene) {
   const DatasetRequest& req = *ctx.request;
@@ -163,12 +228,28 @@ ImageRecord make_image(const Context& ctx, const Scene& scene) {
   const ObjectPtr& object = ctx.objects[scene.object_index];
   ImageRecord rec;
 
-  // The trial's observe stage (keeping the renderer's labels) and a native trial per finger
-  // count.
+  // The image's camera, the trial's observe stage (keeping the renderer's labels) and a native
+  // trial per finger count.
   auto t0 = std::chrono::steady_clock::now();
+  const std::optional<render::Camera> camera = dataset_camera(config, scene.index);
+  const render::Camera& cam = camera ? *camera : ctx.renderer->camera();
   const trial::TrialScene ts{seed, scene.index, object, scene.pose,
                              ctx.surfaces[scene.object_index]};
-  trial::Observation obs = trial::observe(*ctx.renderer, ts, config.servo, true);
+  trial::Observation obs = trial::observe(*ctx.renderer, ts, config.servo, true, camera);
+
+  // The instances: the visible mask from the scene's hit ids, the full mask from the instance
+  // rendered alone (the same with one object, but right for several).
+  std::vector<Instance> instances(1);
+  instances[0].index = 0;
+  instances[0].object_index = scene.object_index;
+  instances[0].obj_id = ctx.category_ids[scene.object_index];
+  instances[0].pose = scene.pose;
+  for (Instance& in : instances) {
+    in.visib = mask_of_id(obs.hit_id, static_cast<uint16_t>(in.index + 1));
+    const render::LabelRender alone =
+        ctx.renderer->render_labels({ctx.objects[in.object_index], in.pose, camera});
+    in.full = alone.mask;
+  }
   rec.render_seconds = seconds_since(t0);
 
   t0 = std::chrono::steady_clock::now();
@@ -180,17 +261,66 @@ ImageRecord make_image(const Context& ctx, const Scene& scene) {
   rec.grasps = static_cast<int>(grasps.size());
   const size_t best = best_of(grasps);
 
+  // Files of the configured formats, each atomically. The union of the visible masks is the
+  // renderer's object mask (masks/), the hit ids the instance-id mask (instances/).
   const std::string stem = dataset_image_stem(scene.index);
-  write_triple(req.out, stem, obs, rec);
+  const std::string rgb_png = encode_png(obs.rgb), depth_png = encode_png(obs.depth_mm);
+  const DatasetOptions& formats = config.dataset;
+  if (formats.wants("coco")) {
+    put_file(req.out, "images/" + stem + ".png", rgb_png, rec);
+    put_file(req.out, "depth/" + stem + ".png", depth_png, rec);
+    put_file(req.out, "masks/" + stem + ".png", encode_png(obs.mask), rec);
+    put_file(req.out, "instances/" + stem + ".png", encode_png(obs.hit_id), rec);
+  }
+  json camera_meta;
+  camera_meta["cam_K"] = array_of(camera_matrix(cam));
+  camera_meta["cam_R_w2c"] = array_of(cam.r_w2c);
+  const std::array<double, 3> t = cam.t_w2c();
+  camera_meta["cam_t_w2c"] = {1000.0 * t[0] + 0.0, 1000.0 * t[1] + 0.0, 1000.0 * t[2] + 0.0};
+  camera_meta["camera_tilt_deg"] = cam.tilt_deg;
+  camera_meta["camera_yaw_deg"] = cam.yaw_deg;
+  rec.meta["camera"] = camera_meta;
+  if (formats.wants("bop")) {
+    const std::string scene_dir = kBopScene;
+    put_file(req.out, scene_dir + "/rgb/" + stem + ".png", rgb_png, rec);
+    put_file(req.out, scene_dir + "/depth/" + stem + ".png", depth_png, rec);
+    json gt = json::array(), gt_info = json::array();
+    for (const Instance& in : instances) {
+      const std::string name = stem + "_" + dataset_image_stem(in.index) + ".png";
+      put_file(req.out, scene_dir + "/mask/" + name, encode_png(in.full), rec);
+      put_file(req.out, scene_dir + "/mask_visib/" + name, encode_png(in.visib), rec);
+      const BopPose pose = bop_model_to_camera(cam, *ctx.objects[in.object_index], in.pose);
+      gt.push_back({{"cam_R_m2c", array_of(pose.r)},
+                    {"cam_t_m2c", {pose.t_mm[0] + 0.0, pose.t_mm[1] + 0.0, pose.t_mm[2] + 0.0}},
+                    {"obj_id", in.obj_id}});
+      int64_t all = 0, valid = 0, visib = 0;
+      for (size_t i = 0; i < in.full.data.size(); ++i) {
+        if (in.full.data[i] == 0) continue;
+        ++all;
+        if (obs.depth_mm.data[i] > 0) ++valid;
+      }
+      for (uint8_t v : in.visib.data) visib += v != 0;
+      gt_info.push_back({{"bbox_obj", bbox_json(in.full)},
+                         {"bbox_visib", bbox_json(in.visib)},
+                         {"px_count_all", all},
+                         {"px_count_valid", valid},
+                         {"px_count_visib", visib},
+                         {"visib_fract", all > 0 ? static_cast<double>(visib) / all : 0.0}});
+    }
+    rec.meta["bop_gt"] = std::move(gt);
+    rec.meta["bop_gt_info"] = std::move(gt_info);
+  }
 
-  // COCO annotation (none when the object is out of view).
-  int bbox[4] = {0, 0, 0, 0};
-  int64_t area = 0;
-  const bool visible = mask_bbox(obs.mask, bbox, &area);
-  const int category = ctx.category_ids[scene.object_index];
-  if (visible) rec.annotation = coco_annotation(scene, category, bbox, area, obs.mask);
-
-  rec.label_row = label_row(config, scene, stem, category, obs, grasps, best, visible, bbox, area);
+  // COCO annotations (visible masks; none for an instance out of view) and the label rows.
+  rec.meta["annotations"] = json::array();
+  for (const Instance& in : instances) {
+    int bbox[4] = {0, 0, 0, 0};
+    int64_t area = 0;
+    if (mask_bbox(in.visib, bbox, &area)) {
+      rec.meta["annotations"].push_back(coco_annotation(scene, in, bbox, area));
+    }
+    rec.label_row += label_row(config, scene, stem, in, obs, grasps, best, cam);
+  }
   write_record(req.out, scene.index, ctx.identity, rec);
   rec.done = true;
   return rec;
@@ -275,7 +405,19 @@ const std::vector<std::string>& dataset_label_columns() {
                                                    "g3_theta_H_deg",
                                                    "g3_mu0",
                                                    "g3_probes",
-                                                   "g3_stable"};
+                                                   "g3_stable",
+                                                   "instance",
+                                                   "full_mask_pixels",
+                                                   "visib_fract",
+                                                   "camera_tilt_deg",
+                                                   "camera_yaw_deg",
+                                                   "camera_x_m",
+                                                   "camera_y_m",
+                                                   "camera_z_m",
+                                                   "fx_px",
+                                                   "fy_px",
+                                                   "cx_px",
+                                                   "cy_px"};
   return columns;
 }
 

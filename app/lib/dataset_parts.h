@@ -5,6 +5,7 @@
 #include <chrono>
 #include <filesystem>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <utility>
@@ -21,12 +22,19 @@ namespace graspcue::app::dataset_parts {
 inline constexpr const char* kStateDir = ".graspcue";
 inline constexpr const char* kKind = "graspcue-dataset";
 
-// What one image contributed: its labels.csv row, COCO annotation and files.
+inline constexpr const char* kBopScene = "bop/train_pbr/000000";
+
+// What one image contributed: its labels.csv rows, its entries of coco.json and the BOP scene
+// files, and its files.
 struct ImageRecord {
   bool done = false;
   bool resumed = false;
-  std::string label_row;
-  std::string annotation;  // COCO annotation as JSON text; empty when the object is out of view
+  std::string label_row;  // one row per instance, each ending in "\n"
+  // {"camera": {cam_K, cam_R_w2c, cam_t_w2c (mm), camera_tilt_deg, camera_yaw_deg},
+  //  "annotations": [COCO annotation without "id", one per instance in view],
+  //  "bop_gt": [scene_gt.json entries], "bop_gt_info": [scene_gt_info.json entries]}
+  // (the bop_* only when dataset.format has "bop"). Annotation ids are given at assembly.
+  nlohmann::json meta = nlohmann::json::object();
   std::vector<std::pair<std::string, std::string>> files;  // relative path, sha256
   int grasps = 0;
   double render_seconds = 0, grasp_seconds = 0;
@@ -39,8 +47,9 @@ struct Context {
   std::unique_ptr<render::Renderer> renderer;
   std::vector<ObjectPtr> objects;                                       // by scene.object_index
   std::vector<std::shared_ptr<const physics::ObjectSurface>> surfaces;  // by scene.object_index
-  std::vector<int> category_ids;                                        // by scene.object_index
-  std::vector<int> finger_counts;                                       // 2, 3 or both
+  // COCO category id = BOP obj_id, 1-based per distinct configured object, by scene.object_index
+  std::vector<int> category_ids;
+  std::vector<int> finger_counts;  // 2, 3 or both
   trial::TrialSetup setup;
 };
 
@@ -74,5 +83,12 @@ void write_record(const std::filesystem::path& out, int index, const std::string
 // ---- One image (dataset_image.cpp) ------------------------------------------------------------
 
 ImageRecord make_image(const Context& ctx, const Scene& scene);
+
+// The camera of image `index`: empty (the straight-down camera) unless dataset.camera_* vary it;
+// then tilt and yaw are drawn uniformly from Rng(seed, index, kDatasetCamera) in that order.
+std::optional<render::Camera> dataset_camera(const ExperimentConfig& config, int index);
+
+// Folders of the image files of the configured formats, relative to DIR.
+std::vector<std::string> image_folders(const DatasetOptions& options);
 
 }  // namespace graspcue::app::dataset_parts

@@ -185,6 +185,19 @@ class UnitRunner {
 RunSummary run_experiment(const ExperimentConfig& config, const std::string& config_toml,
                           const RunOptions& options) {
   const auto t0 = Clock::now();
+  // The experiment's camera looks straight down (the paper's set-up, CONTRACT.md): a dataset's
+  // camera variety would silently not apply, so it is refused.
+  for (const auto& [key, value] :
+       {std::pair<const char*, double>{"camera_tilt_min_deg", config.dataset.camera_tilt_min_deg},
+        {"camera_tilt_max_deg", config.dataset.camera_tilt_max_deg},
+        {"camera_yaw_min_deg", config.dataset.camera_yaw_min_deg},
+        {"camera_yaw_max_deg", config.dataset.camera_yaw_max_deg}}) {
+    if (value != 0.0) {
+      throw BadInput(std::string("dataset.") + key +
+                     ": is for `graspcue dataset` only; an experiment's camera looks straight "
+                     "down (set it to 0)");
+    }
+  }
   // Resolves objects first: a bad mesh fails before any file is written.
   RunModel model(config, options.observation_cache_bytes);
   const std::vector<Unit> mine =

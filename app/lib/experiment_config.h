@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "app/lib/config_fields.h"
+#include "app/lib/dataset_options.h"
 #include "app/trial/trial.h"
 #include "core/options.h"
 #include "core/polygon.h"
@@ -114,6 +115,7 @@ struct ExperimentConfig {
   trial::TrainingSignalOptions training;
   CrossvalOptions crossval;
   CompareOptions compare;
+  DatasetOptions dataset;  // `graspcue dataset` only
 
   template <class V>
   void visit(V& v) {
@@ -142,6 +144,8 @@ struct ExperimentConfig {
     crossval.visit(v);
     v.section("compare");
     compare.visit(v);
+    v.section("dataset");
+    dataset.visit(v);
   }
 
   // Every key in its declared range, every module's own rules (their IsValid), and the rules

@@ -12,7 +12,8 @@ namespace graspcue::trial {
 
 size_t Observation::bytes() const {
   return rgb.data.size() * sizeof(rgb.data[0]) + grey.data.size() * sizeof(grey.data[0]) +
-         depth_mm.data.size() * sizeof(depth_mm.data[0]) + mask.data.size() * sizeof(mask.data[0]);
+         depth_mm.data.size() * sizeof(depth_mm.data[0]) + mask.data.size() * sizeof(mask.data[0]) +
+         hit_id.data.size() * sizeof(hit_id.data[0]);
 }
 
 double region_radius_m(const render::Camera& camera, const std::vector<int>& region,
@@ -31,17 +32,18 @@ double region_radius_m(const render::Camera& camera, const std::vector<int>& reg
 }
 
 Observation observe(const render::Renderer& renderer, const TrialScene& scene,
-                    const ServoOptions& options, bool keep_labels) {
+                    const ServoOptions& options, bool keep_labels,
+                    const std::optional<render::Camera>& image_camera) {
   std::string error;
   if (!options.IsValid(&error)) throw BadInput(error);
   Observation obs;
   const auto trial = static_cast<uint64_t>(scene.index);
-  render::RenderOutput img =
-      renderer.render({scene.object, scene.pose}, scene.seed, trial, render::kSceneExposure);
+  render::RenderOutput img = renderer.render({scene.object, scene.pose, image_camera}, scene.seed,
+                                             trial, render::kSceneExposure);
   // The empty table is a second exposure with its own path samples and sensor noise
   // (docs/rendering.md, "Determinism").
-  const render::RenderOutput empty =
-      renderer.render({nullptr, scene.pose}, scene.seed, trial, render::kEmptyTableExposure);
+  const render::RenderOutput empty = renderer.render(
+      {nullptr, scene.pose, image_camera}, scene.seed, trial, render::kEmptyTableExposure);
   obs.render_seconds = img.seconds + empty.seconds;
   obs.grey = to_grey(img.rgb);
   std::vector<int> region;
@@ -50,8 +52,9 @@ Observation observe(const render::Renderer& renderer, const TrialScene& scene,
   if (keep_labels) {
     obs.depth_mm = std::move(img.depth_mm);
     obs.mask = std::move(img.mask);
+    obs.hit_id = std::move(img.hit_id);
   }
-  const render::Camera& camera = renderer.camera();
+  const render::Camera& camera = image_camera ? *image_camera : renderer.camera();
   double x = 0, y = 0;
   if (obs.segmentation.found) {
     camera.pixel_to_table(obs.segmentation.centroid_col, obs.segmentation.centroid_row, &x, &y);

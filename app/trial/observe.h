@@ -83,6 +83,7 @@ struct Observation {
   // they are ground truth and never reach servoing, vision or learning.
   Image16 depth_mm;
   Image8 mask;
+  Image16 hit_id;  // 0 = table, k = the scene's object k - 1 (render::RenderOutput::hit_id)
 
   size_t bytes() const;  // memory held by the images
 };
@@ -94,8 +95,11 @@ double region_radius_m(const render::Camera& camera, const std::vector<int>& reg
 
 // Renders the scene and the empty table as two exposures of the same (seed, scene), each with its
 // own path samples and sensor noise, and servos on the difference. When nothing is segmented the
-// hand goes to the image centre (the table origin) and region_radius_m stays empty.
+// hand goes to the image centre (the table origin) and region_radius_m stays empty. A dataset may
+// photograph the scene with another camera (`image_camera`, both exposures; servoing then maps
+// the image through it); empty = the renderer's straight-down camera, as every experiment.
 Observation observe(const render::Renderer& renderer, const TrialScene& scene,
-                    const ServoOptions& options, bool keep_labels = false);
+                    const ServoOptions& options, bool keep_labels = false,
+                    const std::optional<render::Camera>& image_camera = std::nullopt);
 
 }  // namespace graspcue::trial

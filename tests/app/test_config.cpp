@@ -276,8 +276,8 @@ TEST(Config, EnumKeysKeepTheirNames) {
 // `config show` of the built-in default experiment, against an expected text written from the
 // branch point's output (before kinds and controllers became enums) plus the keys added since,
 // learning.sample_window_px, grasp.open_radius_m, grasp.tip_height_m, crossval.train_scenes,
-// crossval.train_passes and crossval.test_outliers (written by hand with their documented
-// defaults). The test data is not produced by the code under test.
+// crossval.train_passes, crossval.test_outliers and the [dataset] section (written by hand with
+// their documented defaults). The test data is not produced by the code under test.
 TEST(Config, ShowOfTheDefaultExperimentIsUnchanged) {
   std::ifstream in(std::string(GRASPCUE_SOURCE_DIR) + "/tests/app/data/default_config_show.toml");
   ASSERT_TRUE(in) << "missing tests/app/data/default_config_show.toml";

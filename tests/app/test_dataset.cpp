@@ -243,12 +243,15 @@ TEST(Dataset, ReadsBackAndIsDeterministic) {
 
   // The manifest: every dataset file with its SHA-256, and the depth scale.
   const json manifest = json::parse(slurp(a / "manifest.json"));
-  EXPECT_EQ(manifest["schema"], 1);
+  EXPECT_EQ(manifest["schema"], 2);
   EXPECT_EQ(manifest["seed"], 1);
   EXPECT_EQ(manifest["depth"]["scale_m_per_unit"], 0.001);
   EXPECT_NE(manifest["config"].get<std::string>().find("trials_per_object = 2"), std::string::npos);
   const auto files = dataset_files(a);
-  EXPECT_EQ(files.size(), 4u * 3u + 2u);
+  // Per image: images/, depth/, masks/, instances/ and BOP's rgb/, depth/, mask/, mask_visib/ (one
+  // instance); labels.csv, coco.json; BOP's three scene files, camera.json, two models and
+  // models_info.json.
+  EXPECT_EQ(files.size(), 4u * 8u + 2u + 3u + 1u + 2u + 1u);
   ASSERT_EQ(manifest["files"].size(), files.size());
   for (const auto& [rel, bytes] : files) {
     ASSERT_TRUE(manifest["files"].contains(rel)) << rel;
@@ -275,7 +278,7 @@ TEST(Dataset, ResumeRestoresLostFilesAndRefusesOtherConfigs) {
   fs::remove(a / "masks" / "000002.png");
   fs::remove(a / ".graspcue" / "done" / "000003.json");
   fs::remove(a / "labels.csv");
-  { std::ofstream(a / ".graspcue" / "done" / "000000.json", std::ios::trunc) << "{\"schema\":1,"; }
+  { std::ofstream(a / ".graspcue" / "done" / "000000.json", std::ios::trunc) << "{\"schema\":2,"; }
   // A temporary file a killed write_file_atomic left behind is cleaned up.
   { std::ofstream(a / "images" / ".000001.png.tmp.Ab3dEf") << "half"; }
   Proc r = run("dataset " + kSets + " --out " + a.string() + " --resume --json");
