@@ -273,11 +273,15 @@ TEST(Dataset, ResumeRestoresLostFilesAndRefusesOtherConfigs) {
   const auto before = dataset_files(a);
 
   // Lose an image, a mask, the marker of a third image (as if killed before its marker was
-  // written) and labels.csv; a torn marker must not be trusted either.
+  // written), labels.csv and BOP files; a torn marker must not be trusted either.
   fs::remove(a / "images" / "000001.png");
   fs::remove(a / "masks" / "000002.png");
   fs::remove(a / ".graspcue" / "done" / "000003.json");
   fs::remove(a / "labels.csv");
+  // BOP files: a per-image mask and files assembled at the end.
+  fs::remove(a / "bop" / "train_pbr" / "000000" / "mask" / "000001_000000.png");
+  fs::remove(a / "bop" / "train_pbr" / "000000" / "scene_gt_info.json");
+  fs::remove(a / "bop" / "models" / "models_info.json");
   { std::ofstream(a / ".graspcue" / "done" / "000000.json", std::ios::trunc) << "{\"schema\":2,"; }
   // A temporary file a killed write_file_atomic left behind is cleaned up.
   { std::ofstream(a / "images" / ".000001.png.tmp.Ab3dEf") << "half"; }

@@ -1,0 +1,464 @@
+// `graspcue dataset` in the BOP format, checked against projection geometry written here: the
+// models (PLY) posed by scene_gt.json's cam_R_m2c / cam_t_m2c and projected with
+// scene_camera.json's cam_K land on the full masks, and an independent ray cast of the posed model
+// gives the depth image within 1 mm where the instance is visible; with the straight-down camera
+// and with tilted, turned cameras. Also: visible masks inside full masks, the instance-id mask =
+// the union of the visible masks, scene_gt_info.json's counts and boxes, the camera extrinsics,
+// byte-identical output for --jobs 1 and 2 and after an interrupted run, and bad input.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "tests/support/run_binary.h"
+
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+using Proc = graspcue::testing::ProcessResult;
+using V3 = std::array<double, 3>;
+
+constexpr double kPi = 3.14159265358979323846;
+
+Proc run(const std::string& args) { return graspcue::testing::run_shell(args); }
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    std::string tmpl = (fs::temp_directory_path() / "graspcue_bop_XXXXXX").string();
+    path = ::mkdtemp(tmpl.data());
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
+// 160 x 120 pixels over 0.12 m (0.75 mm pixels): the objects are 60-110 pixels across, so the
+// half-pixel band at their outline, where a surface point's pixel centre may fall just outside
+// the silhouette, holds well under 1% of the surface samples.
+const std::string kSets =
+    "--set 'scene.objects=[\"box\",\"triangle\",\"cylinder\"]' --set scene.trials_per_object=1 "
+    "--set kind='\"native\"' --set grasp.fingers=2 --set render.spp=1 --set render.width=160 "
+    "--set render.height=120 --set render.view_width_m=0.12";
+const std::string kTilted =
+    " --set dataset.camera_tilt_min_deg=20 --set dataset.camera_tilt_max_deg=45"
+    " --set dataset.camera_yaw_min_deg=-180 --set dataset.camera_yaw_max_deg=180";
+
+std::map<std::string, std::string> dataset_files(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    const std::string rel = fs::relative(e.path(), dir).string();
+    if (!e.is_regular_file() || rel == "manifest.json" || rel.rfind(".graspcue", 0) == 0) continue;
+    files[rel] = slurp(e.path());
+  }
+  return files;
+}
+
+// Our ASCII PLY reader: vertices (x y z nx ny nz) and triangles.
+struct Model {
+  std::vector<V3> points, normals;
+  std::vector<std::array<int, 3>> faces;
+};
+Model read_ply(const fs::path& p) {
+  std::istringstream in(slurp(p));
+  std::string line, word;
+  size_t n_vertices = 0, n_faces = 0;
+  int properties = 0;
+  while (std::getline(in, line) && line != "end_header") {
+    std::istringstream ls(line);
+    ls >> word;
+    if (word == "element") {
+      ls >> word;
+      (word == "vertex" ? n_vertices : n_faces) = 0;
+      size_t n;
+      ls >> n;
+      (word == "vertex" ? n_vertices : n_faces) = n;
+    } else if (word == "property" && n_faces == 0) {
+      ++properties;
+    }
+  }
+  EXPECT_EQ(properties, 6) << "x y z nx ny nz";
+  Model m;
+  for (size_t i = 0; i < n_vertices; ++i) {
+    V3 x, n;
+    in >> x[0] >> x[1] >> x[2] >> n[0] >> n[1] >> n[2];
+    m.points.push_back(x);
+    m.normals.push_back(n);
+  }
+  for (size_t i = 0; i < n_faces; ++i) {
+    int k;
+    std::array<int, 3> f;
+    in >> k >> f[0] >> f[1] >> f[2];
+    EXPECT_EQ(k, 3);
+    m.faces.push_back(f);
+  }
+  return m;
+}
+
+V3 apply(const json& r, const json& t, const V3& p) {
+  V3 q;
+  for (int i = 0; i < 3; ++i) {
+    q[i] = r[3 * i].get<double>() * p[0] + r[3 * i + 1].get<double>() * p[1] +
+           r[3 * i + 2].get<double>() * p[2] + (t.is_null() ? 0.0 : t[i].get<double>());
+  }
+  return q;
+}
+V3 sub(V3 a, V3 b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+V3 cross(V3 a, V3 b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+double dot(V3 a, V3 b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+// Moller-Trumbore: the distance along d from the origin to the nearest triangle, or -1.
+double cast(const std::vector<std::array<V3, 3>>& tris, V3 d) {
+  double best = -1;
+  for (const auto& t : tris) {
+    const V3 e1 = sub(t[1], t[0]), e2 = sub(t[2], t[0]);
+    const V3 p = cross(d, e2);
+    const double det = dot(e1, p);
+    if (std::fabs(det) < 1e-12) continue;
+    const V3 s = sub({0, 0, 0}, t[0]);
+    const double u = dot(s, p) / det;
+    if (u < 0 || u > 1) continue;
+    const V3 q = cross(s, e1);
+    const double v = dot(d, q) / det;
+    if (v < 0 || u + v > 1) continue;
+    const double dist = dot(e2, q) / det;
+    if (dist > 0 && (best < 0 || dist < best)) best = dist;
+  }
+  return best;
+}
+
+cv::Mat read_png(const fs::path& p) {
+  cv::Mat m = cv::imread(p.string(), cv::IMREAD_UNCHANGED);
+  EXPECT_FALSE(m.empty()) << p;
+  return m;
+}
+
+// Every check of one BOP dataset against the geometry; `tilted` says whether its cameras should
+// be tilted by 20 to 45 degrees.
+void check_bop_geometry(const fs::path& dir, bool tilted) {
+  const fs::path scene = dir / "bop" / "train_pbr" / "000000";
+  const json cameras = json::parse(slurp(scene / "scene_camera.json"));
+  const json gts = json::parse(slurp(scene / "scene_gt.json"));
+  const json infos = json::parse(slurp(scene / "scene_gt_info.json"));
+  ASSERT_EQ(cameras.size(), 3u);
+  ASSERT_EQ(gts.size(), 3u);
+  ASSERT_EQ(infos.size(), 3u);
+  const int width = 160, height = 120;
+  const double f_expected = width * 1.0 / 0.12;  // camera 1 m up, 0.12 m across the image
+  for (int image = 0; image < 3; ++image) {
+    const std::string id = std::to_string(image);
+    char stem[16];
+    std::snprintf(stem, sizeof stem, "%06d", image);
+    const json& cam = cameras[id];
+    const json& K = cam["cam_K"];
+    EXPECT_NEAR(K[0].get<double>(), f_expected, 1e-9);
+    EXPECT_NEAR(K[4].get<double>(), f_expected, 1e-9);
+    EXPECT_EQ(K[2].get<double>(), 80.0);
+    EXPECT_EQ(K[5].get<double>(), 60.0);
+    EXPECT_EQ(cam["depth_scale"].get<double>(), 1.0);
+    const double fx = K[0], fy = K[4], cx = K[2], cy = K[5];
+    // The camera centre c = -R^T t: 1 m from the table origin, tilted as configured.
+    const json& rw = cam["cam_R_w2c"];
+    const json& tw = cam["cam_t_w2c"];
+    V3 centre{};
+    for (int k = 0; k < 3; ++k) {
+      for (int i = 0; i < 3; ++i) centre[k] -= rw[3 * i + k].get<double>() * tw[i].get<double>();
+    }
+    EXPECT_NEAR(std::sqrt(dot(centre, centre)), 1000.0, 1e-6);
+    const double tilt = std::acos(centre[2] / 1000.0) * 180.0 / kPi;
+    if (tilted) {
+      EXPECT_GE(tilt, 20.0 - 1e-9) << image;
+      EXPECT_LE(tilt, 45.0 + 1e-9) << image;
+    } else {
+      EXPECT_NEAR(tilt, 0.0, 1e-9) << image;
+    }
+
+    const cv::Mat depth = read_png(scene / "depth" / (std::string(stem) + ".png"));
+    const cv::Mat ids = read_png(dir / "instances" / (std::string(stem) + ".png"));
+    ASSERT_EQ(depth.type(), CV_16UC1);
+    ASSERT_EQ(ids.type(), CV_16UC1);
+    cv::Mat union_of_visible(height, width, CV_16UC1, cv::Scalar(0));
+    ASSERT_EQ(gts[id].size(), 1u) << "one object per scene today";
+    for (size_t k = 0; k < gts[id].size(); ++k) {
+      const json& gt = gts[id][k];
+      const json& info = infos[id][k];
+      char name[40];
+      std::snprintf(name, sizeof name, "%06d_%06zu.png", image, k);
+      const cv::Mat full = read_png(scene / "mask" / name);
+      const cv::Mat visib = read_png(scene / "mask_visib" / name);
+      ASSERT_EQ(full.type(), CV_8UC1);
+      char model_name[32];
+      std::snprintf(model_name, sizeof model_name, "obj_%06d.ply", gt["obj_id"].get<int>());
+      const Model model = read_ply(dir / "bop" / "models" / model_name);
+      ASSERT_GT(model.faces.size(), 0u);
+      const json& r = gt["cam_R_m2c"];
+      const json& t = gt["cam_t_m2c"];
+
+      // The model rests on the table: its z axis is the world's up, its origin half its height
+      // above the table (the PLY's z runs from -h/2 to h/2).
+      double zmin = 1e9;
+      for (const V3& p : model.points) zmin = std::min(zmin, p[2]);
+      const V3 up_in_cam = apply(r, nullptr, {0, 0, 1});
+      for (int i = 0; i < 3; ++i) EXPECT_NEAR(up_in_cam[i], rw[3 * i + 2].get<double>(), 1e-9);
+      V3 origin_world{};
+      for (int kk = 0; kk < 3; ++kk) {
+        for (int i = 0; i < 3; ++i) {
+          origin_world[kk] +=
+              rw[3 * i + kk].get<double>() * (t[i].get<double>() - tw[i].get<double>());
+        }
+      }
+      EXPECT_NEAR(origin_world[2], -zmin, 1e-6);
+
+      // 1. Surface samples facing the camera project into the full mask.
+      int samples = 0, inside = 0, strictly_inside = 0;
+      for (const auto& f : model.faces) {
+        const V3 a = model.points[f[0]], b = model.points[f[1]], c = model.points[f[2]];
+        const V3 n = apply(r, nullptr, model.normals[f[0]]);
+        constexpr int kSteps = 60;  // 1891 samples per triangle
+        for (int i = 0; i <= kSteps; ++i) {
+          for (int j = 0; i + j <= kSteps; ++j) {
+            const double u = static_cast<double>(i) / kSteps, v = static_cast<double>(j) / kSteps;
+            V3 p;
+            for (int q = 0; q < 3; ++q) p[q] = a[q] + u * (b[q] - a[q]) + v * (c[q] - a[q]);
+            const V3 pc = apply(r, t, p);
+            if (dot(n, pc) >= 0) continue;  // back face: not visible (the models are convex)
+            const double px = fx * pc[0] / pc[2] + cx, py = fy * pc[1] / pc[2] + cy;
+            if (px < 0 || py < 0 || px >= width || py >= height) continue;
+            ++samples;
+            // The mask marks the pixels whose centre ray hits the object, so a point within
+            // half a pixel of the outline may sit in a pixel whose centre misses it (grazing
+            // side faces put many samples there): a sample counts as inside when the pixel
+            // square around it touches a mask pixel, i.e. within half a pixel per axis. A pose
+            // off by a pixel or more fails; the ray cast below checks the pixel centres exactly.
+            bool hit = false;
+            for (double du : {-0.5, 0.5}) {
+              for (double dv : {-0.5, 0.5}) {
+                const int qx = std::clamp(static_cast<int>(std::floor(px + du)), 0, width - 1);
+                const int qy = std::clamp(static_cast<int>(std::floor(py + dv)), 0, height - 1);
+                hit = hit || full.at<uint8_t>(qy, qx) != 0;
+              }
+            }
+            inside += hit;
+            strictly_inside += full.at<uint8_t>(static_cast<int>(py), static_cast<int>(px)) != 0;
+          }
+        }
+      }
+      ASSERT_GT(samples, 1000) << image;
+      EXPECT_GE(inside, 0.99 * samples) << "image " << image << ": " << inside << "/" << samples
+                                        << " (in the pixel itself: " << strictly_inside << ")";
+
+      // 2. An independent ray cast of the posed model through every pixel centre: the full mask
+      // where it hits, and the depth image (mm along the optical axis) within 1 mm where the
+      // instance is visible.
+      std::vector<std::array<V3, 3>> tris;
+      for (const auto& f : model.faces) {
+        tris.push_back({apply(r, t, model.points[f[0]]), apply(r, t, model.points[f[1]]),
+                        apply(r, t, model.points[f[2]])});
+      }
+      int hits = 0, mismatches = 0, depth_checked = 0, visib_px = 0, full_px = 0, valid_px = 0;
+      int bx0 = width, by0 = height, bx1 = -1, by1 = -1;
+      for (int y = 0; y < height; ++y) {
+        for (int x = 0; x < width; ++x) {
+          const bool in_full = full.at<uint8_t>(y, x) != 0;
+          const bool in_visib = visib.at<uint8_t>(y, x) != 0;
+          EXPECT_TRUE(!in_visib || in_full) << "visible outside full at " << x << "," << y;
+          if (in_visib) {
+            union_of_visible.at<uint16_t>(y, x) = static_cast<uint16_t>(k + 1);
+            ++visib_px;
+            bx0 = std::min(bx0, x);
+            by0 = std::min(by0, y);
+            bx1 = std::max(bx1, x);
+            by1 = std::max(by1, y);
+          }
+          full_px += in_full;
+          valid_px += in_full && depth.at<uint16_t>(y, x) > 0;
+          const V3 d = {(x + 0.5 - cx) / fx, (y + 0.5 - cy) / fy, 1.0};
+          const double s = cast(tris, d);
+          const bool hit = s > 0;
+          hits += hit;
+          mismatches += hit != in_full;
+          if (hit && in_visib) {
+            ++depth_checked;
+            EXPECT_NEAR(depth.at<uint16_t>(y, x), s * d[2], 1.0)
+                << "image " << image << " pixel " << x << "," << y;
+          }
+        }
+      }
+      EXPECT_GT(hits, 1000);
+      EXPECT_LE(mismatches, std::max(2, hits / 200)) << "image " << image;
+      EXPECT_GT(depth_checked, 0.95 * visib_px);
+
+      // scene_gt_info.json agrees with the masks.
+      EXPECT_EQ(info["px_count_all"], full_px);
+      EXPECT_EQ(info["px_count_visib"], visib_px);
+      EXPECT_EQ(info["px_count_valid"], valid_px);
+      EXPECT_NEAR(info["visib_fract"].get<double>(), static_cast<double>(visib_px) / full_px,
+                  1e-12);
+      EXPECT_EQ(info["bbox_visib"], json({bx0, by0, bx1 - bx0 + 1, by1 - by0 + 1}));
+    }
+    // The instance-id mask is the union of the visible masks (instance k as k + 1).
+    EXPECT_EQ(cv::countNonZero(ids != union_of_visible), 0) << "image " << image;
+  }
+}
+
+TEST(DatasetBop, PosesProjectOntoTheMasksStraightDown) {
+  TempDir tmp;
+  const Proc r = run("dataset " + kSets + " --out " + (tmp.path / "a").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  check_bop_geometry(tmp.path / "a", false);
+}
+
+TEST(DatasetBop, PosesProjectOntoTheMasksTiltedAndTurned) {
+  TempDir tmp;
+  const fs::path a = tmp.path / "a", b = tmp.path / "b";
+  const Proc r = run("dataset " + kSets + kTilted + " --out " + a.string() + " --jobs 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  check_bop_geometry(a, true);
+
+  // labels.csv carries the camera of each row: tilt in range, the camera 1 m from the origin.
+  std::istringstream labels(slurp(a / "labels.csv"));
+  std::string line;
+  std::getline(labels, line);
+  std::vector<std::string> head;
+  for (std::stringstream ss(line); std::getline(ss, line, ',');) head.push_back(line);
+  std::map<std::string, size_t> col;
+  for (size_t i = 0; i < head.size(); ++i) col[head[i]] = i;
+  for (const char* c : {"instance", "camera_tilt_deg", "camera_yaw_deg", "camera_x_m", "camera_y_m",
+                        "camera_z_m", "fx_px", "cx_px"}) {
+    ASSERT_TRUE(col.count(c)) << c;
+  }
+  int rows = 0;
+  while (std::getline(labels, line)) {
+    std::vector<std::string> f;
+    for (std::stringstream ss(line); std::getline(ss, line, ',');) f.push_back(line);
+    ++rows;
+    const double tilt = std::stod(f[col["camera_tilt_deg"]]);
+    EXPECT_GE(tilt, 20.0);
+    EXPECT_LE(tilt, 45.0);
+    EXPECT_EQ(f[col["instance"]], "0");
+    EXPECT_NEAR(std::stod(f[col["camera_z_m"]]), std::cos(tilt * kPi / 180), 2e-4);
+  }
+  EXPECT_EQ(rows, 3);
+  // The COCO images carry the same camera as BOP.
+  const json coco = json::parse(slurp(a / "coco.json"));
+  const json cams = json::parse(slurp(a / "bop/train_pbr/000000/scene_camera.json"));
+  for (const json& im : coco["images"]) {
+    const json& c = cams[std::to_string(im["id"].get<int>())];
+    EXPECT_EQ(im["cam_K"], c["cam_K"]);
+    EXPECT_EQ(im["cam_R_w2c"], c["cam_R_w2c"]);
+    EXPECT_EQ(im["cam_t_w2c"], c["cam_t_w2c"]);
+  }
+
+  // --jobs 1 gives the same bytes; so does an interrupted run resumed.
+  ASSERT_EQ(run("dataset " + kSets + kTilted + " --out " + b.string() + " --jobs 1").code, 0);
+  const auto files = dataset_files(a);
+  EXPECT_EQ(dataset_files(b), files);
+  fs::remove(b / "bop/train_pbr/000000/mask_visib/000001_000000.png");
+  fs::remove(b / "bop/train_pbr/000000/scene_gt.json");
+  fs::remove(b / "bop/models/obj_000002.ply");
+  fs::remove(b / "instances/000002.png");
+  fs::remove(b / ".graspcue/done/000000.json");
+  const Proc resumed =
+      run("dataset " + kSets + kTilted + " --out " + b.string() + " --resume --json");
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  EXPECT_EQ(json::parse(resumed.out)["written"], 3);
+  EXPECT_EQ(dataset_files(b), files);
+}
+
+TEST(DatasetBop, ModelsInfoHasExtentsDiameterAndSymmetries) {
+  TempDir tmp;
+  const Proc r = run("dataset " + kSets + " --set dataset.format='[\"bop\"]' --out " +
+                     (tmp.path / "a").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  // Only BOP (and labels.csv, manifest.json): no COCO files.
+  EXPECT_FALSE(fs::exists(tmp.path / "a" / "coco.json"));
+  EXPECT_FALSE(fs::exists(tmp.path / "a" / "images"));
+  const json info = json::parse(slurp(tmp.path / "a" / "bop" / "models" / "models_info.json"));
+  ASSERT_EQ(info.size(), 3u);
+  // Box 80 x 50 x 40 mm about its centre: diameter = the space diagonal; the rotations by 180
+  // degrees about x, y and z.
+  const json& box = info["1"];
+  EXPECT_NEAR(box["diameter"].get<double>(), std::sqrt(80.0 * 80 + 50 * 50 + 40 * 40), 1e-6);
+  EXPECT_NEAR(box["min_x"].get<double>(), -40.0, 1e-9);
+  EXPECT_NEAR(box["min_z"].get<double>(), -20.0, 1e-9);
+  EXPECT_NEAR(box["size_y"].get<double>(), 50.0, 1e-9);
+  EXPECT_EQ(box["symmetries_discrete"].size(), 3u);
+  EXPECT_TRUE(box["symmetries_continuous"].empty());
+  // Equilateral prism, 60 mm sides, 40 mm high: the 5 non-identity rotations of its dihedral
+  // group (2 turns of 120 degrees, 3 flips); its box is sqrt(3)/2 * 60 by 60 by 40.
+  const json& tri = info["2"];
+  EXPECT_EQ(tri["symmetries_discrete"].size(), 5u);
+  EXPECT_NEAR(tri["size_x"].get<double>(), 60.0 * std::sqrt(3.0) / 2, 1e-6);
+  EXPECT_NEAR(tri["size_y"].get<double>(), 60.0, 1e-6);
+  // Each discrete symmetry maps the model's vertex set onto itself.
+  const Model tri_model = read_ply(tmp.path / "a" / "bop" / "models" / "obj_000002.ply");
+  for (const json& m : tri["symmetries_discrete"]) {
+    ASSERT_EQ(m.size(), 16u);
+    const json r = {m[0], m[1], m[2], m[4], m[5], m[6], m[8], m[9], m[10]};
+    const json t = {m[3], m[7], m[11]};
+    for (const V3& p : tri_model.points) {
+      const V3 q = apply(r, t, p);
+      double nearest = 1e9;
+      for (const V3& w : tri_model.points)
+        nearest = std::min(nearest, std::sqrt(dot(sub(q, w), sub(q, w))));
+      EXPECT_LT(nearest, 1e-3);
+    }
+  }
+  // Cylinder: continuous about its z axis (through the model origin), plus the flip.
+  const json& cyl = info["3"];
+  ASSERT_EQ(cyl["symmetries_continuous"].size(), 1u);
+  EXPECT_EQ(cyl["symmetries_continuous"][0]["axis"], json({0, 0, 1}));
+  EXPECT_EQ(cyl["symmetries_discrete"].size(), 1u);
+  EXPECT_NEAR(cyl["diameter"].get<double>(), std::sqrt(50.0 * 50 + 40 * 40), 1e-6);
+}
+
+TEST(DatasetBop, BadInputIsOneLineAndWritesNothing) {
+  TempDir tmp;
+  const fs::path out = tmp.path / "x";
+  auto expect_bad = [&](const std::string& cmd, const std::string& key) {
+    const Proc p = run(cmd + " --out " + out.string());
+    EXPECT_EQ(p.code, 2) << cmd << "\n" << p.err;
+    EXPECT_NE(p.err.find(key), std::string::npos) << p.err;
+    EXPECT_EQ(std::count(p.err.begin(), p.err.end(), '\n'), 1) << p.err;
+    EXPECT_TRUE(p.out.empty());
+    EXPECT_FALSE(fs::exists(out)) << cmd;
+  };
+  expect_bad("dataset " + kSets + " --set dataset.format='[\"coco\",\"yolo\"]'", "dataset.format");
+  expect_bad("dataset " + kSets + " --set dataset.format='[]'", "dataset.format");
+  expect_bad("dataset " + kSets + " --set dataset.camera_tilt_max_deg=46",
+             "dataset.camera_tilt_max_deg");
+  expect_bad("dataset " + kSets + " --set dataset.camera_tilt_min_deg=-1",
+             "dataset.camera_tilt_min_deg");
+  expect_bad("dataset " + kSets +
+                 " --set dataset.camera_tilt_min_deg=30 --set dataset.camera_tilt_max_deg=10",
+             "dataset.camera_tilt_max_deg");
+  expect_bad("dataset " + kSets + " --set dataset.camera_yaw_max_deg=400",
+             "dataset.camera_yaw_max_deg");
+  // An experiment never tilts its camera: refused, not ignored.
+  expect_bad("experiment " + kSets + " --set dataset.camera_tilt_max_deg=10",
+             "dataset.camera_tilt_max_deg");
+  expect_bad("experiment " + kSets + " --set dataset.camera_yaw_min_deg=-5",
+             "dataset.camera_yaw_min_deg");
+}
+
+}  // namespace
