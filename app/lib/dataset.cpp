@@ -272,7 +272,8 @@ DatasetSummary write_dataset(const DatasetRequest& request) {
   std::atomic<int> finished{0};
   parallel_for(jobs, static_cast<size_t>(n), [&](size_t i) {
     std::optional<ImageRecord> kept;
-    if (request.resume) kept = load_record(out, static_cast<int>(i), ctx.identity);
+    if (request.resume)
+      kept = load_record(out, static_cast<int>(i), ctx.identity, config.dataset.wants("bop"));
     records[i] = kept ? std::move(*kept) : make_image(ctx, scenes[i]);
     const int k = finished.fetch_add(1) + 1;
     log_info("dataset: ", k, "/", n, " images");

@@ -2,6 +2,7 @@
 // configuration identity, and the per-image done records that --resume trusts.
 #include <unistd.h>
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "app/lib/config.h"
@@ -98,8 +99,16 @@ void remove_stale_temporaries(const fs::path& out) {
   for (const fs::path& p : stale) fs::remove(p, ec);
 }
 
-std::optional<ImageRecord> load_record(const fs::path& out, int index,
-                                       const std::string& identity) {
+namespace {
+// A JSON array of n numbers.
+bool numbers(const json& j, const char* key, size_t n) {
+  if (!j.contains(key) || !j[key].is_array() || j[key].size() != n) return false;
+  return std::all_of(j[key].begin(), j[key].end(), [](const json& x) { return x.is_number(); });
+}
+}  // namespace
+
+std::optional<ImageRecord> load_record(const fs::path& out, int index, const std::string& identity,
+                                       bool bop) {
   const auto text = read_if_exists(record_path(out, index));
   if (!text) return std::nullopt;
   const json j = json::parse(*text, nullptr, false);
@@ -111,10 +120,13 @@ std::optional<ImageRecord> load_record(const fs::path& out, int index,
     return std::nullopt;
   }
   const json& meta = j["meta"];
-  if (!meta.contains("camera") || !meta["camera"].is_object() || !meta.contains("annotations") ||
-      !meta["annotations"].is_array() || meta.contains("bop_gt") != meta.contains("bop_gt_info") ||
-      (meta.contains("bop_gt") &&
-       (!meta["bop_gt"].is_array() || !meta["bop_gt_info"].is_array()))) {
+  // What assembly reads from it must be there (a record of this configuration always has it).
+  if (!meta.contains("camera") || !meta["camera"].is_object() ||
+      !numbers(meta["camera"], "cam_K", 9) || !numbers(meta["camera"], "cam_R_w2c", 9) ||
+      !numbers(meta["camera"], "cam_t_w2c", 3) || !meta.contains("annotations") ||
+      !meta["annotations"].is_array() || meta.contains("bop_gt") != bop ||
+      meta.contains("bop_gt_info") != bop ||
+      (bop && (!meta["bop_gt"].is_array() || !meta["bop_gt_info"].is_array()))) {
     return std::nullopt;
   }
   ImageRecord r;

@@ -71,10 +71,11 @@ void check_identity(const std::filesystem::path& out, const std::string& identit
 // Temporary files of write_file_atomic (".NAME.tmp.XXXXXX") that a killed run left behind; safe to
 // remove while we hold the lock.
 void remove_stale_temporaries(const std::filesystem::path& out);
-// A record of an earlier run, trusted only if it parses, belongs to this configuration and every
-// file it names still hashes to the recorded value.
+// A record of an earlier run, trusted only if it parses, belongs to this configuration, holds
+// every entry assembly reads and every file it names still hashes to the recorded value.
+// `bop`: whether the configuration writes BOP (its records then carry the BOP entries).
 std::optional<ImageRecord> load_record(const std::filesystem::path& out, int index,
-                                       const std::string& identity);
+                                       const std::string& identity, bool bop);
 // The done marker of image `index`, written last: its presence (with matching hashes) means the
 // triple is complete.
 void write_record(const std::filesystem::path& out, int index, const std::string& identity,
