@@ -1,6 +1,7 @@
 // Validation of the experiment configuration (docs/configuration.md, "Validation"): the range
 // and choice of one key, and the rules between keys (ExperimentConfig::IsValid).
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "app/lib/config.h"
@@ -44,6 +45,21 @@ bool ExperimentConfig::IsValid(std::string* error) const {
     if (error) *error = what;
     return false;
   };
+  // A tilted dataset camera must still see the table in every pixel: the ray to the image
+  // corner farthest from the principal point leaves the axis by `corner`, so the tilt plus it
+  // stays at most 80 degrees from straight down.
+  {
+    const double f = render.width * render.camera_height_m / render.view_width_m;
+    const double du = 0.5 * render.width + std::fabs(render.principal_dx_px);
+    const double dv = 0.5 * render.height + std::fabs(render.principal_dy_px);
+    const double corner = std::atan(std::hypot(du, dv) / f) * 180.0 / 3.14159265358979323846;
+    if (dataset.camera_tilt_max_deg + corner > 80.0) {
+      return fail("dataset.camera_tilt_max_deg: " + option_value_text(dataset.camera_tilt_max_deg) +
+                  " degrees plus the view's " + option_value_text(std::round(corner * 10) / 10) +
+                  " degrees from the axis to the image corner is above 80: the table would leave "
+                  "the view");
+    }
+  }
   for (const PolygonSpec& p : scene.polygons) {
     const auto n = std::count(scene.objects.begin(), scene.objects.end(), p.name);
     if (n != 1) {

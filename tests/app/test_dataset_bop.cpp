@@ -454,6 +454,10 @@ TEST(DatasetBop, BadInputIsOneLineAndWritesNothing) {
              "dataset.camera_tilt_max_deg");
   expect_bad("dataset " + kSets + " --set dataset.camera_yaw_max_deg=400",
              "dataset.camera_yaw_max_deg");
+  // A wide view plus a steep tilt would look past the table's horizon.
+  expect_bad(
+      "dataset " + kSets + " --set render.view_width_m=2 --set dataset.camera_tilt_max_deg=40",
+      "dataset.camera_tilt_max_deg");
   // An experiment never tilts its camera: refused, not ignored.
   expect_bad("experiment " + kSets + " --set dataset.camera_tilt_max_deg=10",
              "dataset.camera_tilt_max_deg");
