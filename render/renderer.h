@@ -164,7 +164,7 @@ struct Camera {
 struct SceneDesc {
   SceneDesc() = default;
   SceneDesc(ObjectPtr object_in, Pose2D pose_in, std::optional<Camera> camera_in = std::nullopt)
-      : object(std::move(object_in)), pose(pose_in), camera(std::move(camera_in)) {}
+      : object(std::move(object_in)), pose(pose_in), camera(camera_in) {}
   ObjectPtr object;  // nullptr = the empty table
   Pose2D pose;
   // The camera of this image; empty = the options' camera (Renderer::camera()). An image with
