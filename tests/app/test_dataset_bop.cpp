@@ -6,6 +6,8 @@
 // the union of the visible masks, scene_gt_info.json's counts and boxes, the camera extrinsics,
 // byte-identical output for --jobs 1 and 2 and after an interrupted run, and bad input.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -18,6 +20,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "tests/support/run_binary.h"
@@ -383,6 +386,55 @@ TEST(DatasetBop, PosesProjectOntoTheMasksTiltedAndTurned) {
   ASSERT_EQ(resumed.code, 0) << resumed.err;
   EXPECT_EQ(json::parse(resumed.out)["written"], 3);
   EXPECT_EQ(dataset_files(b), files);
+}
+
+// A run killed by SIGKILL at increasing moments and resumed each time ends with the bytes of an
+// uninterrupted run (tilted cameras, both formats).
+TEST(DatasetBop, SurvivesSigkillAndResumesByteIdentical) {
+  TempDir tmp;
+  const fs::path ref = tmp.path / "ref", out = tmp.path / "out";
+  const std::vector<std::string> config = {
+      "--set",  "scene.objects=[\"box\",\"triangle\",\"cylinder\"]",
+      "--set",  "scene.trials_per_object=4",
+      "--set",  "kind=\"native\"",
+      "--set",  "grasp.fingers=2",
+      "--set",  "render.spp=1",
+      "--set",  "render.width=96",
+      "--set",  "render.height=72",
+      "--set",  "render.view_width_m=0.16",
+      "--set",  "dataset.camera_tilt_max_deg=30",
+      "--set",  "dataset.camera_yaw_max_deg=90",
+      "--jobs", "1"};
+  auto with = [&](std::vector<std::string> head) {
+    head.insert(head.end(), config.begin(), config.end());
+    return head;
+  };
+  ASSERT_EQ(graspcue::testing::run_binary(with({"dataset", "--out", ref.string()})).code, 0);
+  const fs::path log = tmp.path / "log";
+  int finished_code = -1, killed = 0;
+  for (int attempt = 0; attempt < 10 && finished_code != 0; ++attempt) {
+    std::vector<std::string> args = with({"dataset", "--out", out.string()});
+    if (attempt > 0) args.push_back("--resume");
+    const pid_t pid = graspcue::testing::spawn_binary(args, log, log.string() + ".err");
+    std::this_thread::sleep_for(std::chrono::milliseconds(150 + 150 * attempt));
+    if (::kill(pid, SIGKILL) == 0) {
+      const int code = graspcue::testing::wait_code(pid);
+      if (code == 128 + SIGKILL) {
+        ++killed;
+      } else {
+        finished_code = code;
+      }
+    } else {
+      finished_code = graspcue::testing::wait_code(pid);
+    }
+  }
+  if (finished_code != 0) {
+    const Proc last =
+        graspcue::testing::run_binary(with({"dataset", "--out", out.string(), "--resume"}));
+    ASSERT_EQ(last.code, 0) << last.err;
+  }
+  EXPECT_GT(killed, 0) << "no run was interrupted";
+  EXPECT_EQ(dataset_files(out), dataset_files(ref));
 }
 
 TEST(DatasetBop, ModelsInfoHasExtentsDiameterAndSymmetries) {
