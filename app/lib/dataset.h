@@ -1,18 +1,22 @@
 #pragma once
 // `graspcue dataset`: a labelled image dataset for other tools (docs/datasets.md).
 //
-// For every scene of plan_scenes(config): the overhead image (RGB), its depth map (16-bit PNG,
-// millimetres along the optical axis) and the renderer's object mask; the native grasp of every
-// configured finger count (grasp.fingers 2 or 3; "choose" runs both), started at a random
-// orientation from Rng(seed, scene, kNativeStart, fingers) with the hand centred by visual
-// servoing (the image centroid, as inside an experiment); one labels.csv row per image; COCO
-// instances; a manifest with the SHA-256 of every file.
+// For every scene of plan_scenes(config), photographed by the straight-down camera or one with a
+// tilt and yaw drawn per image (dataset.camera_*): the overhead image (RGB), its depth map (16-bit
+// PNG, millimetres along the optical axis), the renderer's object mask and instance-id mask; per
+// object instance (today one per image) its id, pose, visible mask (the image's hit ids) and full
+// mask (the instance rendered alone); the native grasp of every configured finger count
+// (grasp.fingers 2 or 3; "choose" runs both), started at a random orientation from Rng(seed,
+// scene, kNativeStart, fingers) with the hand centred by visual servoing (the image centroid, as
+// inside an experiment); one labels.csv row per instance; COCO instances and/or the BOP format
+// (dataset.format); a manifest with the SHA-256 of every file.
 //
-// Durability: each image triple is written atomically, then a per-image record
+// Durability: each image's files are written atomically, then a per-image record
 // (DIR/.graspcue/done/NNNNNN.json, also atomic) marks it done; --resume keeps every image whose
 // record parses and whose files still hash to the recorded values, and redoes the rest.
-// labels.csv, coco.json and manifest.json are assembled from the records at the end, in scene
-// order, so the result does not depend on --jobs, on interruptions or on the order of work.
+// labels.csv, coco.json, BOP's scene files and models, and manifest.json are assembled from the
+// records at the end, in scene order, so the result does not depend on --jobs, on interruptions or
+// on the order of work.
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>

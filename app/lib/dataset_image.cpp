@@ -1,6 +1,7 @@
-// One image of `graspcue dataset` (docs/datasets.md): the trial's observe stage and a native grasp
-// per finger count, the image triple, its COCO annotation and its labels.csv row; also the mask
-// pieces (RLE, bounding box) and the label columns.
+// One image of `graspcue dataset` (docs/datasets.md): its camera, the trial's observe stage and a
+// native grasp per finger count, its instances (visible and full masks), the files of the
+// configured formats, its COCO annotations, BOP entries and labels.csv rows; also the mask pieces
+// (RLE, bounding box) and the label columns.
 #include <algorithm>
 #include <cstdio>
 #include <nlohmann/json.hpp>
