@@ -18,7 +18,7 @@
 namespace graspcue::render {
 namespace {
 
-constexpr char kMagic[8] = {'G', 'C', 'L', 'I', 'N', '0', '0', '1'};
+constexpr char kMagic[8] = {'G', 'C', 'L', 'I', 'N', '0', '0', '2'};
 
 // The path-tracing options as "key=value;" text: every field of RenderOptions except the sensor
 // model's (applied after the cache) and the thread count (which never changes an image).
@@ -115,6 +115,18 @@ std::string linear_cache_key(const RenderOptions& options, const SceneDesc& scen
   } else {
     key += "object=none;";
   }
+  if (scene.camera) {
+    // A camera of the image's own (datasets' tilted cameras): every number that places it.
+    const Camera& c = *scene.camera;
+    key += "camera=" + std::to_string(c.straight_down) + "," + std::to_string(c.width) + "," +
+           std::to_string(c.height);
+    for (const double x : {c.height_m, c.focal_px, c.cx, c.cy, c.tilt_deg, c.yaw_deg}) {
+      key += "," + hex_double(x);
+    }
+    for (const double x : c.r_w2c) key += "," + hex_double(x);
+    for (const double x : c.position) key += "," + hex_double(x);
+    key += ";";
+  }
   return key;
 }
 
@@ -164,7 +176,7 @@ std::optional<LinearRender> LinearCache::load(const std::string& key) const {
   s.remove_prefix(key_size);
   LinearRender img;
   if (!get(&s, &img.rays) || !get_pixels(&s, &img.rgb) || !get_pixels(&s, &img.depth_mm) ||
-      !get_pixels(&s, &img.mask) || !s.empty()) {
+      !get_pixels(&s, &img.mask) || !get_pixels(&s, &img.hit_id) || !s.empty()) {
     return reject();
   }
   ++hits_;
@@ -179,6 +191,7 @@ void LinearCache::store(const std::string& key, const LinearRender& image) const
   put_pixels(&payload, image.rgb);
   put_pixels(&payload, image.depth_mm);
   put_pixels(&payload, image.mask);
+  put_pixels(&payload, image.hit_id);
   std::string bytes(kMagic, sizeof kMagic);
   put(&bytes, fnv1a(payload));
   bytes += payload;

@@ -44,6 +44,7 @@ void expect_same(const RenderOutput& a, const RenderOutput& b) {
   EXPECT_EQ(a.rgb.data, b.rgb.data);
   EXPECT_EQ(a.depth_mm.data, b.depth_mm.data);
   EXPECT_EQ(a.mask.data, b.mask.data);
+  EXPECT_EQ(a.hit_id.data, b.hit_id.data);
   EXPECT_EQ(a.rays, b.rays);
 }
 
@@ -109,6 +110,10 @@ TEST(LinearCache, TheSensorModelAndThreadsShareAnEntryThePathTracerInputsDoNot) 
   auto recoloured = std::make_shared<ObjectModel>(*scene.object);
   recoloured->albedo[1] += 0.1f;
   expect_new_entry(small(), {recoloured, scene.pose}, 3, "albedo");
+  expect_new_entry(small(), {scene.object, scene.pose, Camera::looking_at_table(small(), 10, 0)}, 3,
+                   "tilted camera");
+  expect_new_entry(small(), {scene.object, scene.pose, Camera::looking_at_table(small(), 10, 5)}, 3,
+                   "turned camera");
   // Another build never reads this build's entries.
   const auto other = std::make_shared<const LinearCache>(dir.path, "another-build");
   Renderer(small(), other).render(scene, 3, 0);
