@@ -22,9 +22,10 @@ struct LearnerOptions {
   int prune_unused_after = 100;       // drop features not used for this many grasps (and that old)
   int max_features = 500;             // per finger model; the longest-unused is evicted beyond it
   // E^[M0] for the finger choice: 0 = Eq. 5 of the recommending feature; k = the k nearest images
-  // (docs/learning.md, "Finger choice": Eq. 5 picked the right count for 70 % of box and triangle
-  // scenes, the 5 nearest images for 98 %).
-  int finger_neighbours = 5;
+  // (docs/learning.md, "Finger choice"). Chosen on tuning seeds 1-5 (docs/reproduction.md,
+  // "Tuning"): the right count for 70 % of box and triangle test scenes with Eq. 5, 89 % with 5
+  // neighbours, 94 % with 10, 99 % with 20 and with 40.
+  int finger_neighbours = 20;
 
   template <class V>
   void visit(V& v) {

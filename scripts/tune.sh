@@ -23,7 +23,7 @@ box=('scene.objects=["box"]' 'grasp.fingers=2' 'compare.controllers=["vision"]'
      'scene.trials_per_object=40' 'learning.training_signal_noise_deg=2')
 for seed in "${seeds[@]}"; do
   # The finger choice: box, prism and cylinder, the learner picks the count (vision only).
-  for k in 0 2 5 10 20; do
+  for k in 0 2 5 10 20 40; do
     run "fingers-k$k" "$seed" 'compare.controllers=["vision"]' "learning.finger_neighbours=$k"
   done
   for kappa in 5 15 30; do run "kappa-$kappa" "$seed" "${box[@]}" "learning.kappa_min=$kappa"; done

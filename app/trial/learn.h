@@ -18,8 +18,9 @@ namespace graspcue::trial {
 struct TrainingSignalOptions {
   double training_signal_noise_deg = 0.0;
   double outlier_fraction = 0.0;
-  // Attention window (docs/reproduction.md, "Attention window"): 0 samples anywhere in the image.
-  double sample_window_px = 70.0;
+  // Attention window (docs/reproduction.md, "Tuning"): 0 samples anywhere in the image; 35 px was
+  // chosen on tuning seeds 1-5 against 0, 70 and 140.
+  double sample_window_px = 35.0;
   template <class V>
   void visit(V& v) {
     v.field("training_signal_noise_deg", training_signal_noise_deg,

@@ -47,7 +47,7 @@ TEST(Config, DefaultsMatchTheContract) {
       (std::vector<Controller>{Controller::kNative2, Controller::kNative3, Controller::kVision}));
   EXPECT_DOUBLE_EQ(c.training.training_signal_noise_deg, 0.0);
   EXPECT_DOUBLE_EQ(c.training.outlier_fraction, 0.0);
-  EXPECT_DOUBLE_EQ(c.training.sample_window_px, 70.0);
+  EXPECT_DOUBLE_EQ(c.training.sample_window_px, 35.0);
 }
 
 TEST(Config, FileThenSetOverrides) {
