@@ -245,7 +245,7 @@ TEST(Config, SampleWindowIsASettableKey) {
       resolve_config(text("[learning]\nsample_window_px = 0\n")).training.sample_window_px, 0.0);
   EXPECT_EQ(error_of(text("", {"learning.sample_window_px=-3"})),
             "--set: key 'learning.sample_window_px' = -3.0 is out of range [0.0, 1e+04]");
-  EXPECT_NE(config_reference_markdown().find("| `learning.sample_window_px` | float | `7e+01` | "),
+  EXPECT_NE(config_reference_markdown().find("| `learning.sample_window_px` | float | `35.0` | "),
             std::string::npos);
 }
 
