@@ -20,6 +20,13 @@ namespace {
 
 constexpr char kMagic[8] = {'G', 'C', 'L', 'I', 'N', '0', '0', '2'};
 
+// A double as exact text: every bit of it ("%a").
+std::string hex_double(double x) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%a", x);
+  return buf;
+}
+
 // The path-tracing options as "key=value;" text: every field of RenderOptions except the sensor
 // model's (applied after the cache) and the thread count (which never changes an image).
 struct KeyWriter {
@@ -28,10 +35,7 @@ struct KeyWriter {
     return key == "noise" || key == "photon_gain" || key == "blur_sigma_px" || key == "threads";
   }
   void field(const char* key, double& x, const char*, double, double) {
-    if (skipped(key)) return;
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%a", x);  // exact: every bit of the double
-    out << key << '=' << buf << ';';
+    if (!skipped(key)) out << key << '=' << hex_double(x) << ';';
   }
   void field(const char* key, int& x, const char*, int, int) {
     if (!skipped(key)) out << key << '=' << x << ';';
@@ -40,12 +44,6 @@ struct KeyWriter {
     out << key << '=' << x.size() << ':' << x << ';';
   }
 };
-
-std::string hex_double(double x) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%a", x);
-  return buf;
-}
 
 // FNV-1a over the payload: catches a damaged entry (the rename makes a torn one unlikely).
 uint64_t fnv1a(std::string_view bytes) {

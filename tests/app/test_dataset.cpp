@@ -21,6 +21,7 @@
 
 #include "core/object.h"
 #include "core/sha256.h"
+#include "tests/app/dataset_files.h"
 #include "tests/support/run_binary.h"
 
 namespace {
@@ -32,24 +33,11 @@ using Proc = graspcue::testing::ProcessResult;
 
 Proc run(const std::string& args) { return graspcue::testing::run_shell(args); }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using graspcue::testing::slurp;
 
 // A fresh temporary folder, removed at the end of the test.
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "graspcue_dataset_XXXXXX").string();
-    path = ::mkdtemp(tmpl.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
+struct TempDir : graspcue::testing::TempDir {
+  TempDir() : graspcue::testing::TempDir("graspcue_dataset_") {}
 };
 
 // The tiny configuration: 2 objects x 2 scenes, a 96 x 72 image seeing 0.16 m x 0.12 m.
@@ -60,17 +48,7 @@ const std::string kSets =
     "--set kind='\"native\"' --set render.spp=2 --set render.width=96 --set render.height=72 "
     "--set render.view_width_m=0.16";
 
-// Every file of a dataset except manifest.json (which holds timestamps and paths) and the hidden
-// state folder, relative path -> bytes.
-std::map<std::string, std::string> dataset_files(const fs::path& dir) {
-  std::map<std::string, std::string> files;
-  for (const auto& e : fs::recursive_directory_iterator(dir)) {
-    const std::string rel = fs::relative(e.path(), dir).string();
-    if (!e.is_regular_file() || rel == "manifest.json" || rel.rfind(".graspcue", 0) == 0) continue;
-    files[rel] = slurp(e.path());
-  }
-  return files;
-}
+using graspcue::testing::dataset_files;
 
 std::vector<std::string> split(const std::string& line) {
   std::vector<std::string> out;

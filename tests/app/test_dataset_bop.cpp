@@ -23,6 +23,8 @@
 #include <thread>
 #include <vector>
 
+#include "core/angles.h"
+#include "tests/app/dataset_files.h"
 #include "tests/support/run_binary.h"
 
 namespace {
@@ -31,27 +33,15 @@ using nlohmann::json;
 using Proc = graspcue::testing::ProcessResult;
 using V3 = std::array<double, 3>;
 
-constexpr double kPi = 3.14159265358979323846;
+using graspcue::kPi;
 
 Proc run(const std::string& args) { return graspcue::testing::run_shell(args); }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using graspcue::testing::slurp;
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "graspcue_bop_XXXXXX").string();
-    path = ::mkdtemp(tmpl.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
+// A fresh temporary folder, removed at the end of the test.
+struct TempDir : graspcue::testing::TempDir {
+  TempDir() : graspcue::testing::TempDir("graspcue_bop_") {}
 };
 
 // 160 x 120 pixels over 0.12 m (0.75 mm pixels): the objects are 60-110 pixels across, so the
@@ -65,15 +55,7 @@ const std::string kTilted =
     " --set dataset.camera_tilt_min_deg=20 --set dataset.camera_tilt_max_deg=45"
     " --set dataset.camera_yaw_min_deg=-180 --set dataset.camera_yaw_max_deg=180";
 
-std::map<std::string, std::string> dataset_files(const fs::path& dir) {
-  std::map<std::string, std::string> files;
-  for (const auto& e : fs::recursive_directory_iterator(dir)) {
-    const std::string rel = fs::relative(e.path(), dir).string();
-    if (!e.is_regular_file() || rel == "manifest.json" || rel.rfind(".graspcue", 0) == 0) continue;
-    files[rel] = slurp(e.path());
-  }
-  return files;
-}
+using graspcue::testing::dataset_files;
 
 // Our ASCII PLY reader: vertices (x y z nx ny nz) and triangles.
 struct Model {

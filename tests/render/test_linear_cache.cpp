@@ -14,6 +14,7 @@
 #include "render/linear_cache.h"
 #include "render/renderer.h"
 #include "tests/render/render_util.h"
+#include "tests/support/run_binary.h"
 
 namespace graspcue::render {
 namespace {
@@ -28,16 +29,8 @@ RenderOptions small() {
   return o;
 }
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    path = fs::temp_directory_path() /
-           ("graspcue-linear-cache-" +
-            std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
+struct TempDir : graspcue::testing::TempDir {
+  TempDir() : graspcue::testing::TempDir("graspcue_linear_cache_") {}
 };
 
 void expect_same(const RenderOutput& a, const RenderOutput& b) {
@@ -151,7 +144,6 @@ TEST(LinearCache, ADamagedEntryIsAMissAndIsRewritten) {
 
 TEST(LinearCache, AFolderThatCannotBeUsedIsBadInput) {
   TempDir dir;
-  fs::create_directories(dir.path);
   const fs::path file = dir.path / "a-file";
   std::ofstream(file) << "x";
   EXPECT_THROW(LinearCache(file, "b"), BadInput);

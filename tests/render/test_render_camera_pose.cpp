@@ -5,14 +5,13 @@
 
 #include <cmath>
 
+#include "core/angles.h"
 #include "core/object.h"
 #include "render/renderer.h"
 #include "tests/render/render_util.h"
 
 namespace graspcue::render {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // Odd sizes put a pixel centre on the principal point (cx = 32.5, cy = 24.5).
 RenderOptions small_options() {

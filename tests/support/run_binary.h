@@ -10,7 +10,9 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
+#include <system_error>
 #include <vector>
 
 namespace graspcue::testing {
@@ -19,6 +21,23 @@ struct ProcessResult {
   int code = -1;    // exit code, or 128 + signal
   std::string out;  // stdout
   std::string err;  // stderr
+};
+
+// A fresh temporary folder (mkdtemp, named `prefix`XXXXXX), removed with everything in it at the
+// end of its scope.
+struct TempDir {
+  std::filesystem::path path;
+  explicit TempDir(const std::string& prefix = "graspcue_test_") {
+    std::string tmpl = (std::filesystem::temp_directory_path() / (prefix + "XXXXXX")).string();
+    if (::mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
+    path = tmpl;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
 };
 
 inline std::string slurp(const std::filesystem::path& p) {
