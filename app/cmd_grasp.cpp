@@ -144,7 +144,7 @@ void run_grasp_command(const GraspArgs& a) {
   out["final_orientation_deg"] = g.final_orientation_deg;
   out["mu0"] = g.mu0 ? nlohmann::json(*g.mu0) : nlohmann::json(nullptr);
   out["probes"] = g.probes;
-  out["stable"] = g.stable;
+  out["stable"] = g.hold_tested ? nlohmann::json(g.stable) : nlohmann::json(nullptr);
   out["object_displacement_m"] = g.object_displacement_m;
   out["sim_steps"] = g.sim_steps;
   nlohmann::json contacts = nlohmann::json::array();

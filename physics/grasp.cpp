@@ -257,6 +257,7 @@ void Controller::squeeze_lift_hold(GraspResult* result) {
 
 GraspResult Controller::run() {
   GraspResult result;
+  result.hold_tested = opt_.hold_test;
   result.initial_orientation_deg = wrap_deg(req_.initial_orientation_deg);
   result.final_orientation_deg = result.initial_orientation_deg;
   HandSimSetup setup;
@@ -383,7 +384,7 @@ void Controller::run_trial(GraspResult* out) {
   Eigen::Vector3d moved = sim_->world_from_object().translation() - object_start;
   moved.z() = 0;
   result.probe_disturbance_m = moved.norm();
-  if (!result.hit_probe_limit) squeeze_lift_hold(&result);
+  if (!result.hit_probe_limit && opt_.hold_test) squeeze_lift_hold(&result);
 }
 
 }  // namespace

@@ -58,6 +58,7 @@ struct GraspResult {
   std::optional<double> mu0;         // of the final contacts; empty when infeasible / no grasp
   int probes = 0;                    // tactile probes, >= 1
   bool stable = false;               // stayed within the tolerances while lifted and held
+  bool hold_tested = true;           // false: grasp.hold_test was off and `stable` is not measured
   // Largest displacement of the object relative to the hand between the start of the lift and
   // the end of the hold (what `stable` tests), and the same for the rotation.
   double object_displacement_m = 0;

@@ -37,6 +37,10 @@ struct GraspOptions {
   double hold_s = 1.0;            // hold time after the lift
   double stable_dist_m = 0.005;   // max object displacement relative to the hand while lifted
   double stable_angle_deg = 5.0;  // max object rotation relative to the hand while lifted
+  // Squeeze, lift and hold after the last probe to measure `stable`. Off, the grasp ends at the
+  // last probe's contacts: everything but `stable` (then not measured) is the same, at a fraction
+  // of the simulation (docs/physics.md, "Squeeze, lift, hold").
+  bool hold_test = true;
 
   // --- Hand geometry and motion ----------------------------------------------------------------
   double fingertip_radius_m = 0.005;  // capsule radius of a fingertip
@@ -96,6 +100,9 @@ struct GraspOptions {
     v.field("hold_s", hold_s, "hold time after the lift (s)", 0.0, 60.0);
     v.field("stable_dist_m", stable_dist_m,
             "max object displacement relative to the hand while lifted (m)", 0.0, 0.1);
+    v.field("hold_test", hold_test,
+            "squeeze, lift and hold after the last probe to measure stable (false: stable is not "
+            "measured)");
     v.field("stable_angle_deg", stable_angle_deg,
             "max object rotation relative to the hand while lifted (deg)", 0.0, 90.0);
     v.field("fingertip_radius_m", fingertip_radius_m, "fingertip capsule radius (m)", 0.001, 0.03);

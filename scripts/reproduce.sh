@@ -13,10 +13,13 @@ mkdir -p "$out"
 read -r -a seeds <<< "${GRASPCUE_SEEDS:-101 102 103 104 105 106 107 108 109 110}"
 # shellcheck source=scripts/lib/runs.sh
 source scripts/lib/runs.sh
-box=('scene.objects=["box"]' 'grasp.fingers=2' 'compare.controllers=["vision"]' 'scene.trials_per_object=40')
-tri=('scene.objects=["triangle"]' 'grasp.fingers=3' 'compare.controllers=["vision"]' 'scene.trials_per_object=40')
+# No run but "default" reports a grasp's stability, so their grasps end at the last probe
+# (grasp.hold_test = false: every other result is the same, at a fraction of the simulation;
+# docs/physics.md, "Squeeze, lift, hold").
+box=('scene.objects=["box"]' 'grasp.fingers=2' 'compare.controllers=["vision"]' 'scene.trials_per_object=40' 'grasp.hold_test=false')
+tri=('scene.objects=["triangle"]' 'grasp.fingers=3' 'compare.controllers=["vision"]' 'scene.trials_per_object=40' 'grasp.hold_test=false')
 # The claims of docs/evaluation.md ("The paper's claims"), on smaller runs.
-small=('compare.controllers=["vision"]' 'scene.trials_per_object=20')
+small=('compare.controllers=["vision"]' 'scene.trials_per_object=20' 'grasp.hold_test=false')
 claims() {  # claims SEED
   local seed=$1 obj te noise
   # t_e: test error against the error threshold at two training-noise levels, box and prism

@@ -19,12 +19,15 @@ for seed in "${seeds[@]}"; do
 done
 # shellcheck source=scripts/lib/runs.sh
 source scripts/lib/runs.sh
+# Nothing tuned here reads a grasp's stability, so the grasps end at the last probe
+# (grasp.hold_test = false: every other result is the same; docs/physics.md).
 box=('scene.objects=["box"]' 'grasp.fingers=2' 'compare.controllers=["vision"]'
-     'scene.trials_per_object=40' 'learning.training_signal_noise_deg=2')
+     'scene.trials_per_object=40' 'learning.training_signal_noise_deg=2' 'grasp.hold_test=false')
 for seed in "${seeds[@]}"; do
   # The finger choice: box, prism and cylinder, the learner picks the count (vision only).
   for k in 0 2 5 10 20 40; do
-    run "fingers-k$k" "$seed" 'compare.controllers=["vision"]' "learning.finger_neighbours=$k"
+    run "fingers-k$k" "$seed" 'compare.controllers=["vision"]' 'grasp.hold_test=false' \
+      "learning.finger_neighbours=$k"
   done
   for kappa in 5 15 30; do run "kappa-$kappa" "$seed" "${box[@]}" "learning.kappa_min=$kappa"; done
   for floor in 4 8 16; do run "floor-$floor" "$seed" "${box[@]}" "vision.salient_floor=$floor"; done

@@ -16,6 +16,7 @@
 #include "app/lib/parallel.h"
 #include "app/version.h"
 #include "core/atomic_file.h"
+#include "core/errors.h"
 #include "core/log.h"
 #include "core/sha256.h"
 #include "physics/grasp.h"
@@ -254,6 +255,10 @@ DatasetSummary write_dataset(const DatasetRequest& request) {
   const auto t_start = std::chrono::steady_clock::now();
   const ExperimentConfig& config = request.config;
   const fs::path& out = request.out;
+  if (!config.grasp.hold_test) {
+    throw BadInput(
+        "grasp.hold_test: a dataset labels every grasp's stability, so it must be true here");
+  }
 
   Context ctx;
   std::vector<std::string> category_names;

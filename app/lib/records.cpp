@@ -123,9 +123,9 @@ std::string trials_csv_row(const TrialRecord& r) {
     << opt(r.recommended_orientation_deg, 4) << ',' << num(r.final_orientation_deg, 4) << ','
     << opt(r.error_deg, 4) << ',' << opt(r.correction_deg, 4) << ','
     << (r.correct ? (*r.correct ? "1" : "0") : "") << ',' << opt(r.mu0, 6) << ',' << r.probes << ','
-    << (r.stable ? 1 : 0) << ',' << (r.outlier ? 1 : 0) << ',' << opt(r.recorded_orientation_deg, 4)
-    << ',' << r.feature_id << ',' << r.model_features << ',' << num(r.hand_center_error_m, 6) << ','
-    << r.sim_steps << ',' << (r.new_features ? 1 : 0) << ','
+    << (r.stable_measured ? (r.stable ? "1" : "0") : "") << ',' << (r.outlier ? 1 : 0) << ','
+    << opt(r.recorded_orientation_deg, 4) << ',' << r.feature_id << ',' << r.model_features << ','
+    << num(r.hand_center_error_m, 6) << ',' << r.sim_steps << ',' << (r.new_features ? 1 : 0) << ','
     << (r.oracle_all_optimal ? std::string("all") : opt_int(r.oracle_optima)) << ','
     << opt(r.oracle_mu0, 6) << ',' << (r.train_pass > 0 ? std::to_string(r.train_pass) : "") << ','
     << field(r.sim_warning) << '\n';
@@ -201,7 +201,8 @@ TrialRecord parse_trials_csv_row(const std::string& line_in, const std::string& 
   if (!f[at("correct")].empty()) r.correct = flag(at("correct"));
   r.mu0 = optional(at("mu0"));
   r.probes = static_cast<int>(integer(at("probes"), 0, kIntMax));
-  r.stable = flag(at("stable"));
+  r.stable_measured = !f[at("stable")].empty();
+  if (r.stable_measured) r.stable = flag(at("stable"));
   r.outlier = flag(at("outlier"));
   r.recorded_orientation_deg = optional(at("recorded_orientation_deg"));
   r.feature_id = static_cast<int>(integer(at("feature_id"), -1, kIntMax));
@@ -287,7 +288,7 @@ nlohmann::json error_stats(const std::vector<const TrialRecord*>& rows) {
 
 nlohmann::json controller_stats(const std::vector<const TrialRecord*>& rows) {
   std::vector<double> mu0s, probes;
-  int single = 0, over20 = 0, stable = 0, infeasible = 0, warnings = 0;
+  int single = 0, over20 = 0, stable = 0, stable_measured = 0, infeasible = 0, warnings = 0;
   size_t scored = 0;
   for (const TrialRecord* r : rows) {
     if (!r->sim_warning.empty()) {
@@ -303,7 +304,8 @@ nlohmann::json controller_stats(const std::vector<const TrialRecord*>& rows) {
     probes.push_back(r->probes);
     single += r->probes == 1;
     over20 += r->probes > 20;
-    stable += r->stable;
+    stable += r->stable_measured && r->stable;
+    stable_measured += r->stable_measured;
   }
   const double n = static_cast<double>(scored);
   const bool none = scored == 0;
@@ -315,7 +317,9 @@ nlohmann::json controller_stats(const std::vector<const TrialRecord*>& rows) {
   j["probes_median"] = number_or_null(median(probes));
   j["single_probe_fraction"] = none ? nlohmann::json(nullptr) : number_or_null(single / n);
   j["over20_fraction"] = none ? nlohmann::json(nullptr) : number_or_null(over20 / n);
-  j["stable_fraction"] = none ? nlohmann::json(nullptr) : number_or_null(stable / n);
+  // Over the rows whose stability was measured (grasp.hold_test); null when none was.
+  j["stable_fraction"] = stable_measured == 0 ? nlohmann::json(nullptr)
+                                              : number_or_null(double(stable) / stable_measured);
   j["infeasible_fraction"] = none ? nlohmann::json(nullptr) : number_or_null(infeasible / n);
   return j;
 }

@@ -31,6 +31,7 @@ struct TrialRecord {
   std::optional<double> mu0;  // empty when infeasible
   int probes = 0;
   bool stable = false;
+  bool stable_measured = true;  // false with grasp.hold_test off: `stable` is written empty
   // Training rows: the recorded training signal was replaced by a random orientation; test rows:
   // the object was turned after the image was taken (crossval.test_outliers).
   bool outlier = false;

@@ -32,6 +32,7 @@ TrialRecord record_of(const Scene& s, const trial::TrialScene& scene, const tria
   r.mu0 = g.mu0;
   r.probes = g.probes;
   r.stable = g.stable;
+  r.stable_measured = g.hold_tested;
   r.sim_steps = g.sim_steps;
   r.sim_warning = g.health_warning;
   r.hand_center_error_m =

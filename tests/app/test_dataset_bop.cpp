@@ -492,6 +492,8 @@ TEST(DatasetBop, BadInputIsOneLineAndWritesNothing) {
   expect_bad(
       "dataset " + kSets + " --set render.view_width_m=2 --set dataset.camera_tilt_max_deg=40",
       "dataset.camera_tilt_max_deg");
+  // A dataset labels every grasp's stability: the hold test cannot be left out.
+  expect_bad("dataset " + kSets + " --set grasp.hold_test=false", "grasp.hold_test");
   // An experiment never tilts its camera: refused, not ignored.
   expect_bad("experiment " + kSets + " --set dataset.camera_tilt_max_deg=10",
              "dataset.camera_tilt_max_deg");

@@ -52,6 +52,29 @@ TEST(Records, RowRoundTripsThroughTheParser) {
             trials_csv_row(empty));
 }
 
+// grasp.hold_test = false: `stable` is written empty, read back as not measured, and the stable
+// fraction counts only the rows that measured it (null when none did).
+TEST(Records, UnmeasuredStabilityIsEmptyAndLeftOutOfTheStableFraction) {
+  TrialRecord r = sample();
+  r.stable_measured = false;
+  const std::string row = trials_csv_row(r);
+  const TrialRecord back = parse_trials_csv_row(row, "t");
+  EXPECT_FALSE(back.stable_measured);
+  EXPECT_EQ(trials_csv_row(back), row);
+  EXPECT_NE(row.find(",2,,0,"), std::string::npos) << row;  // probes 2, stable empty, outlier 0
+  EXPECT_TRUE(parse_trials_csv_row(trials_csv_row(sample()), "t").stable_measured);
+
+  std::vector<TrialRecord> rows(3, sample());
+  rows[0].stable = true;
+  rows[1].stable = false;
+  rows[2].stable = true;  // not measured: must not count either way
+  rows[2].stable_measured = false;
+  std::vector<const TrialRecord*> p;
+  for (const auto& x : rows) p.push_back(&x);
+  EXPECT_DOUBLE_EQ(controller_stats(p)["stable_fraction"].get<double>(), 0.5);
+  EXPECT_EQ(controller_stats({&rows[2]})["stable_fraction"], nlohmann::json(nullptr));
+}
+
 TEST(Records, SimWarningIsTheLastColumnAndRoundTrips) {
   const std::string header = trials_csv_header();
   const std::string tail = ",new_features,oracle_optima,oracle_mu0,train_pass,sim_warning\n";

@@ -35,12 +35,30 @@ std::vector<std::string> split(const std::string& line) {
   return f;
 }
 
+// The runs share their path-traced images through one render cache, as scripts/reproduce.sh's
+// runs of a seed do (a run's results do not depend on it: docs/rendering.md, "The render cache").
+const fs::path& render_cache() {
+  static const graspcue::testing::TempDir dir("graspcue_repro_cache_");
+  return dir.path;
+}
+
+// No claim here reads a grasp's stability, so the grasps end at their last probe
+// (grasp.hold_test = false: every other result is the same; docs/physics.md).
 RunOutput run_with_rows(const std::string& name, const std::vector<std::string>& sets) {
   const fs::path out =
       fs::temp_directory_path() / ("graspcue_repro_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(out);
-  std::vector<std::string> args = {"experiment", "--out", out.string(),   "--jobs",
-                                   "2",          "--set", kEvaluationSeed};
+  std::vector<std::string> args = {"experiment",
+                                   "--out",
+                                   out.string(),
+                                   "--jobs",
+                                   "2",
+                                   "--render-cache",
+                                   render_cache().string(),
+                                   "--set",
+                                   kEvaluationSeed,
+                                   "--set",
+                                   "grasp.hold_test=false"};
   for (const auto& s : sets) {
     args.push_back("--set");
     args.push_back(s);

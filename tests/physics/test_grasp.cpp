@@ -11,6 +11,7 @@
 #include <cmath>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -176,6 +177,35 @@ TEST(GraspHold, TwoFingerBoxHoldsTwoSecondsAndSlipsWithoutFriction) {
   SCOPED_TRACE(describe(dropped));
   EXPECT_FALSE(dropped.stable);
   EXPECT_GT(dropped.object_displacement_m, 0.005);
+}
+
+// grasp.hold_test = false ends the grasp at its last probe: the same probes, contacts, mu0 and
+// theta_H (the squeeze, lift and hold come after them and feed nothing back), stability not
+// measured, and at least the lift and hold's (lift_s + hold_s) / time_step_s steps fewer.
+TEST(GraspHoldTest, OffEndsAtTheLastProbeWithTheSameGrasp) {
+  GraspOptions off;
+  off.hold_test = false;
+  const int64_t lift_and_hold_steps =
+      static_cast<int64_t>((off.lift_s + off.hold_s) / off.time_step_s);
+  for (const auto& [name, fingers, start] :
+       {std::tuple<const char*, int, double>{"box", 2, 38.0}, {"triangle", 3, 23.0}}) {
+    const GraspResult held = grasp(name, fingers, start);
+    const GraspResult quick = grasp(name, fingers, start, {}, off);
+    SCOPED_TRACE(std::string(name) + ": " + describe(held));
+    EXPECT_TRUE(held.hold_tested);
+    EXPECT_FALSE(quick.hold_tested);
+    EXPECT_EQ(quick.probes, held.probes);
+    EXPECT_EQ(quick.final_orientation_deg, held.final_orientation_deg);
+    ASSERT_TRUE(held.mu0.has_value() && quick.mu0.has_value());
+    EXPECT_EQ(*quick.mu0, *held.mu0);
+    ASSERT_EQ(quick.contacts.size(), held.contacts.size());
+    for (size_t i = 0; i < held.contacts.size(); ++i) {
+      EXPECT_EQ(quick.contacts[i].position, held.contacts[i].position) << i;
+      EXPECT_EQ(quick.contacts[i].normal, held.contacts[i].normal) << i;
+    }
+    EXPECT_LE(quick.sim_steps + lift_and_hold_steps, held.sim_steps);
+    EXPECT_EQ(quick.object_displacement_m, 0.0);  // never lifted
+  }
 }
 
 TEST(GraspLimits, ProbeLimitEndsUnstable) {
