@@ -100,11 +100,11 @@ struct GraspOptions {
     v.field("hold_s", hold_s, "hold time after the lift (s)", 0.0, 60.0);
     v.field("stable_dist_m", stable_dist_m,
             "max object displacement relative to the hand while lifted (m)", 0.0, 0.1);
+    v.field("stable_angle_deg", stable_angle_deg,
+            "max object rotation relative to the hand while lifted (deg)", 0.0, 90.0);
     v.field("hold_test", hold_test,
             "squeeze, lift and hold after the last probe to measure stable (false: stable is not "
             "measured)");
-    v.field("stable_angle_deg", stable_angle_deg,
-            "max object rotation relative to the hand while lifted (deg)", 0.0, 90.0);
     v.field("fingertip_radius_m", fingertip_radius_m, "fingertip capsule radius (m)", 0.001, 0.03);
     v.field("fingertip_length_m", fingertip_length_m, "fingertip capsule segment length (m)", 0.0,
             0.1);
