@@ -218,8 +218,10 @@ def report(groups):
                        f"{cell([x['test_correct_rate'] for x in s])} | "
                        f"{cell([x.get('test_recommended_rate') for x in s])} |")
     out.append("")
-    out.append("| run | controller | object | mu0 median | single-probe | >20 probes | probes median |")
-    out.append("|---|---|---|---|---|---|---|")
+    # stable is n/a for runs with grasp.hold_test = false (stability not measured).
+    out.append("| run | controller | object | mu0 median | single-probe | >20 probes | probes median "
+               "| stable |")
+    out.append("|---|---|---|---|---|---|---|---|")
     for key, runs in sorted(groups.items()):
         ctrls = sorted({c for _, r in runs for c in r["controllers"]})
         for c in ctrls:
@@ -229,7 +231,8 @@ def report(groups):
                 out.append(f"| {key} | {c} | {o} | {cell([x['mu0_median'] for x in st])} | "
                            f"{cell([x['single_probe_fraction'] for x in st])} | "
                            f"{cell([x['over20_fraction'] for x in st])} | "
-                           f"{cell([x['probes_median'] for x in st])} |")
+                           f"{cell([x['probes_median'] for x in st])} | "
+                           f"{cell([x.get('stable_fraction') for x in st])} |")
     out.append("")
     out += claims(groups)
     out.append("| run | object | fingers chosen (2 / 3), summed over seeds |")

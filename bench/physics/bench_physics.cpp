@@ -2,6 +2,8 @@
 //  - BM_GraspTrial: one complete grasp trial (world build, probes, squeeze, lift, hold) per
 //    built-in object and finger count, from a fixed start 41 deg away from the object's frame.
 //    Counters: sim_steps and probes per trial, steps_per_s.
+//  - BM_GraspTrialNoHold: the same trial with grasp.hold_test = false (it ends at the last probe:
+//    the claim runs of scripts/reproduce.sh), to compare BM_Oracle with.
 //  - BM_RawStep: Bullet's stepSimulation alone on the same bodies (hand, arm, table, object) with
 //    the fingers squeezing the object, no controller and no queries: the cost of a loaded step.
 //  - BM_GraspOverhead: the trial again, timing the calls to stepSimulation inside it; the
@@ -74,13 +76,12 @@ void BM_GraspDecomposedMesh(benchmark::State& state) {
 }
 BENCHMARK(BM_GraspDecomposedMesh)->Unit(benchmark::kMillisecond);
 
-void BM_GraspTrial(benchmark::State& state) {
+void grasp_trial(benchmark::State& state, const GraspOptions& options) {
   const std::string name = kObjects[state.range(0)];
   GraspRequest req;
   req.object = make_builtin_object(name);
   req.fingers = static_cast<int>(state.range(1));
   req.initial_orientation_deg = 41.0;
-  const GraspOptions options;
   GraspResult r;
   for (auto _ : state) {
     r = run_grasp(req, options);
@@ -90,7 +91,18 @@ void BM_GraspTrial(benchmark::State& state) {
   state.counters["probes"] = r.probes;
   state.counters["steps_per_s"] = benchmark::Counter(
       static_cast<double>(r.sim_steps) * state.iterations(), benchmark::Counter::kIsRate);
-  state.SetLabel(name + "/" + std::to_string(req.fingers) + (r.stable ? " stable" : " unstable"));
+  state.SetLabel(name + "/" + std::to_string(req.fingers) +
+                 (!r.hold_tested ? ""
+                  : r.stable     ? " stable"
+                                 : " unstable"));
+}
+
+void BM_GraspTrial(benchmark::State& state) { grasp_trial(state, GraspOptions{}); }
+
+void BM_GraspTrialNoHold(benchmark::State& state) {
+  GraspOptions options;
+  options.hold_test = false;
+  grasp_trial(state, options);
 }
 
 void BM_RawStep(benchmark::State& state) {
@@ -153,6 +165,7 @@ void BM_Oracle(benchmark::State& state) {
 }
 
 BENCHMARK(BM_GraspTrial)->Apply(ObjectsAndFingers)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GraspTrialNoHold)->Apply(ObjectsAndFingers)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Oracle)->Apply(ObjectsAndFingers)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RawStep)->Apply(ObjectsAndFingers)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_GraspOverhead)->Apply(ObjectsAndFingers)->Unit(benchmark::kMillisecond);
