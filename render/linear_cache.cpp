@@ -89,6 +89,22 @@ bool get_pixels(std::string_view* s, ImageT<T>* img) {
   return true;
 }
 
+// An object as the path tracer sees it: its triangles and albedo, then its pose.
+std::string object_key(const std::string& name, const ObjectPtr& object, const Pose2D& pose) {
+  std::string geometry;
+  if (object) {
+    for (const auto& v : object->mesh.vertices) {
+      for (int k = 0; k < 3; ++k) put(&geometry, v[k]);
+    }
+    for (const auto& t : object->mesh.triangles) {
+      for (int k = 0; k < 3; ++k) put(&geometry, static_cast<int32_t>(t[k]));
+    }
+    for (const float a : object->albedo) put(&geometry, a);
+  }
+  return name + "=" + sha256_hex(geometry) + ";pose=" + hex_double(pose.x) + "," +
+         hex_double(pose.y) + "," + hex_double(pose.yaw_deg) + ";";
+}
+
 }  // namespace
 
 std::string linear_cache_key(const RenderOptions& options, const SceneDesc& scene, uint64_t seed,
@@ -99,17 +115,12 @@ std::string linear_cache_key(const RenderOptions& options, const SceneDesc& scen
   std::string key = "graspcue-linear-render;salt=" + salt + ";" + w.out.str();
   key += "seed=" + std::to_string(seed) + ";exposure=" + std::to_string(exposure_index) + ";";
   if (scene.object) {
-    // The object as the path tracer sees it: its triangles and albedo, then its pose.
-    std::string geometry;
-    for (const auto& v : scene.object->mesh.vertices) {
-      for (int k = 0; k < 3; ++k) put(&geometry, v[k]);
+    key += object_key("object", scene.object, scene.pose);
+    // Every further object of the scene, in hit-id order (none: the single-object key as always).
+    for (size_t k = 0; k < scene.further_objects.size(); ++k) {
+      const PlacedObject& po = scene.further_objects[k];
+      key += object_key("further" + std::to_string(k), po.object, po.pose);
     }
-    for (const auto& t : scene.object->mesh.triangles) {
-      for (int k = 0; k < 3; ++k) put(&geometry, static_cast<int32_t>(t[k]));
-    }
-    for (const float a : scene.object->albedo) put(&geometry, a);
-    key += "object=" + sha256_hex(geometry) + ";pose=" + hex_double(scene.pose.x) + "," +
-           hex_double(scene.pose.y) + "," + hex_double(scene.pose.yaw_deg) + ";";
   } else {
     key += "object=none;";
   }

@@ -5,8 +5,8 @@
 // the sensor noise changes nothing the path tracer sees. The cache keeps the renderer's linear
 // image (before the sensor model, so the sensor noise of every run is still applied afresh) under
 // the SHA-256 of a key that names everything the image depends on: the path-tracing options (all
-// render options except the sensor model's and the thread count), the object's triangles and
-// albedo, its pose, the image's own camera when it has one, the seed, the exposure index, and a
+// render options except the sensor model's and the thread count), every object's triangles and
+// albedo and pose, the image's own camera when it has one, the seed, the exposure index, and a
 // salt that identifies the program build (a
 // rebuilt renderer never reads images an older build made). A cached image is the exact bytes the
 // renderer would compute, so results never depend on the cache (docs/rendering.md, "The render

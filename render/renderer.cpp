@@ -1,8 +1,10 @@
 // The path tracer. The table is the plane z = 0 and is intersected analytically (it cannot occlude
-// anything: every shadow ray goes up to the light); only the object lives in an Embree BVH, built
-// once per object in its own frame and shared by all poses: rays are moved into the object frame (a
-// rotation about z and a shift), which is exactly what an Embree instance does, minus the
-// per-render top-level scene. Rays that miss the object's bounding box never reach Embree.
+// anything: every shadow ray goes up to the light); only the objects live in Embree BVHs, each
+// built once per object in its own frame and shared by all poses: rays are moved into the object
+// frame (a rotation about z and a shift), which is exactly what an Embree instance does, minus the
+// per-render top-level scene. Rays that miss an object's bounding box never reach its BVH. A scene
+// with several objects (SceneDesc::further_objects) tests them in hit-id order, each against the
+// ray up to the nearest hit so far.
 #include "render/renderer.h"
 
 #include <pmmintrin.h>
@@ -200,6 +202,7 @@ struct Hit {
   float t = 0.0f;
   V3 p{}, n{};  // world point and unit normal facing the incoming ray
   bool object = false;
+  int id = 0;  // the hit id: 0 = the table, k = the scene's object k - 1
 };
 
 struct Material {
@@ -208,35 +211,13 @@ struct Material {
   float exponent = 1.0f;  // Phong exponent
 };
 
-// Everything one render needs, immutable during the render.
-struct Scene {
+// One object of a scene at its pose: its BVH (object frame), bounds and material.
+struct Body {
   const detail::ObjectBvh* bvh = nullptr;
   float c = 1.0f, s = 0.0f, tx = 0.0f, ty = 0.0f;  // object pose: world = R(yaw) p + t
   std::array<float, 3> lo{}, hi{};                 // object-frame bounds
   float radius = 0.0f, top = 0.0f;                 // bounding cylinder about the object's z axis
-  Material object_material;
-  const detail::TableTexture* texture = nullptr;
-  float light_x, light_y, light_z, light_size, light_area, light_radiance, ambient, exposure;
-  float camera_z, inv_focal, cx, cy;
-  // A camera other than the straight-down one (Camera::straight_down false): its centre and its
-  // axes in world coordinates (right, down, forward = the rows of R_w2c).
-  bool general_camera = false;
-  V3 cam_pos{0.0f, 0.0f, 0.0f}, cam_right{1.0f, 0.0f, 0.0f}, cam_down{0.0f, -1.0f, 0.0f},
-      cam_forward{0.0f, 0.0f, -1.0f};
-  int max_bounces;
-
-  // The primary ray through continuous image point (px, py) (pixel column + offset, row +
-  // offset); the straight-down camera keeps the formula it always had.
-  V3 primary(float px, float py) const {
-    if (!general_camera) return normalize({(px - cx) * inv_focal, -(py - cy) * inv_focal, -1.0f});
-    return normalize(((px - cx) * inv_focal) * cam_right + ((py - cy) * inv_focal) * cam_down +
-                     cam_forward);
-  }
-  // Depth along the optical axis of a hit point, millimetres.
-  float depth_mm(V3 p) const {
-    if (!general_camera) return (camera_z - p.z) * 1000.0f;
-    return dot(p - cam_pos, cam_forward) * 1000.0f;
-  }
+  Material material;
 
   void to_object(V3 o, V3 d, float* oo, float* dd) const {
     const float x = o.x - tx, y = o.y - ty;
@@ -277,46 +258,92 @@ struct Scene {
     const float reach = radius + 0.5f * (tb - ta) * std::sqrt(d.x * d.x + d.y * d.y);
     return mx * mx + my * my > reach * reach;
   }
+};
+
+// Everything one render needs, immutable during the render.
+struct Scene {
+  const detail::TableTexture* texture = nullptr;
+  float light_x, light_y, light_z, light_size, light_area, light_radiance, ambient, exposure;
+  float camera_z, inv_focal, cx, cy;
+  // A camera other than the straight-down one (Camera::straight_down false): its centre and its
+  // axes in world coordinates (right, down, forward = the rows of R_w2c).
+  bool general_camera = false;
+  V3 cam_pos{0.0f, 0.0f, 0.0f}, cam_right{1.0f, 0.0f, 0.0f}, cam_down{0.0f, -1.0f, 0.0f},
+      cam_forward{0.0f, 0.0f, -1.0f};
+  int max_bounces;
+  // The objects, in hit-id order (bodies[k] has hit id k + 1); empty = the empty table.
+  std::vector<Body> bodies;
+
+  // The primary ray through continuous image point (px, py) (pixel column + offset, row +
+  // offset); the straight-down camera keeps the formula it always had.
+  V3 primary(float px, float py) const {
+    if (!general_camera) return normalize({(px - cx) * inv_focal, -(py - cy) * inv_focal, -1.0f});
+    return normalize(((px - cx) * inv_focal) * cam_right + ((py - cy) * inv_focal) * cam_down +
+                     cam_forward);
+  }
+  // Depth along the optical axis of a hit point, millimetres.
+  float depth_mm(V3 p) const {
+    if (!general_camera) return (camera_z - p.z) * 1000.0f;
+    return dot(p - cam_pos, cam_forward) * 1000.0f;
+  }
 
   // Closest hit; false when the ray escapes upwards (the room).
+  // Each object is tested against the part of the ray before the nearest hit so far (the table's
+  // or an earlier object's), so with one object the arithmetic is exactly the single-object one.
   bool trace(V3 o, V3 d, Hit* hit) const {
     float t_table = std::numeric_limits<float>::infinity();
     if (d.z < 0.0f && o.z > 0.0f) t_table = -o.z / d.z;
-    if (bvh != nullptr && !far_from_object(o, d, t_table)) {
+    float t_best = t_table;
+    int best = -1;
+    detail::RayHit best_rh;
+    for (size_t k = 0; k < bodies.size(); ++k) {
+      const Body& b = bodies[k];
+      if (b.far_from_object(o, d, t_best)) continue;
       float oo[3], dd[3];
-      to_object(o, d, oo, dd);
+      b.to_object(o, d, oo, dd);
       detail::RayHit rh;
-      if (in_bounds(oo, dd, 0.0f, t_table) && bvh->intersect(oo, dd, 0.0f, t_table, &rh)) {
-        hit->t = rh.t;
-        hit->p = o + rh.t * d;
-        V3 n = {c * rh.normal[0] - s * rh.normal[1], s * rh.normal[0] + c * rh.normal[1],
-                rh.normal[2]};
-        if (dot(n, d) > 0.0f) n = -1.0f * n;
-        hit->n = n;
-        hit->object = true;
-        return true;
+      if (b.in_bounds(oo, dd, 0.0f, t_best) && b.bvh->intersect(oo, dd, 0.0f, t_best, &rh)) {
+        t_best = rh.t;
+        best = static_cast<int>(k);
+        best_rh = rh;
       }
+    }
+    if (best >= 0) {
+      const Body& b = bodies[static_cast<size_t>(best)];
+      const detail::RayHit& rh = best_rh;
+      hit->t = rh.t;
+      hit->p = o + rh.t * d;
+      V3 n = {b.c * rh.normal[0] - b.s * rh.normal[1], b.s * rh.normal[0] + b.c * rh.normal[1],
+              rh.normal[2]};
+      if (dot(n, d) > 0.0f) n = -1.0f * n;
+      hit->n = n;
+      hit->object = true;
+      hit->id = best + 1;
+      return true;
     }
     if (t_table == std::numeric_limits<float>::infinity()) return false;
     hit->t = t_table;
     hit->p = {o.x + t_table * d.x, o.y + t_table * d.y, 0.0f};
     hit->n = {0.0f, 0.0f, 1.0f};
     hit->object = false;
+    hit->id = 0;
     return true;
   }
 
-  // Only the object can stand between a surface point and the light.
+  // Only the objects can stand between a surface point and the light.
   bool occluded(V3 o, V3 d, float dist) const {
-    if (bvh == nullptr) return false;
     const float t1 = dist * 0.9999f;
-    if (far_from_object(o, d, t1)) return false;
-    float oo[3], dd[3];
-    to_object(o, d, oo, dd);
-    return in_bounds(oo, dd, 0.0f, t1) && bvh->occluded(oo, dd, 0.0f, t1);
+    for (const Body& b : bodies) {
+      if (b.far_from_object(o, d, t1)) continue;
+      float oo[3], dd[3];
+      b.to_object(o, d, oo, dd);
+      if (b.in_bounds(oo, dd, 0.0f, t1) && b.bvh->occluded(oo, dd, 0.0f, t1)) return true;
+    }
+    return false;
   }
 
   Material material(const Hit& h) const {
-    if (h.object) return object_material;
+    if (h.object) return bodies[static_cast<size_t>(h.id - 1)].material;
     return {texture->albedo(h.p.x, h.p.y), 0.0f, 1.0f};
   }
 
@@ -422,7 +449,7 @@ void label_pixel(const Scene& sc, V3 cam, int x, int y, LinearRender& out, uint6
     const float depth_mm = sc.depth_mm(hit.p);
     out.depth_mm.at(x, y) = static_cast<uint16_t>(std::clamp(std::lround(depth_mm), 0L, 65535L));
     out.mask.at(x, y) = hit.object ? 255 : 0;
-    out.hit_id.at(x, y) = hit.object ? 1 : 0;  // one object per scene today: id 1
+    out.hit_id.at(x, y) = static_cast<uint16_t>(hit.id);
   }
 }
 
@@ -503,26 +530,36 @@ LinearRender Renderer::trace_image(const SceneDesc& desc, uint64_t seed, uint32_
                                    bool labels_only) const {
   const RenderOptions& o = options_;
   const Camera& camera = desc.camera ? *desc.camera : camera_;
-  std::shared_ptr<const detail::ObjectBvh> bvh;
-  Scene sc;
+  // The scene's objects in hit-id order: the object, then the further ones.
+  std::vector<PlacedObject> placed;
   if (desc.object) {
-    bvh = impl_->bvh_for(desc.object);
-    sc.bvh = bvh.get();
-    sc.lo = bvh->lo();
-    sc.hi = bvh->hi();
+    placed.push_back({desc.object, desc.pose});
+    placed.insert(placed.end(), desc.further_objects.begin(), desc.further_objects.end());
+  }
+  std::vector<std::shared_ptr<const detail::ObjectBvh>> bvhs;
+  Scene sc;
+  for (const PlacedObject& po : placed) {
+    if (!po.object) throw BadInput("render: a further object of the scene is missing");
+    bvhs.push_back(impl_->bvh_for(po.object));
+    const detail::ObjectBvh* bvh = bvhs.back().get();
+    Body b;
+    b.bvh = bvh;
+    b.lo = bvh->lo();
+    b.hi = bvh->hi();
     float r2 = 0.0f;
-    for (const auto& v : desc.object->mesh.vertices) {
+    for (const auto& v : po.object->mesh.vertices) {
       r2 = std::max(r2, static_cast<float>(v.x() * v.x() + v.y() * v.y()));
     }
-    sc.radius = std::sqrt(r2) * 1.0001f + 1e-6f;  // conservative against rounding
-    sc.top = sc.hi[2] + 1e-6f;
-    const double yaw = deg_to_rad(desc.pose.yaw_deg);
-    sc.c = static_cast<float>(std::cos(yaw));
-    sc.s = static_cast<float>(std::sin(yaw));
-    sc.tx = static_cast<float>(desc.pose.x);
-    sc.ty = static_cast<float>(desc.pose.y);
-    sc.object_material = {desc.object->albedo, static_cast<float>(o.object_gloss),
-                          static_cast<float>(o.object_gloss_exponent)};
+    b.radius = std::sqrt(r2) * 1.0001f + 1e-6f;  // conservative against rounding
+    b.top = b.hi[2] + 1e-6f;
+    const double yaw = deg_to_rad(po.pose.yaw_deg);
+    b.c = static_cast<float>(std::cos(yaw));
+    b.s = static_cast<float>(std::sin(yaw));
+    b.tx = static_cast<float>(po.pose.x);
+    b.ty = static_cast<float>(po.pose.y);
+    b.material = {po.object->albedo, static_cast<float>(o.object_gloss),
+                  static_cast<float>(o.object_gloss_exponent)};
+    sc.bodies.push_back(b);
   }
   sc.texture = &impl_->texture;
   sc.light_x = static_cast<float>(o.light_x_m);

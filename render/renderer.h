@@ -1,5 +1,5 @@
 #pragma once
-// Overhead camera images of one object on a textured table: a small path tracer over Embree 3
+// Overhead camera images of objects on a textured table: a small path tracer over Embree 3
 // (wrapped privately in render/embree_scene.cpp) followed by a sensor model.
 //
 // Conventions (CONTRACT.md): a pinhole camera hangs camera_height_m above the world origin and
@@ -115,9 +115,10 @@ constexpr uint64_t exposure_stream_index(uint32_t exposure_index, uint64_t pixel
 struct RenderOutput {
   Image8 rgb;        // 3 channels, sRGB-encoded, degraded by the sensor model
   Image16 depth_mm;  // distance along the optical axis, millimetres (pixel-centre rays)
-  Image8 mask;       // 255 where the pixel-centre ray hits the object, else 0
+  Image8 mask;       // 255 where the pixel-centre ray hits an object, else 0
   // The hit id of the pixel-centre ray: 0 = the table (or nothing), k = the scene's object k - 1
-  // (today a scene holds one object, so 0 or 1). The dataset's visible masks come from it.
+  // (SceneDesc::object is 1, further_objects[j] is j + 2). The dataset's visible masks come from
+  // it.
   Image16 hit_id;
   double seconds = 0.0;
   uint64_t rays = 0;  // rays traced (primary, shadow, bounce); 0 for a cached empty table
@@ -161,12 +162,22 @@ struct Camera {
   void pixel_to_table(double col, double row, double* x, double* y) const;
 };
 
+// An object of a scene at its pose on the table (resting on it).
+struct PlacedObject {
+  ObjectPtr object;
+  Pose2D pose;
+};
+
 struct SceneDesc {
   SceneDesc() = default;
   SceneDesc(ObjectPtr object_in, Pose2D pose_in, std::optional<Camera> camera_in = std::nullopt)
       : object(std::move(object_in)), pose(pose_in), camera(camera_in) {}
-  ObjectPtr object;  // nullptr = the empty table
+  ObjectPtr object;  // nullptr = the empty table (further_objects is then ignored)
   Pose2D pose;
+  // The scene's further objects (datasets with several objects per scene,
+  // docs/datasets.md, "Several objects per scene"): object k of this list is the scene's object
+  // k + 1, hit id k + 2. Empty = one object, rendered exactly as always.
+  std::vector<PlacedObject> further_objects;
   // The camera of this image; empty = the options' camera (Renderer::camera()). An image with
   // another camera is never taken from or put into the empty-table cache.
   std::optional<Camera> camera;
