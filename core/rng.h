@@ -30,6 +30,7 @@ enum class Purpose : uint64_t {
   kFeatureExpand = 12,     // the primitive an expansion adds to a feature
   kTestOutlier = 13,       // which test scenes are turned after the image, and by how much
   kDatasetCamera = 14,     // a dataset image's camera tilt and yaw
+  kScenePlacement = 15,    // the poses of a dataset image's objects (several per scene)
   kTest = 1000,            // unit tests
 };
 

@@ -198,6 +198,12 @@ RunSummary run_experiment(const ExperimentConfig& config, const std::string& con
                      "down (set it to 0)");
     }
   }
+  // Grasping in clutter is not built yet: a scene of an experiment holds one object.
+  if (config.scene.objects_per_scene != 1) {
+    throw BadInput("scene.objects_per_scene: " + std::to_string(config.scene.objects_per_scene) +
+                   " objects per scene are supported for `graspcue dataset` only (grasping in "
+                   "clutter is not built yet; set it to 1)");
+  }
   // Resolves objects first: a bad mesh fails before any file is written.
   RunModel model(config, options.observation_cache_bytes, options.render_cache);
   const std::vector<Unit> mine =

@@ -24,6 +24,10 @@ struct SceneOptions {
   std::vector<PolygonSpec> polygons;
   int trials_per_object = 40;
   double pose_jitter_m = 0.02;
+  // Objects in one scene (datasets only; experiments refuse more than one): 1 is the scene's
+  // object at its planned pose; more are placed without overlap by app/lib/scene_placement.h
+  // (docs/datasets.md, "Several objects per scene").
+  int objects_per_scene = 1;
   double mesh_scale = 1.0;
   std::string mesh_up = "z";
 
@@ -38,6 +42,10 @@ struct SceneOptions {
     v.field("pose_jitter_m", pose_jitter_m,
             "object centre drawn uniformly within this radius of the origin; yaw uniform", 0.0,
             0.08);
+    v.field("objects_per_scene", objects_per_scene,
+            "objects in one scene, placed apart on the visible table (dataset only; experiments "
+            "need 1)",
+            1, 8);
     v.field("mesh_scale", mesh_scale, "scale applied to mesh objects (like --scale)", 1e-4, 1e4);
     v.field("mesh_up", mesh_up, "up axis of mesh objects (like --up)", {"z", "y"});
   }

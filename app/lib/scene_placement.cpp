@@ -1,0 +1,203 @@
+// Several objects per scene (docs/datasets.md, "Several objects per scene"): footprints, the
+// separating-axis test with a gap, and the seeded placement of an image's objects.
+#include "app/lib/scene_placement.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "core/angles.h"
+#include "core/errors.h"
+#include "core/rng.h"
+
+namespace graspcue::app {
+namespace {
+
+double cross2(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+}
+
+// The projections of a polygon's vertices onto `axis`: [lo, hi].
+void project(const Polygon2& p, const Eigen::Vector2d& axis, double* lo, double* hi) {
+  *lo = std::numeric_limits<double>::infinity();
+  *hi = -*lo;
+  for (const Eigen::Vector2d& v : p) {
+    const double s = v.dot(axis);
+    *lo = std::min(*lo, s);
+    *hi = std::max(*hi, s);
+  }
+}
+
+// Whether an edge normal of `a` separates the two polygons (their projections do not overlap).
+bool edge_separates(const Polygon2& a, const Polygon2& b) {
+  const size_t n = a.size();
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d e = a[(i + 1) % n] - a[i];
+    const Eigen::Vector2d axis(e.y(), -e.x());  // outward for a counterclockwise polygon
+    double a_lo, a_hi, b_lo, b_hi;
+    project(a, axis, &a_lo, &a_hi);
+    project(b, axis, &b_lo, &b_hi);
+    if (a_hi < b_lo || b_hi < a_lo) return true;
+  }
+  return false;
+}
+
+double point_segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
+                              const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return (p - (a + t * ab)).norm();
+}
+
+// The smallest distance from a vertex of `a` to an edge of `b`.
+double vertex_edge_distance(const Polygon2& a, const Polygon2& b) {
+  double best = std::numeric_limits<double>::infinity();
+  const size_t n = b.size();
+  for (const Eigen::Vector2d& p : a) {
+    for (size_t i = 0; i < n; ++i) {
+      best = std::min(best, point_segment_distance(p, b[i], b[(i + 1) % n]));
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+Polygon2 convex_hull_2d(std::vector<Eigen::Vector2d> points) {
+  std::sort(points.begin(), points.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  points.erase(std::unique(points.begin(), points.end()), points.end());
+  if (points.size() < 3) return points;
+  Polygon2 hull(2 * points.size());
+  size_t k = 0;
+  for (const Eigen::Vector2d& p : points) {  // lower chain
+    while (k >= 2 && cross2(hull[k - 2], hull[k - 1], p) <= 0) --k;
+    hull[k++] = p;
+  }
+  const size_t lower = k + 1;
+  for (size_t i = points.size() - 1; i-- > 0;) {  // upper chain
+    while (k >= lower && cross2(hull[k - 2], hull[k - 1], points[i]) <= 0) --k;
+    hull[k++] = points[i];
+  }
+  hull.resize(k - 1);  // the last point is the first
+  return hull;
+}
+
+Polygon2 object_footprint(const ObjectModel& object) {
+  std::vector<Eigen::Vector2d> points;
+  points.reserve(object.mesh.vertices.size());
+  for (const Eigen::Vector3d& v : object.mesh.vertices) points.emplace_back(v.x(), v.y());
+  return convex_hull_2d(std::move(points));
+}
+
+Polygon2 posed_polygon(const Polygon2& polygon, const Pose2D& pose) {
+  const double yaw = deg_to_rad(pose.yaw_deg);
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  Polygon2 out;
+  out.reserve(polygon.size());
+  for (const Eigen::Vector2d& p : polygon) {
+    out.emplace_back(c * p.x() - s * p.y() + pose.x, s * p.x() + c * p.y() + pose.y);
+  }
+  return out;
+}
+
+double convex_polygon_distance(const Polygon2& a, const Polygon2& b) {
+  if (!edge_separates(a, b) && !edge_separates(b, a)) return 0.0;  // no separating axis: overlap
+  return std::min(vertex_edge_distance(a, b), vertex_edge_distance(b, a));
+}
+
+bool convex_polygons_apart(const Polygon2& a, const Polygon2& b, double gap) {
+  return convex_polygon_distance(a, b) >= gap;
+}
+
+VisibleTable::VisibleTable(const render::RenderOptions& options) {
+  const render::Camera cam(options);
+  // The table under the image's outer corners (pixel_to_table takes pixel-centre indices).
+  cam.pixel_to_table(-0.5, cam.height - 0.5, &x_min, &y_min);
+  cam.pixel_to_table(cam.width - 0.5, -0.5, &x_max, &y_max);
+  camera_height_m = cam.height_m;
+}
+
+bool VisibleTable::holds(const Polygon2& footprint, double top_m) const {
+  if (!(top_m < camera_height_m)) return false;
+  // A point at height z appears where (x, y) * h / (h - z) meets the table; between z = 0 and the
+  // top that moves along a segment, so the footprint and its image at the top suffice.
+  const double scale = camera_height_m / (camera_height_m - top_m);
+  for (const Eigen::Vector2d& p : footprint) {
+    for (const double s : {1.0, scale}) {
+      const double x = s * p.x(), y = s * p.y();
+      if (x < x_min || x > x_max || y < y_min || y > y_max) return false;
+    }
+  }
+  return true;
+}
+
+std::vector<PlacementObject> placement_objects(const std::vector<ObjectPtr>& objects) {
+  std::vector<PlacementObject> out;
+  for (const ObjectPtr& o : objects) {
+    double top = 0;
+    for (const Eigen::Vector3d& v : o->mesh.vertices) top = std::max(top, v.z());
+    out.push_back({object_footprint(*o), top});
+  }
+  return out;
+}
+
+std::vector<PlacedSlot> place_objects(const std::vector<PlacementObject>& objects,
+                                      const VisibleTable& table, int first, int count,
+                                      uint64_t seed, int image) {
+  const int n = static_cast<int>(objects.size());
+  Rng rng(seed, static_cast<uint64_t>(image), Purpose::kScenePlacement);
+  std::vector<PlacedSlot> slots;
+  std::vector<Polygon2> placed;
+  for (int k = 0; k < count; ++k) {
+    const int index = (first + k) % n;
+    const PlacementObject& obj = objects[static_cast<size_t>(index)];
+    bool ok = false;
+    for (int draw = 0; draw < kPlacementDraws && !ok; ++draw) {
+      Pose2D pose;
+      pose.x = rng.uniform(table.x_min, table.x_max);
+      pose.y = rng.uniform(table.y_min, table.y_max);
+      pose.yaw_deg = 360.0 * rng.uniform();
+      Polygon2 footprint = posed_polygon(obj.footprint, pose);
+      if (!table.holds(footprint, obj.top_m)) continue;
+      ok = std::all_of(placed.begin(), placed.end(), [&](const Polygon2& other) {
+        return convex_polygons_apart(footprint, other, kPlacementGapM);
+      });
+      if (ok) {
+        slots.push_back({index, pose});
+        placed.push_back(std::move(footprint));
+      }
+    }
+    if (!ok) {
+      throw BadInput("scene.objects_per_scene: " + std::to_string(count) +
+                     " objects do not fit on the visible table (image " + std::to_string(image) +
+                     ": object " + std::to_string(k + 1) + " found no place 2 mm clear of the " +
+                     "others in " + std::to_string(kPlacementDraws) + " draws)");
+    }
+  }
+  return slots;
+}
+
+std::vector<std::vector<PlacedSlot>> place_scenes(const ExperimentConfig& config,
+                                                  const std::vector<Scene>& scenes,
+                                                  const std::vector<ObjectPtr>& objects) {
+  std::vector<std::vector<PlacedSlot>> out;
+  out.reserve(scenes.size());
+  const int count = config.scene.objects_per_scene;
+  if (count == 1) {
+    for (const Scene& s : scenes) out.push_back({{s.object_index, s.pose}});
+    return out;
+  }
+  const std::vector<PlacementObject> placement = placement_objects(objects);
+  const VisibleTable table(config.render);
+  for (const Scene& s : scenes) {
+    out.push_back(place_objects(placement, table, s.object_index, count,
+                                static_cast<uint64_t>(config.seed), s.index));
+  }
+  return out;
+}
+
+}  // namespace graspcue::app

@@ -1,0 +1,79 @@
+#pragma once
+// Scenes with several objects (scene.objects_per_scene > 1, datasets only; docs/datasets.md,
+// "Several objects per scene"): which objects an image holds and where they stand. Slot k of the
+// image whose planned object is scene.objects[i] holds scene.objects[(i + k) mod n]; each object
+// rests on the table at a yaw and a position drawn from Rng(seed, image, kScenePlacement), in slot
+// order, and is kept when its whole outline stays in the straight-down camera's view and its
+// footprint is at least kPlacementGapM from every footprint placed before it. An object that
+// finds no such pose in kPlacementDraws draws is bad input (the objects do not fit).
+#include <cstdint>
+#include <vector>
+
+#include "app/lib/experiment_config.h"
+#include "app/lib/scene_plan.h"
+#include "core/object.h"
+#include "core/polygon.h"
+#include "render/renderer.h"
+
+namespace graspcue::app {
+
+// The smallest distance between the footprints of two objects of a scene.
+inline constexpr double kPlacementGapM = 0.002;
+// Pose draws per object before the placement gives up.
+inline constexpr int kPlacementDraws = 200;
+
+// The 2-D convex hull of points, counterclockwise, without collinear points (Andrew's monotone
+// chain); fewer than three distinct points give what is left of them.
+Polygon2 convex_hull_2d(std::vector<Eigen::Vector2d> points);
+
+// An object's footprint: the convex hull of its vertices projected onto the table (object frame).
+Polygon2 object_footprint(const ObjectModel& object);
+
+// A polygon in the object frame moved to `pose` (rotated by the yaw, then shifted).
+Polygon2 posed_polygon(const Polygon2& polygon, const Pose2D& pose);
+
+// Whether two convex counterclockwise polygons are at least `gap` apart: a separating-axis test
+// on the edge normals of both (exact for convex polygons) rules out overlap, then the distance of
+// disjoint convex polygons is the smallest distance from a vertex of one to an edge of the other.
+bool convex_polygons_apart(const Polygon2& a, const Polygon2& b, double gap);
+// The distance between two disjoint convex polygons (0 when they overlap or touch).
+double convex_polygon_distance(const Polygon2& a, const Polygon2& b);
+
+// The table seen by the straight-down camera of a set of render options: a point (x, y, z) of an
+// object is in view when (x, y) * height_m / (height_m - z) lies in [x_min, x_max] x [y_min,
+// y_max].
+struct VisibleTable {
+  double x_min = 0, x_max = 0, y_min = 0, y_max = 0;
+  double camera_height_m = 1.0;
+  explicit VisibleTable(const render::RenderOptions& options);
+  // Whether every point of the prism over `footprint` (world) up to `top_m` is in view.
+  bool holds(const Polygon2& footprint, double top_m) const;
+};
+
+// One object of an image: its index into scene.objects and its pose on the table.
+struct PlacedSlot {
+  int object_index = 0;
+  Pose2D pose;
+};
+
+// What the placement knows of each configured object (by index into scene.objects).
+struct PlacementObject {
+  Polygon2 footprint;  // object_footprint()
+  double top_m = 0;    // its height above the table
+};
+std::vector<PlacementObject> placement_objects(const std::vector<ObjectPtr>& objects);
+
+// The `count` objects of image `image` whose slot 0 holds objects[first]: poses as described
+// above. Throws BadInput naming scene.objects_per_scene when an object cannot be placed.
+std::vector<PlacedSlot> place_objects(const std::vector<PlacementObject>& objects,
+                                      const VisibleTable& table, int first, int count,
+                                      uint64_t seed, int image);
+
+// Every scene's objects (by scene index): with objects_per_scene = 1 the scene's planned object
+// at its planned pose, else place_objects(). Done before a dataset writes anything, so an image
+// whose objects do not fit is bad input with nothing written.
+std::vector<std::vector<PlacedSlot>> place_scenes(const ExperimentConfig& config,
+                                                  const std::vector<Scene>& scenes,
+                                                  const std::vector<ObjectPtr>& objects);
+
+}  // namespace graspcue::app
