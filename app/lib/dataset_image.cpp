@@ -76,8 +76,8 @@ size_t best_of(const std::vector<Done>& grasps) {
   return best;
 }
 
-// One object instance of an image (docs/datasets.md, "Conventions"): today every scene holds
-// one, the scene's object; a scene with several objects adds instances and nothing else.
+// One object instance of an image (docs/datasets.md, "Instances"): the scene's object, and with
+// scene.objects_per_scene > 1 the further objects placed beside it (scene_placement.h).
 struct Instance {
   int index = 0;         // within the image; the instance-id mask holds index + 1
   int object_index = 0;  // into Context::objects
@@ -143,22 +143,28 @@ std::string label_row(const ExperimentConfig& config, const Scene& scene, const 
   const bool visible = mask_bbox(in.visib, bbox, &area);
   int full_bbox[4];
   mask_bbox(in.full, full_bbox, &full_area);
-  const physics::GraspResult& primary = grasps[best].result;
   std::vector<std::string> f = {
       std::to_string(scene.index),
       stem + ".png",
       std::to_string(scene.fold),
-      csv_field(scene.object),
+      csv_field(config.scene.objects[static_cast<size_t>(in.object_index)]),
       std::to_string(in.obj_id),
       num(in.pose.x, 6),
       num(in.pose.y, 6),
       num(in.pose.yaw_deg, 4),
-      std::to_string(grasps[best].fingers),
-      num(primary.initial_orientation_deg, 4),
-      num(primary.final_orientation_deg, 4),
-      mu0_text(primary),
-      std::to_string(primary.probes),
-      primary.stable ? "1" : "0",
+  };
+  if (grasps.empty()) {  // several objects per scene: no grasp is simulated
+    for (int k = 0; k < 6; ++k) f.emplace_back();
+  } else {
+    const physics::GraspResult& primary = grasps[best].result;
+    f.push_back(std::to_string(grasps[best].fingers));
+    f.push_back(num(primary.initial_orientation_deg, 4));
+    f.push_back(num(primary.final_orientation_deg, 4));
+    f.push_back(mu0_text(primary));
+    f.push_back(std::to_string(primary.probes));
+    f.push_back(primary.stable ? "1" : "0");
+  }
+  const std::vector<std::string> rest = {
       num(config.render.noise, 4),
       std::to_string(config.seed),
       num(obs.hand_center_xy.x(), 6),
@@ -170,6 +176,7 @@ std::string label_row(const ExperimentConfig& config, const Scene& scene, const 
       visible ? std::to_string(bbox[2]) : "",
       visible ? std::to_string(bbox[3]) : "",
   };
+  f.insert(f.end(), rest.begin(), rest.end());
   for (int fingers : {2, 3}) {
     const Done* d = nullptr;
     for (const Done& g : grasps) {
@@ -226,7 +233,8 @@ ImageRecord make_image(const Context& ctx, const Scene& scene) {
   const DatasetRequest& req = *ctx.request;
   const ExperimentConfig& config = req.config;
   const uint64_t seed = static_cast<uint64_t>(config.seed);
-  const ObjectPtr& object = ctx.objects[scene.object_index];
+  const std::vector<PlacedSlot>& slots = ctx.placements[static_cast<size_t>(scene.index)];
+  const int slot0 = slots[0].object_index;
   ImageRecord rec;
 
   // The image's camera, the trial's observe stage (keeping the renderer's labels) and a native
@@ -234,17 +242,21 @@ ImageRecord make_image(const Context& ctx, const Scene& scene) {
   auto t0 = std::chrono::steady_clock::now();
   const std::optional<render::Camera> camera = dataset_camera(config, scene.index);
   const render::Camera& cam = camera ? *camera : ctx.renderer->camera();
-  const trial::TrialScene ts{seed, scene.index, object, scene.pose,
-                             ctx.surfaces[scene.object_index]};
+  trial::TrialScene ts{seed, scene.index, ctx.objects[slot0], slots[0].pose, ctx.surfaces[slot0]};
+  for (size_t k = 1; k < slots.size(); ++k) {
+    ts.further_objects.push_back({ctx.objects[slots[k].object_index], slots[k].pose});
+  }
   trial::Observation obs = trial::observe(*ctx.renderer, ts, config.servo, true, camera);
 
   // The instances: the visible mask from the scene's hit ids, the full mask from the instance
   // rendered alone (the same with one object, but right for several).
-  std::vector<Instance> instances(1);
-  instances[0].index = 0;
-  instances[0].object_index = scene.object_index;
-  instances[0].obj_id = ctx.category_ids[scene.object_index];
-  instances[0].pose = scene.pose;
+  std::vector<Instance> instances(slots.size());
+  for (size_t k = 0; k < slots.size(); ++k) {
+    instances[k].index = static_cast<int>(k);
+    instances[k].object_index = slots[k].object_index;
+    instances[k].obj_id = ctx.category_ids[slots[k].object_index];
+    instances[k].pose = slots[k].pose;
+  }
   for (Instance& in : instances) {
     in.visib = mask_of_id(obs.hit_id, static_cast<uint16_t>(in.index + 1));
     const render::LabelRender alone =
@@ -254,13 +266,16 @@ ImageRecord make_image(const Context& ctx, const Scene& scene) {
   rec.render_seconds = seconds_since(t0);
 
   t0 = std::chrono::steady_clock::now();
+  // Grasping in clutter is not built yet: with several objects no grasp is simulated (the grasp
+  // columns stay empty).
   std::vector<Done> grasps;
   for (int fingers : ctx.finger_counts) {
+    if (slots.size() > 1) break;
     grasps.push_back({fingers, trial::run_native_trial(ctx.setup, ts, obs, fingers).grasp});
   }
   rec.grasp_seconds = seconds_since(t0);
   rec.grasps = static_cast<int>(grasps.size());
-  const size_t best = best_of(grasps);
+  const size_t best = grasps.empty() ? 0 : best_of(grasps);
 
   // Files of the configured formats, each atomically. The union of the visible masks is the
   // renderer's object mask (masks/), the hit ids the instance-id mask (instances/).

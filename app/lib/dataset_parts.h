@@ -13,6 +13,7 @@
 
 #include "app/lib/dataset.h"
 #include "app/lib/run_store.h"
+#include "app/lib/scene_placement.h"
 #include "app/lib/scene_plan.h"
 #include "app/trial/trial.h"
 #include "render/renderer.h"
@@ -51,6 +52,9 @@ struct Context {
   std::vector<int> category_ids;
   std::vector<int> finger_counts;  // 2, 3 or both
   trial::TrialSetup setup;
+  // Each scene's objects (by scene index; scene_placement.h): one, the planned object at its
+  // planned pose, unless scene.objects_per_scene asks for more.
+  std::vector<std::vector<PlacedSlot>> placements;
 };
 
 // ---- Text (fixed formatting, so equal values always print equally) ----------------------------

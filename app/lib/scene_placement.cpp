@@ -104,13 +104,20 @@ Polygon2 posed_polygon(const Polygon2& polygon, const Pose2D& pose) {
   return out;
 }
 
+namespace {
+// No separating axis among the edge normals: the convex polygons overlap or touch.
+bool overlap(const Polygon2& a, const Polygon2& b) {
+  return !edge_separates(a, b) && !edge_separates(b, a);
+}
+}  // namespace
+
 double convex_polygon_distance(const Polygon2& a, const Polygon2& b) {
-  if (!edge_separates(a, b) && !edge_separates(b, a)) return 0.0;  // no separating axis: overlap
+  if (overlap(a, b)) return 0.0;
   return std::min(vertex_edge_distance(a, b), vertex_edge_distance(b, a));
 }
 
 bool convex_polygons_apart(const Polygon2& a, const Polygon2& b, double gap) {
-  return convex_polygon_distance(a, b) >= gap;
+  return !overlap(a, b) && convex_polygon_distance(a, b) >= gap;
 }
 
 VisibleTable::VisibleTable(const render::RenderOptions& options) {

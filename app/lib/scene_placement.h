@@ -32,9 +32,10 @@ Polygon2 object_footprint(const ObjectModel& object);
 // A polygon in the object frame moved to `pose` (rotated by the yaw, then shifted).
 Polygon2 posed_polygon(const Polygon2& polygon, const Pose2D& pose);
 
-// Whether two convex counterclockwise polygons are at least `gap` apart: a separating-axis test
-// on the edge normals of both (exact for convex polygons) rules out overlap, then the distance of
-// disjoint convex polygons is the smallest distance from a vertex of one to an edge of the other.
+// Whether two convex counterclockwise polygons are disjoint and at least `gap` apart: a
+// separating-axis test on the edge normals of both (exact for convex polygons) rules out overlap,
+// then the distance of disjoint convex polygons is the smallest distance from a vertex of one to
+// an edge of the other.
 bool convex_polygons_apart(const Polygon2& a, const Polygon2& b, double gap);
 // The distance between two disjoint convex polygons (0 when they overlap or touch).
 double convex_polygon_distance(const Polygon2& a, const Polygon2& b);

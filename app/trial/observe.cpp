@@ -38,8 +38,9 @@ Observation observe(const render::Renderer& renderer, const TrialScene& scene,
   if (!options.IsValid(&error)) throw BadInput(error);
   Observation obs;
   const auto trial = static_cast<uint64_t>(scene.index);
-  render::RenderOutput img = renderer.render({scene.object, scene.pose, image_camera}, scene.seed,
-                                             trial, render::kSceneExposure);
+  render::SceneDesc desc(scene.object, scene.pose, image_camera);
+  desc.further_objects = scene.further_objects;
+  render::RenderOutput img = renderer.render(desc, scene.seed, trial, render::kSceneExposure);
   // The empty table is a second exposure with its own path samples and sensor noise
   // (docs/rendering.md, "Determinism").
   const render::RenderOutput empty = renderer.render(

@@ -39,6 +39,9 @@ struct TrialScene {
   uint64_t key() const {
     return static_cast<uint64_t>(index) + (static_cast<uint64_t>(pass) << 32);
   }
+  // Further objects in the image (datasets with several objects per scene; docs/datasets.md): they
+  // are rendered (hit ids 2, 3, ...) but never grasped. Empty in every experiment.
+  std::vector<render::PlacedObject> further_objects = {};
 };
 
 struct ServoOptions {

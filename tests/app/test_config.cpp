@@ -192,6 +192,10 @@ TEST(Config, GeneratedRangeCheckNamesTheKey) {
        "scene.trials_per_object: 0 is below 1"},
       {[](ExperimentConfig& c) { c.scene.pose_jitter_m = 0.1; },
        "scene.pose_jitter_m: 0.1 is above 0.08"},
+      {[](ExperimentConfig& c) { c.scene.objects_per_scene = 0; },
+       "scene.objects_per_scene: 0 is below 1"},
+      {[](ExperimentConfig& c) { c.scene.objects_per_scene = 9; },
+       "scene.objects_per_scene: 9 is above 8"},
       {[](ExperimentConfig& c) { c.render.spp = 0; }, "render.spp: 0 is below 1"},
       {[](ExperimentConfig& c) { c.render.noise = 65; }, "render.noise: 65 is above 64"},
       {[](ExperimentConfig& c) { c.fingers.value = 4; },
@@ -276,8 +280,9 @@ TEST(Config, EnumKeysKeepTheirNames) {
 // `config show` of the built-in default experiment, against an expected text written from the
 // branch point's output (before kinds and controllers became enums) plus the keys added since,
 // learning.sample_window_px, grasp.open_radius_m, grasp.tip_height_m, crossval.train_scenes,
-// crossval.train_passes, crossval.test_outliers and the [dataset] section (written by hand with
-// their documented defaults). The test data is not produced by the code under test.
+// crossval.train_passes, crossval.test_outliers, the [dataset] section and
+// scene.objects_per_scene (written by hand with their documented defaults). The test data is not
+// produced by the code under test.
 TEST(Config, ShowOfTheDefaultExperimentIsUnchanged) {
   std::ifstream in(std::string(GRASPCUE_SOURCE_DIR) + "/tests/app/data/default_config_show.toml");
   ASSERT_TRUE(in) << "missing tests/app/data/default_config_show.toml";
