@@ -25,6 +25,8 @@ graspcue_add_test(test_app_event_loop SOURCES test_event_loop.cpp LIBS graspcue_
 graspcue_add_test(test_app_observation_cache SOURCES test_observation_cache.cpp LIBS graspcue_app
   LABELS unit)
 graspcue_add_test(test_app_scene_plan SOURCES test_scene_plan.cpp LIBS graspcue_app LABELS unit)
+graspcue_add_test(test_app_scene_placement SOURCES test_scene_placement.cpp LIBS graspcue_app
+                  LABELS unit)
 graspcue_add_test(test_app_dataset_bop_pose SOURCES test_dataset_bop_pose.cpp LIBS graspcue_app LABELS unit)
 graspcue_add_test(test_app_dataset_bop SOURCES test_dataset_bop.cpp
   LIBS graspcue_core nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs LABELS cli)

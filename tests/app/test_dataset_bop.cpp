@@ -138,9 +138,18 @@ cv::Mat read_png(const fs::path& p) {
   return m;
 }
 
-// Every check of one BOP dataset against the geometry; `tilted` says whether its cameras should
-// be tilted by 20 to 45 degrees.
-void check_bop_geometry(const fs::path& dir, bool tilted) {
+// What a dataset of check_bop_geometry() should hold: its image size and view, the instances per
+// image, and whether its cameras are tilted by 20 to 45 degrees.
+struct Expected {
+  int width = 160, height = 120;
+  double view_width_m = 0.12;
+  size_t instances = 1;
+  bool tilted = false;
+};
+
+// Every check of one BOP dataset of three images against the geometry.
+void check_bop_geometry(const fs::path& dir, const Expected& expected) {
+  const bool tilted = expected.tilted;
   const fs::path scene = dir / "bop" / "train_pbr" / "000000";
   const json cameras = json::parse(slurp(scene / "scene_camera.json"));
   const json gts = json::parse(slurp(scene / "scene_gt.json"));
@@ -148,8 +157,8 @@ void check_bop_geometry(const fs::path& dir, bool tilted) {
   ASSERT_EQ(cameras.size(), 3u);
   ASSERT_EQ(gts.size(), 3u);
   ASSERT_EQ(infos.size(), 3u);
-  const int width = 160, height = 120;
-  const double f_expected = width * 1.0 / 0.12;  // camera 1 m up, 0.12 m across the image
+  const int width = expected.width, height = expected.height;
+  const double f_expected = width * 1.0 / expected.view_width_m;  // camera 1 m up
   for (int image = 0; image < 3; ++image) {
     const std::string id = std::to_string(image);
     char stem[16];
@@ -158,8 +167,8 @@ void check_bop_geometry(const fs::path& dir, bool tilted) {
     const json& K = cam["cam_K"];
     EXPECT_NEAR(K[0].get<double>(), f_expected, 1e-9);
     EXPECT_NEAR(K[4].get<double>(), f_expected, 1e-9);
-    EXPECT_EQ(K[2].get<double>(), 80.0);
-    EXPECT_EQ(K[5].get<double>(), 60.0);
+    EXPECT_EQ(K[2].get<double>(), 0.5 * width);
+    EXPECT_EQ(K[5].get<double>(), 0.5 * height);
     EXPECT_EQ(cam["depth_scale"].get<double>(), 1.0);
     const double fx = K[0], fy = K[4], cx = K[2], cy = K[5];
     // The camera centre c = -R^T t: 1 m from the table origin, tilted as configured.
@@ -183,7 +192,8 @@ void check_bop_geometry(const fs::path& dir, bool tilted) {
     ASSERT_EQ(depth.type(), CV_16UC1);
     ASSERT_EQ(ids.type(), CV_16UC1);
     cv::Mat union_of_visible(height, width, CV_16UC1, cv::Scalar(0));
-    ASSERT_EQ(gts[id].size(), 1u) << "one object per scene today";
+    ASSERT_EQ(gts[id].size(), expected.instances);
+    ASSERT_EQ(infos[id].size(), expected.instances);
     for (size_t k = 0; k < gts[id].size(); ++k) {
       const json& gt = gts[id][k];
       const json& info = infos[id][k];
@@ -310,7 +320,7 @@ TEST(DatasetBop, PosesProjectOntoTheMasksStraightDown) {
   TempDir tmp;
   const Proc r = run("dataset " + kSets + " --out " + (tmp.path / "a").string());
   ASSERT_EQ(r.code, 0) << r.err;
-  check_bop_geometry(tmp.path / "a", false);
+  check_bop_geometry(tmp.path / "a", {});
 }
 
 TEST(DatasetBop, PosesProjectOntoTheMasksTiltedAndTurned) {
@@ -318,7 +328,9 @@ TEST(DatasetBop, PosesProjectOntoTheMasksTiltedAndTurned) {
   const fs::path a = tmp.path / "a", b = tmp.path / "b";
   const Proc r = run("dataset " + kSets + kTilted + " --out " + a.string() + " --jobs 2");
   ASSERT_EQ(r.code, 0) << r.err;
-  check_bop_geometry(a, true);
+  Expected tilted;
+  tilted.tilted = true;
+  check_bop_geometry(a, tilted);
 
   // labels.csv carries the camera of each row: tilt in range, the camera 1 m from the origin.
   std::istringstream labels(slurp(a / "labels.csv"));
@@ -372,6 +384,73 @@ TEST(DatasetBop, PosesProjectOntoTheMasksTiltedAndTurned) {
 
 // A run killed by SIGKILL at increasing moments and resumed each time ends with the bytes of an
 // uninterrupted run (tilted cameras, both formats).
+// Three objects per scene (docs/datasets.md, "Several objects per scene") on a 0.24 m view at 1 mm
+// pixels: every instance's pose projects onto its own full mask, the depth agrees with its ray
+// cast where it is visible, visible masks lie inside full masks and the instance-id mask is their
+// union (check_bop_geometry); slot k of an image holds the object after slot 0's, k places on in
+// scene.objects; no grasp is simulated; --jobs 1 and 2 give the same bytes.
+const std::string kSeveral =
+    "--set 'scene.objects=[\"box\",\"triangle\",\"cylinder\"]' --set scene.trials_per_object=1 "
+    "--set kind='\"native\"' --set grasp.fingers=2 --set render.spp=1 --set render.width=240 "
+    "--set render.height=180 --set render.view_width_m=0.24 --set scene.objects_per_scene=3";
+
+TEST(DatasetBop, SeveralObjectsPerSceneProjectOntoTheirMasks) {
+  TempDir tmp;
+  const fs::path a = tmp.path / "a", b = tmp.path / "b";
+  const Proc r = run("dataset " + kSeveral + " --out " + a.string() + " --jobs 2 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json summary = json::parse(r.out);
+  EXPECT_EQ(summary["images"], 3);
+  EXPECT_EQ(summary["grasps"], 0) << "grasping in clutter is not built: no grasp";
+  EXPECT_EQ(summary["annotations"], 9);
+  Expected several;
+  several.width = 240;
+  several.height = 180;
+  several.view_width_m = 0.24;
+  several.instances = 3;
+  check_bop_geometry(a, several);
+
+  // labels.csv: one row per instance; the objects of an image follow scene.objects from slot 0's;
+  // the grasp columns are empty; the poses keep the objects apart (their centres at least the
+  // sum of the inscribed radii, 2.5 cm for any two of these objects, apart).
+  std::istringstream labels(slurp(a / "labels.csv"));
+  std::string line;
+  std::getline(labels, line);
+  std::map<std::string, size_t> col;
+  {
+    size_t i = 0;
+    for (std::stringstream ss(line); std::getline(ss, line, ',');) col[line] = i++;
+  }
+  const std::vector<std::string> names = {"box", "triangle", "cylinder"};
+  std::vector<std::vector<std::string>> rows;
+  while (std::getline(labels, line)) {
+    std::vector<std::string> f;
+    for (std::stringstream ss(line + ","); std::getline(ss, line, ',');) f.push_back(line);
+    rows.push_back(f);
+  }
+  ASSERT_EQ(rows.size(), 9u);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const auto& f = rows[i];
+    EXPECT_EQ(f[col["image_id"]], std::to_string(i / 3));
+    EXPECT_EQ(f[col["instance"]], std::to_string(i % 3));
+    EXPECT_TRUE(f[col["fingers"]].empty());
+    EXPECT_TRUE(f[col["probes"]].empty());
+    const size_t first = static_cast<size_t>(
+        std::find(names.begin(), names.end(), rows[i - i % 3][col["object"]]) - names.begin());
+    ASSERT_LT(first, names.size());
+    EXPECT_EQ(f[col["object"]], names[(first + i % 3) % 3]);
+    EXPECT_EQ(f[col["category_id"]], std::to_string((first + i % 3) % 3 + 1));
+    for (size_t j = i - i % 3; j < i; ++j) {
+      const double dx = std::stod(f[col["pose_x_m"]]) - std::stod(rows[j][col["pose_x_m"]]);
+      const double dy = std::stod(f[col["pose_y_m"]]) - std::stod(rows[j][col["pose_y_m"]]);
+      EXPECT_GT(std::hypot(dx, dy), 0.025);
+    }
+  }
+
+  ASSERT_EQ(run("dataset " + kSeveral + " --out " + b.string() + " --jobs 1").code, 0);
+  EXPECT_EQ(dataset_files(b), dataset_files(a));
+}
+
 TEST(DatasetBop, SurvivesSigkillAndResumesByteIdentical) {
   TempDir tmp;
   const fs::path ref = tmp.path / "ref", out = tmp.path / "out";
@@ -492,6 +571,12 @@ TEST(DatasetBop, BadInputIsOneLineAndWritesNothing) {
   expect_bad(
       "dataset " + kSets + " --set render.view_width_m=2 --set dataset.camera_tilt_max_deg=40",
       "dataset.camera_tilt_max_deg");
+  // More objects than fit on the visible table (0.12 m x 0.09 m here): the placement fails before
+  // anything is written.
+  expect_bad("dataset " + kSets + " --set scene.objects_per_scene=8", "scene.objects_per_scene");
+  expect_bad("dataset " + kSets + " --set scene.objects_per_scene=9", "scene.objects_per_scene");
+  // An experiment grasps one object per scene: refused, not ignored.
+  expect_bad("experiment " + kSets + " --set scene.objects_per_scene=2", "scene.objects_per_scene");
   // An experiment never tilts its camera: refused, not ignored.
   expect_bad("experiment " + kSets + " --set dataset.camera_tilt_max_deg=10",
              "dataset.camera_tilt_max_deg");

@@ -9,3 +9,5 @@ add_dependencies(test_render_cli graspcue)
 graspcue_add_test(test_render_options SOURCES test_render_options.cpp LIBS graspcue_render LABELS unit)
 graspcue_add_test(test_linear_cache SOURCES test_linear_cache.cpp LIBS graspcue_render LABELS unit)
 graspcue_add_test(test_render_camera_pose SOURCES test_render_camera_pose.cpp LIBS graspcue_render LABELS unit)
+graspcue_add_test(test_render_multi_object SOURCES test_render_multi_object.cpp
+                  LIBS graspcue_render graspcue_app LABELS unit)
