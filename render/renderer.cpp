@@ -211,6 +211,8 @@ struct Material {
   float exponent = 1.0f;  // Phong exponent
 };
 
+struct Span;
+
 // One object of a scene at its pose: its BVH (object frame), bounds and material.
 struct Body {
   const detail::ObjectBvh* bvh = nullptr;
@@ -242,23 +244,50 @@ struct Body {
   }
 
   // A cheap world-space reject before the exact test in the object frame: the part of the ray
-  // between the planes z = 0 and z = top (the object's height) stays farther than `radius` from
-  // the object's vertical axis. Most rays (primary rays off the object, shadow and bounce rays
-  // from the table) end here: one division, no rotation.
-  bool far_from_object(V3 o, V3 d, float t_max) const {
-    if (std::fabs(d.z) < 1e-3f) return false;  // nearly horizontal: the exact test decides
-    const float inv = 1.0f / d.z;
-    float ta = -o.z * inv, tb = (top - o.z) * inv;
-    if (ta > tb) std::swap(ta, tb);
-    ta = std::max(ta, 0.0f);
-    tb = std::min(tb, t_max);
-    if (ta > tb) return true;
-    const float tm = 0.5f * (ta + tb);
-    const float mx = o.x + tm * d.x - tx, my = o.y + tm * d.y - ty;
-    const float reach = radius + 0.5f * (tb - ta) * std::sqrt(d.x * d.x + d.y * d.y);
-    return mx * mx + my * my > reach * reach;
-  }
+  // between the planes z = 0 and z = the tallest object's top (`span`) stays farther than `radius`
+  // from the object's vertical axis. Most rays (primary rays off the objects, shadow and bounce
+  // rays from the table) end here.
+  bool far_given(const Span& span) const;
 };
+
+// The part of a ray between the planes z = 0 and z = top, clipped to [0, t_max]: its midpoint's
+// x and y and half its horizontal length, computed once per ray for every object (one division,
+// no rotation).
+struct Span {
+  bool exact = false;  // nearly horizontal: the exact test decides
+  bool empty = false;  // no part of the ray is that low: it misses every object
+  float x = 0.0f, y = 0.0f, half = 0.0f;
+};
+
+inline Span span_of(V3 o, V3 d, float top, float t_max) {
+  Span sp;
+  if (std::fabs(d.z) < 1e-3f) {
+    sp.exact = true;
+    return sp;
+  }
+  const float inv = 1.0f / d.z;
+  float ta = -o.z * inv, tb = (top - o.z) * inv;
+  if (ta > tb) std::swap(ta, tb);
+  ta = std::max(ta, 0.0f);
+  tb = std::min(tb, t_max);
+  if (ta > tb) {
+    sp.empty = true;
+    return sp;
+  }
+  const float tm = 0.5f * (ta + tb);
+  sp.x = o.x + tm * d.x;
+  sp.y = o.y + tm * d.y;
+  sp.half = 0.5f * (tb - ta) * std::sqrt(d.x * d.x + d.y * d.y);
+  return sp;
+}
+
+inline bool Body::far_given(const Span& span) const {
+  if (span.exact) return false;
+  if (span.empty) return true;
+  const float mx = span.x - tx, my = span.y - ty;
+  const float reach = radius + span.half;
+  return mx * mx + my * my > reach * reach;
+}
 
 // Everything one render needs, immutable during the render.
 struct Scene {
@@ -273,6 +302,7 @@ struct Scene {
   int max_bounces;
   // The objects, in hit-id order (bodies[k] has hit id k + 1); empty = the empty table.
   std::vector<Body> bodies;
+  float top = 0.0f;  // the tallest object's bounding-cylinder top (Body::top)
 
   // The primary ray through continuous image point (px, py) (pixel column + offset, row +
   // offset); the straight-down camera keeps the formula it always had.
@@ -296,9 +326,10 @@ struct Scene {
     float t_best = t_table;
     int best = -1;
     detail::RayHit best_rh;
-    for (size_t k = 0; k < bodies.size(); ++k) {
+    const Span span = bodies.empty() ? Span{false, true} : span_of(o, d, top, t_table);
+    for (size_t k = 0; k < bodies.size() && !span.empty; ++k) {
       const Body& b = bodies[k];
-      if (b.far_from_object(o, d, t_best)) continue;
+      if (b.far_given(span)) continue;
       float oo[3], dd[3];
       b.to_object(o, d, oo, dd);
       detail::RayHit rh;
@@ -332,9 +363,12 @@ struct Scene {
 
   // Only the objects can stand between a surface point and the light.
   bool occluded(V3 o, V3 d, float dist) const {
+    if (bodies.empty()) return false;
     const float t1 = dist * 0.9999f;
+    const Span span = span_of(o, d, top, t1);
+    if (span.empty) return false;
     for (const Body& b : bodies) {
-      if (b.far_from_object(o, d, t1)) continue;
+      if (b.far_given(span)) continue;
       float oo[3], dd[3];
       b.to_object(o, d, oo, dd);
       if (b.in_bounds(oo, dd, 0.0f, t1) && b.bvh->occluded(oo, dd, 0.0f, t1)) return true;
@@ -560,6 +594,7 @@ LinearRender Renderer::trace_image(const SceneDesc& desc, uint64_t seed, uint32_
     b.material = {po.object->albedo, static_cast<float>(o.object_gloss),
                   static_cast<float>(o.object_gloss_exponent)};
     sc.bodies.push_back(b);
+    sc.top = std::max(sc.top, b.top);
   }
   sc.texture = &impl_->texture;
   sc.light_x = static_cast<float>(o.light_x_m);

@@ -69,6 +69,36 @@ void BM_RenderLinear(benchmark::State& state) {
 }
 BENCHMARK(BM_RenderLinear)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// Path tracing only, one thread, of a scene with three objects (datasets with
+// scene.objects_per_scene = 3): the box as above, a triangle and a cylinder beside it.
+void BM_RenderLinearThreeObjects(benchmark::State& state) {
+  const Renderer r(options(1));
+  SceneDesc scene = box_scene();
+  scene.further_objects.push_back({make_builtin_object("triangle"), {-0.09, 0.05, 70.0}});
+  scene.further_objects.push_back({make_builtin_object("cylinder"), {0.09, 0.06, 0.0}});
+  uint64_t rays = 0, seed = 1;
+  for (auto _ : state) {
+    const auto out = r.render_linear(scene, seed++);
+    rays += out.rays;
+    benchmark::DoNotOptimize(out.rgb.data.data());
+  }
+  state.counters["rays/s"] =
+      benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_RenderLinearThreeObjects)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The pixel-centre labels alone (a dataset's full mask of one instance), one thread.
+void BM_RenderLabels(benchmark::State& state) {
+  RenderOptions o = options(1);
+  const Renderer r(o);
+  const SceneDesc scene = box_scene();
+  for (auto _ : state) {
+    const auto out = r.render_labels(scene);
+    benchmark::DoNotOptimize(out.mask.data.data());
+  }
+}
+BENCHMARK(BM_RenderLabels)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // Sensor model alone on a 320 x 240 linear image, one thread.
 void BM_Sensor(benchmark::State& state) {
   graspcue::ImageF lin(320, 240, 3, 0.2f);
