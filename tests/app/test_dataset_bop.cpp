@@ -435,6 +435,11 @@ TEST(DatasetBop, SeveralObjectsPerSceneProjectOntoTheirMasks) {
     EXPECT_EQ(f[col["instance"]], std::to_string(i % 3));
     EXPECT_TRUE(f[col["fingers"]].empty());
     EXPECT_TRUE(f[col["probes"]].empty());
+    EXPECT_TRUE(f[col["g2_theta_H_deg"]].empty());
+    // Servoing still runs: the hand goes to a segmented region in view.
+    EXPECT_EQ(f[col["segmented"]], "1");
+    EXPECT_LT(std::fabs(std::stod(f[col["hand_center_x_m"]])), 0.12);
+    EXPECT_LT(std::fabs(std::stod(f[col["hand_center_y_m"]])), 0.09);
     const size_t first = static_cast<size_t>(
         std::find(names.begin(), names.end(), rows[i - i % 3][col["object"]]) - names.begin());
     ASSERT_LT(first, names.size());

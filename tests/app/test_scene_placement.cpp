@@ -158,6 +158,12 @@ TEST(ScenePlacement, SameSeedSamePosesAndSlotsFollowTheObjectList) {
     EXPECT_EQ(a[k].pose.y, b[k].pose.y);
     EXPECT_EQ(a[k].pose.yaw_deg, b[k].pose.yaw_deg);
   }
+  // More slots than objects: the list repeats.
+  const auto five = place_objects(objects, table, 2, 5, 5, 11);
+  ASSERT_EQ(five.size(), 5u);
+  for (size_t k = 0; k < five.size(); ++k) {
+    EXPECT_EQ(five[k].object_index, static_cast<int>((2 + k) % 3));
+  }
   // Another seed or another image: other poses.
   EXPECT_NE(place_objects(objects, table, 2, 3, 6, 11)[0].pose.x, a[0].pose.x);
   EXPECT_NE(place_objects(objects, table, 2, 3, 5, 12)[0].pose.x, a[0].pose.x);
