@@ -456,21 +456,11 @@ TEST(DatasetBop, SeveralObjectsPerSceneProjectOntoTheirMasks) {
   EXPECT_EQ(dataset_files(b), dataset_files(a));
 }
 
-TEST(DatasetBop, SurvivesSigkillAndResumesByteIdentical) {
+// Kills `dataset` with `config` at growing delays and resumes it until it finishes: the folder
+// must hold the bytes of an uninterrupted run.
+void expect_sigkill_and_resume_byte_identical(const std::vector<std::string>& config) {
   TempDir tmp;
   const fs::path ref = tmp.path / "ref", out = tmp.path / "out";
-  const std::vector<std::string> config = {
-      "--set",  "scene.objects=[\"box\",\"triangle\",\"cylinder\"]",
-      "--set",  "scene.trials_per_object=4",
-      "--set",  "kind=\"native\"",
-      "--set",  "grasp.fingers=2",
-      "--set",  "render.spp=1",
-      "--set",  "render.width=96",
-      "--set",  "render.height=72",
-      "--set",  "render.view_width_m=0.16",
-      "--set",  "dataset.camera_tilt_max_deg=30",
-      "--set",  "dataset.camera_yaw_max_deg=90",
-      "--jobs", "1"};
   auto with = [&](std::vector<std::string> head) {
     head.insert(head.end(), config.begin(), config.end());
     return head;
@@ -501,6 +491,30 @@ TEST(DatasetBop, SurvivesSigkillAndResumesByteIdentical) {
   }
   EXPECT_GT(killed, 0) << "no run was interrupted";
   EXPECT_EQ(dataset_files(out), dataset_files(ref));
+}
+
+TEST(DatasetBop, SurvivesSigkillAndResumesByteIdentical) {
+  expect_sigkill_and_resume_byte_identical(
+      {"--set",  "scene.objects=[\"box\",\"triangle\",\"cylinder\"]",
+       "--set",  "scene.trials_per_object=4",
+       "--set",  "kind=\"native\"",
+       "--set",  "grasp.fingers=2",
+       "--set",  "render.spp=1",
+       "--set",  "render.width=96",
+       "--set",  "render.height=72",
+       "--set",  "render.view_width_m=0.16",
+       "--set",  "dataset.camera_tilt_max_deg=30",
+       "--set",  "dataset.camera_yaw_max_deg=90",
+       "--jobs", "1"});
+}
+
+// The same with three objects in every image (several instances per image to restore).
+TEST(DatasetBop, SeveralObjectsPerSceneSurviveSigkillAndResumeByteIdentical) {
+  expect_sigkill_and_resume_byte_identical(
+      {"--set", "scene.objects=[\"box\",\"triangle\",\"cylinder\"]", "--set",
+       "scene.trials_per_object=4", "--set", "scene.objects_per_scene=3", "--set",
+       "kind=\"native\"", "--set", "render.spp=1", "--set", "render.width=128", "--set",
+       "render.height=96", "--jobs", "1"});
 }
 
 TEST(DatasetBop, ModelsInfoHasExtentsDiameterAndSymmetries) {
