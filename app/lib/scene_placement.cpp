@@ -6,7 +6,9 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 
+#include "app/lib/dataset_parts.h"
 #include "core/angles.h"
 #include "core/errors.h"
 #include "core/rng.h"
@@ -120,7 +122,9 @@ bool convex_polygons_apart(const Polygon2& a, const Polygon2& b, double gap) {
   return !overlap(a, b) && convex_polygon_distance(a, b) >= gap;
 }
 
-VisibleTable::VisibleTable(const render::RenderOptions& options) {
+VisibleTable::VisibleTable(const render::RenderOptions& options,
+                           std::optional<render::Camera> image_camera)
+    : camera(std::move(image_camera)) {
   const render::Camera cam(options);
   // The table under the image's outer corners (pixel_to_table takes pixel-centre indices).
   cam.pixel_to_table(-0.5, cam.height - 0.5, &x_min, &y_min);
@@ -129,6 +133,21 @@ VisibleTable::VisibleTable(const render::RenderOptions& options) {
 }
 
 bool VisibleTable::holds(const Polygon2& footprint, double top_m) const {
+  if (camera) {
+    // The prism is convex and a projection keeps segments straight: its corners in front of the
+    // camera and inside the image [0, width] x [0, height] put all of it there.
+    for (const Eigen::Vector2d& p : footprint) {
+      for (const double z : {0.0, top_m}) {
+        double c[3];
+        camera->to_camera(p.x(), p.y(), z, c);
+        if (!(c[2] > 1e-6)) return false;
+        double u = 0, v = 0;
+        camera->project(p.x(), p.y(), z, &u, &v);
+        if (!(u >= 0 && u <= camera->width && v >= 0 && v <= camera->height)) return false;
+      }
+    }
+    return true;
+  }
   if (!(top_m < camera_height_m)) return false;
   // A point at height z appears where (x, y) * h / (h - z) meets the table; between z = 0 and the
   // top that moves along a segment, so the footprint and its image at the top suffice.
@@ -199,8 +218,8 @@ std::vector<std::vector<PlacedSlot>> place_scenes(const ExperimentConfig& config
     return out;
   }
   const std::vector<PlacementObject> placement = placement_objects(objects);
-  const VisibleTable table(config.render);
   for (const Scene& s : scenes) {
+    const VisibleTable table(config.render, dataset_parts::dataset_camera(config, s.index));
     out.push_back(place_objects(placement, table, s.object_index, count,
                                 static_cast<uint64_t>(config.seed), s.index));
   }

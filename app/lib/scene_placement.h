@@ -3,10 +3,11 @@
 // "Several objects per scene"): which objects an image holds and where they stand. Slot k of the
 // image whose planned object is scene.objects[i] holds scene.objects[(i + k) mod n]; each object
 // rests on the table at a yaw and a position drawn from Rng(seed, image, kScenePlacement), in slot
-// order, and is kept when its whole outline stays in the straight-down camera's view and its
+// order, and is kept when its whole outline stays in the image's view and its
 // footprint is at least kPlacementGapM from every footprint placed before it. An object that
 // finds no such pose in kPlacementDraws draws is bad input (the objects do not fit).
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "app/lib/experiment_config.h"
@@ -43,10 +44,15 @@ double convex_polygon_distance(const Polygon2& a, const Polygon2& b);
 // The table seen by the straight-down camera of a set of render options: a point (x, y, z) of an
 // object is in view when (x, y) * height_m / (height_m - z) lies in [x_min, x_max] x [y_min,
 // y_max].
+// With an image's own (tilted, turned) camera, positions are still drawn over the straight-down
+// view, and a point is in view when the camera projects it into the image (docs/datasets.md,
+// "Several objects per scene").
 struct VisibleTable {
   double x_min = 0, x_max = 0, y_min = 0, y_max = 0;
   double camera_height_m = 1.0;
-  explicit VisibleTable(const render::RenderOptions& options);
+  std::optional<render::Camera> camera;  // the image's own camera, when it is not straight down
+  explicit VisibleTable(const render::RenderOptions& options,
+                        std::optional<render::Camera> image_camera = std::nullopt);
   // Whether every point of the prism over `footprint` (world) up to `top_m` is in view.
   bool holds(const Polygon2& footprint, double top_m) const;
 };

@@ -12,6 +12,7 @@
 #include "app/lib/scene_placement.h"
 #include "core/errors.h"
 #include "core/object.h"
+#include "core/rng.h"
 
 namespace graspcue::app {
 namespace {
@@ -143,6 +144,45 @@ TEST(ScenePlacement, ObjectsStayInsideTheVisibleTable) {
       }
     }
   }
+}
+
+// With a tilted, turned camera (dataset.camera_*) an object is kept only where that camera sees
+// all of it: every vertex of every placed mesh projects into its image; and the straight-down
+// check alone would have let some of these poses through.
+TEST(ScenePlacement, ObjectsStayInsideATiltedCamerasView) {
+  render::RenderOptions o;
+  const std::vector<ObjectPtr> models = builtins({"box", "triangle", "cylinder"});
+  const std::vector<PlacementObject> objects = placement_objects(models);
+  const VisibleTable straight_down(o);
+  int outside_straight_view = 0;
+  for (uint64_t seed = 1; seed <= 30; ++seed) {
+    const render::Camera cam =
+        render::Camera::looking_at_table(o, 35.0, 12.0 * static_cast<double>(seed));
+    const VisibleTable table(o, cam);
+    for (const PlacedSlot& s : place_objects(objects, table, 0, 3, seed, 3)) {
+      const ObjectModel& model = *models[static_cast<size_t>(s.object_index)];
+      for (const Eigen::Vector3d& v : model.mesh.vertices) {
+        const Eigen::Vector3d w = pose_point(s.pose, v);
+        double u = 0, vv = 0;
+        cam.project(w.x(), w.y(), w.z(), &u, &vv);
+        EXPECT_GE(u, 0.0);
+        EXPECT_LE(u, o.width);
+        EXPECT_GE(vv, 0.0);
+        EXPECT_LE(vv, o.height);
+      }
+    }
+    // The same draws judged by the straight-down view: the tilted view is another region.
+    for (int k = 0; k < 50; ++k) {
+      Rng rng(seed, static_cast<uint64_t>(k), Purpose::kScenePlacement);
+      Pose2D pose;
+      pose.x = rng.uniform(straight_down.x_min, straight_down.x_max);
+      pose.y = rng.uniform(straight_down.y_min, straight_down.y_max);
+      const Polygon2 box = posed_polygon(objects[0].footprint, pose);
+      outside_straight_view +=
+          straight_down.holds(box, objects[0].top_m) != table.holds(box, objects[0].top_m);
+    }
+  }
+  EXPECT_GT(outside_straight_view, 0) << "the two views never disagreed: the camera was not used";
 }
 
 TEST(ScenePlacement, SameSeedSamePosesAndSlotsFollowTheObjectList) {
