@@ -124,7 +124,7 @@ bool convex_polygons_apart(const Polygon2& a, const Polygon2& b, double gap) {
 
 VisibleTable::VisibleTable(const render::RenderOptions& options,
                            std::optional<render::Camera> image_camera)
-    : camera(std::move(image_camera)) {
+    : camera(image_camera) {
   const render::Camera cam(options);
   // The table under the image's outer corners (pixel_to_table takes pixel-centre indices).
   cam.pixel_to_table(-0.5, cam.height - 0.5, &x_min, &y_min);
