@@ -488,6 +488,7 @@ void HandSim::apply_fault(const SimFault& fault) {
 double HandSim::finger_radius(int f) const { return impl_->q(radial_dof(f)); }
 double HandSim::finger_azimuth(int f) const { return impl_->q(azimuth_dof(f)); }
 double HandSim::arm_z() const { return impl_->q(arm_z_dof()); }
+Eigen::Vector2d HandSim::arm_xy() const { return {impl_->q(arm_x_dof()), impl_->q(arm_y_dof())}; }
 
 namespace {
 void start_trajectory(JointCommand& c, double q_now, double target, double peak_speed, double t_now,
@@ -549,6 +550,18 @@ void HandSim::move_arm_z(double target, double duration) {
   c.q1 = target;
   c.t0 = time();
   c.duration = std::max(2 * dt_, duration);
+}
+
+void HandSim::move_arm_xy(const Eigen::Vector2d& target, double duration) {
+  const Eigen::Vector2d now = arm_xy();
+  for (const int axis : {0, 1}) {
+    JointCommand& c = impl_->commands[axis == 0 ? arm_x_dof() : arm_y_dof()];
+    c.mode = JointCommand::Mode::kTrajectory;
+    c.q0 = now[axis];
+    c.q1 = target[axis];
+    c.t0 = time();
+    c.duration = std::max(2 * dt_, duration);
+  }
 }
 
 bool HandSim::motion_done(int dof) const {

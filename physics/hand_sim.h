@@ -112,9 +112,15 @@ class HandSim {
   // (a stable balance between opposing fingers, unlike saturated force limits).
   void squeeze_finger(int f, double force, double depth, double ramp_s);
   void move_arm_z(double target, double duration);
+  // The wrist: moves the hand over the table to `target` (world x, y of the palm axis, m) on a
+  // minimum-jerk trajectory of `duration` seconds (the arm's x and y joints).
+  void move_arm_xy(const Eigen::Vector2d& target, double duration);
+  Eigen::Vector2d arm_xy() const;   // where the x and y joints hold the palm axis now
   bool motion_done(int dof) const;  // trajectory time elapsed
   static int radial_dof(int f) { return 5 + 2 * f; }
   static int azimuth_dof(int f) { return 4 + 2 * f; }
+  static int arm_x_dof() { return 0; }
+  static int arm_y_dof() { return 1; }
   static int arm_z_dof() { return 2; }
 
   RawTouch finger_touch(int f, double max_distance) const;

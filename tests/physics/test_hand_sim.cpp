@@ -150,5 +150,34 @@ TEST(HandStart, RunGraspRefusesAnOpeningOutsideTheHand) {
   EXPECT_THROW(run_grasp(req, GraspOptions{}), std::invalid_argument);
 }
 
+// The wrist (HandSim::move_arm_xy): the hand, open and touching nothing, moves over the table to
+// the commanded point and holds there; its height and the fingers' opening stay as they were.
+TEST(HandSimWrist, MovesThePalmToTheTargetAndHoldsIt) {
+  const ObjectPtr object = make_builtin_object("box");
+  const ObjectSurface surface(*object);
+  const GraspOptions options;
+  HandSimSetup setup;
+  setup.world = {object.get(), &surface, {0.3, 0.0, 0.0}};  // far beside the hand
+  setup.hand = hand_start({0.01, -0.02}, 30.0, 2, 0.06, options);
+  HandSim sim(setup, options);
+  const double z0 = sim.world_from_palm().translation().z();
+  const double radius0 = sim.finger_radius(0);
+  EXPECT_NEAR(sim.arm_xy().x(), 0.01, 1e-9);
+  EXPECT_NEAR(sim.arm_xy().y(), -0.02, 1e-9);
+  const Eigen::Vector2d target(0.022, -0.005);
+  sim.move_arm_xy(target, 0.2);
+  const int64_t steps = static_cast<int64_t>(0.3 / sim.dt());  // the move, then 0.1 s of holding
+  for (int64_t i = 0; i < steps; ++i) sim.step();
+  EXPECT_TRUE(sim.motion_done(HandSim::arm_x_dof()));
+  const Eigen::Vector3d palm = sim.world_from_palm().translation();
+  EXPECT_NEAR(palm.x(), target.x(), 1e-4);
+  EXPECT_NEAR(palm.y(), target.y(), 1e-4);
+  EXPECT_NEAR(palm.z(), z0, 1e-4);
+  EXPECT_NEAR(sim.arm_xy().x(), target.x(), 1e-4);
+  EXPECT_NEAR(sim.arm_xy().y(), target.y(), 1e-4);
+  EXPECT_NEAR(sim.finger_radius(0), radius0, 1e-4);
+  EXPECT_EQ(sim.health_issue().check, HealthCheck::kNone);
+}
+
 }  // namespace
 }  // namespace graspcue::physics
