@@ -55,9 +55,8 @@ void BM_RenderEmptyTable(benchmark::State& state) {
 BENCHMARK(BM_RenderEmptyTable)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Path tracing only (no sensor model, no cache), one thread; arg 1 = empty table.
-void BM_RenderLinear(benchmark::State& state) {
+void trace_loop(benchmark::State& state, const SceneDesc& scene) {
   const Renderer r(options(1));
-  const SceneDesc scene = state.range(0) ? SceneDesc{} : box_scene();
   uint64_t rays = 0, seed = 1;
   for (auto _ : state) {
     const auto out = r.render_linear(scene, seed++);
@@ -67,23 +66,19 @@ void BM_RenderLinear(benchmark::State& state) {
   state.counters["rays/s"] =
       benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
 }
+
+void BM_RenderLinear(benchmark::State& state) {
+  trace_loop(state, state.range(0) ? SceneDesc{} : box_scene());
+}
 BENCHMARK(BM_RenderLinear)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Path tracing only, one thread, of a scene with three objects (datasets with
 // scene.objects_per_scene = 3): the box as above, a triangle and a cylinder beside it.
 void BM_RenderLinearThreeObjects(benchmark::State& state) {
-  const Renderer r(options(1));
   SceneDesc scene = box_scene();
   scene.further_objects.push_back({make_builtin_object("triangle"), {-0.09, 0.05, 70.0}});
   scene.further_objects.push_back({make_builtin_object("cylinder"), {0.09, 0.06, 0.0}});
-  uint64_t rays = 0, seed = 1;
-  for (auto _ : state) {
-    const auto out = r.render_linear(scene, seed++);
-    rays += out.rays;
-    benchmark::DoNotOptimize(out.rgb.data.data());
-  }
-  state.counters["rays/s"] =
-      benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
+  trace_loop(state, scene);
 }
 BENCHMARK(BM_RenderLinearThreeObjects)->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -120,6 +120,22 @@ TEST(ScenePlacement, GapsOfAtLeastTwoMillimetresForAllPairsOverManySeeds) {
   EXPECT_LT(smallest, 0.02) << "objects that never come close do not test the gap";
 }
 
+// Every vertex of every placed mesh projects into the camera's image [0, width] x [0, height].
+void expect_in_view(const std::vector<ObjectPtr>& models, const std::vector<PlacedSlot>& slots,
+                    const render::Camera& cam) {
+  for (const PlacedSlot& s : slots) {
+    for (const Eigen::Vector3d& v : models[static_cast<size_t>(s.object_index)]->mesh.vertices) {
+      const Eigen::Vector3d w = pose_point(s.pose, v);
+      double u = 0, vv = 0;
+      cam.project(w.x(), w.y(), w.z(), &u, &vv);
+      EXPECT_GE(u, 0.0);
+      EXPECT_LE(u, cam.width);
+      EXPECT_GE(vv, 0.0);
+      EXPECT_LE(vv, cam.height);
+    }
+  }
+}
+
 TEST(ScenePlacement, ObjectsStayInsideTheVisibleTable) {
   render::RenderOptions o;
   const VisibleTable table(o);
@@ -131,18 +147,7 @@ TEST(ScenePlacement, ObjectsStayInsideTheVisibleTable) {
   const std::vector<PlacementObject> objects = placement_objects(models);
   const render::Camera cam(o);
   for (uint64_t seed = 1; seed <= 40; ++seed) {
-    for (const PlacedSlot& s : place_objects(objects, table, 1, 3, seed, 7)) {
-      // Every vertex of the posed mesh projects into the image.
-      for (const Eigen::Vector3d& v : models[static_cast<size_t>(s.object_index)]->mesh.vertices) {
-        const Eigen::Vector3d w = pose_point(s.pose, v);
-        double u = 0, vv = 0;
-        cam.project(w.x(), w.y(), w.z(), &u, &vv);
-        EXPECT_GE(u, 0.0);
-        EXPECT_LE(u, o.width);
-        EXPECT_GE(vv, 0.0);
-        EXPECT_LE(vv, o.height);
-      }
-    }
+    expect_in_view(models, place_objects(objects, table, 1, 3, seed, 7), cam);
   }
 }
 
@@ -159,18 +164,7 @@ TEST(ScenePlacement, ObjectsStayInsideATiltedCamerasView) {
     const render::Camera cam =
         render::Camera::looking_at_table(o, 35.0, 12.0 * static_cast<double>(seed));
     const VisibleTable table(o, cam);
-    for (const PlacedSlot& s : place_objects(objects, table, 0, 3, seed, 3)) {
-      const ObjectModel& model = *models[static_cast<size_t>(s.object_index)];
-      for (const Eigen::Vector3d& v : model.mesh.vertices) {
-        const Eigen::Vector3d w = pose_point(s.pose, v);
-        double u = 0, vv = 0;
-        cam.project(w.x(), w.y(), w.z(), &u, &vv);
-        EXPECT_GE(u, 0.0);
-        EXPECT_LE(u, o.width);
-        EXPECT_GE(vv, 0.0);
-        EXPECT_LE(vv, o.height);
-      }
-    }
+    expect_in_view(models, place_objects(objects, table, 0, 3, seed, 3), cam);
     // The same draws judged by the straight-down view: the tilted view is another region.
     for (int k = 0; k < 50; ++k) {
       Rng rng(seed, static_cast<uint64_t>(k), Purpose::kScenePlacement);
