@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 namespace graspcue {
@@ -57,8 +58,8 @@ Segmentation segment_by_difference(const ImageF& grey, const ImageF& empty_grey,
   return segment_by_difference(grey, empty_grey, rule);
 }
 
-Segmentation segment_by_difference(const ImageF& grey, const ImageF& empty_grey,
-                                   const SegmentationRule& rule, std::vector<int>* region) {
+SegmentedImage segment_regions(const ImageF& grey, const ImageF& empty_grey,
+                               const SegmentationRule& rule) {
   const int w = grey.width, h = grey.height;
   const size_t n = static_cast<size_t>(w) * h;
   std::vector<float> signed_diff(n);
@@ -70,8 +71,8 @@ Segmentation segment_by_difference(const ImageF& grey, const ImageF& empty_grey,
   std::vector<float> diff = averaged_abs(signed_diff, w, h, 1);
   const double noise = 1.4826 * kth(diff, n / 2);
 
-  Segmentation best;
-  best.noise = noise;
+  Segmentation shared;
+  shared.noise = noise;
   // The threshold from the object's own contrast: the 99th percentile is on the object only when
   // it covers more than 1% of the image; otherwise the maximum, so a small object is still found.
   // Averaging over a side x side window divides independent per-pixel noise by side and leaves the
@@ -88,15 +89,16 @@ Segmentation segment_by_difference(const ImageF& grey, const ImageF& empty_grey,
     threshold = std::max(contrast, floor);
     if (floor <= contrast || side >= 9) break;
   }
-  best.smoothing_px = side;
-  best.threshold = threshold;
+  shared.smoothing_px = side;
+  shared.threshold = threshold;
   // An averaged noise blob covers about side x side pixels: a region must be larger than that too.
   const int min_pixels = std::max(rule.min_pixels, 4 * side * side);
 
   std::vector<int> label(n, 0);
   std::vector<int> stack;
+  std::vector<SegmentedRegion> regions;
+  std::vector<int> region_of_label(1, -1);  // label -> index into regions, -1 when too small
   int next_label = 0;
-  int best_label = 0;
   for (size_t start = 0; start < n; ++start) {
     if (label[start] != 0 || diff[start] <= threshold) continue;
     ++next_label;
@@ -121,24 +123,39 @@ Segmentation segment_by_difference(const ImageF& grey, const ImageF& empty_grey,
         }
       }
     }
-    if (count >= min_pixels && count > best.pixels) {
-      best.found = true;
-      best.pixels = count;
-      best.centroid_col = sx / count;
-      best.centroid_row = sy / count;
-      best_label = next_label;
+    region_of_label.push_back(-1);
+    if (count < min_pixels) continue;
+    SegmentedRegion r;
+    r.stats = shared;
+    r.stats.found = true;
+    r.stats.pixels = count;
+    r.stats.centroid_col = sx / count;
+    r.stats.centroid_row = sy / count;
+    r.pixels.reserve(static_cast<size_t>(count));
+    region_of_label.back() = static_cast<int>(regions.size());
+    regions.push_back(std::move(r));
+  }
+  for (size_t i = 0; i < n; ++i) {
+    if (label[i] != 0 && region_of_label[static_cast<size_t>(label[i])] >= 0) {
+      regions[static_cast<size_t>(region_of_label[static_cast<size_t>(label[i])])].pixels.push_back(
+          static_cast<int>(i));
     }
   }
-  if (region) {
-    region->clear();
-    if (best.found) {
-      region->reserve(static_cast<size_t>(best.pixels));
-      for (size_t i = 0; i < n; ++i) {
-        if (label[i] == best_label) region->push_back(static_cast<int>(i));
-      }
-    }
-  }
-  return best;
+  // Largest first; a tie keeps the order of the regions' first pixels (row-major).
+  std::stable_sort(regions.begin(), regions.end(),
+                   [](const SegmentedRegion& a, const SegmentedRegion& b) {
+                     return a.stats.pixels > b.stats.pixels;
+                   });
+  return {shared, std::move(regions)};
+}
+
+Segmentation segment_by_difference(const ImageF& grey, const ImageF& empty_grey,
+                                   const SegmentationRule& rule, std::vector<int>* region) {
+  SegmentedImage image = segment_regions(grey, empty_grey, rule);
+  if (region) region->clear();
+  if (image.regions.empty()) return image.none;
+  if (region) *region = std::move(image.regions.front().pixels);
+  return image.regions.front().stats;
 }
 
 }  // namespace graspcue

@@ -36,6 +36,23 @@ struct SegmentationRule {
 Segmentation segment_by_difference(const ImageF& grey, const ImageF& empty_grey,
                                    const SegmentationRule& rule,
                                    std::vector<int>* region = nullptr);
+
+// One region of a difference image: its statistics (found = true) and its pixels (indices
+// row * width + col, ascending).
+struct SegmentedRegion {
+  Segmentation stats;
+  std::vector<int> pixels;
+};
+// Every region of a difference image, for scenes with several objects (docs/physics.md,
+// "Grasping in clutter").
+struct SegmentedImage {
+  Segmentation none;  // found = false, with the image's noise, smoothing and threshold
+  std::vector<SegmentedRegion> regions;  // largest first; a tie keeps row-major order
+};
+// Every 4-connected region that segment_by_difference's rule accepts (at least min_pixels
+// pixels), not only the largest: regions.front() is the one segment_by_difference returns.
+SegmentedImage segment_regions(const ImageF& grey, const ImageF& empty_grey,
+                               const SegmentationRule& rule);
 // The same with the default noise_sigmas and min_pixels.
 Segmentation segment_by_difference(const ImageF& grey, const ImageF& empty_grey, double relative,
                                    double min_diff);

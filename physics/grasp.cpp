@@ -119,6 +119,14 @@ class Controller {
   void squeeze_lift_hold(GraspResult* result);
 
   double min_radius() const { return opt_.fingertip_radius_m; }
+  // A fingertip (the parked third one of a two-finger grasp too) sits on a neighbouring object
+  // where the hand was lowered (deeper than the collision margin, so a graze does not count).
+  bool lowered_onto_obstacle() const {
+    for (int f = 0; f < 3; ++f) {
+      if (sim_->fingertip_on_obstacle(f, opt_.collision_margin_m)) return true;
+    }
+    return false;
+  }
 
   const GraspRequest& req_;
   const GraspOptions& opt_;
@@ -261,18 +269,44 @@ GraspResult Controller::run() {
   result.initial_orientation_deg = wrap_deg(req_.initial_orientation_deg);
   result.final_orientation_deg = result.initial_orientation_deg;
   HandSimSetup setup;
-  setup.world = {req_.object.get(), &surface_, req_.object_pose};
-  setup.hand = hand_start(req_.hand_center_xy, req_.initial_orientation_deg, req_.fingers,
-                          req_.open_radius_m, opt_, req_.start_azimuths_deg);
+  setup.world = {req_.object.get(), &surface_, req_.object_pose, {}};
+  for (const GraspObstacle& o : req_.obstacles) {
+    setup.world.obstacles.push_back({o.object.get(), o.surface.get(), o.pose});
+  }
+  // Lowering the hand: with a fingertip on a neighbouring object it turns and tries again,
+  // alternating sides, up to half the hand's symmetry period (docs/physics.md, "Grasping in
+  // clutter"). Without neighbours the first lowering always reaches the table.
+  const double period_deg = req_.fingers == 2 ? 180.0 : 120.0;
+  double start_deg = req_.initial_orientation_deg;
+  for (int k = 0;; ++k) {
+    const double turn =
+        opt_.descent_turn_deg * static_cast<double>((k + 1) / 2) * (k % 2 == 1 ? 1.0 : -1.0);
+    if (std::fabs(turn) > period_deg / 2 + 1e-9) {
+      result.start_blocked = true;
+      break;
+    }
+    start_deg = req_.initial_orientation_deg + turn;
+    setup.hand = hand_start(req_.hand_center_xy, start_deg, req_.fingers, req_.open_radius_m, opt_,
+                            req_.start_azimuths_deg);
+    sim_ = std::make_unique<HandSim>(setup, opt_);
+    if (!lowered_onto_obstacle()) break;
+    ++result.blocked_descents;
+  }
   open_radius_ = setup.hand.open_radius_m;
-  sim_ = std::make_unique<HandSim>(setup, opt_);
   if (timed_) sim_->enable_step_timer();
   if (req_.fault) sim_->set_fault(*req_.fault);
+  if (result.start_blocked) {
+    result.probes = result.blocked_descents;
+    result.sim_steps = 0;
+    result.stable = false;
+    return result;
+  }
   try {
     run_trial(&result);
   } catch (const NonFiniteState&) {
     // Stopped early: nothing computed from a non-finite state is kept.
   }
+  result.probes += result.blocked_descents;
   result.sim_steps = sim_->steps();
   result.health_peaks = sim_->health_peaks();
   const HealthIssue& issue = sim_->health_issue();
@@ -407,6 +441,11 @@ void check_request(const GraspRequest& request, const GraspOptions& options) {
   }
   if (request.surface && !request.surface->built_from(*request.object)) {
     throw std::invalid_argument("run_grasp: the surface was built from another object");
+  }
+  for (const GraspObstacle& o : request.obstacles) {
+    if (!o.object || !o.surface || !o.surface->built_from(*o.object)) {
+      throw std::invalid_argument("run_grasp: an obstacle needs its object and its surface");
+    }
   }
   std::string why;
   if (!request.start_azimuths_deg.empty() &&

@@ -15,6 +15,14 @@
 
 namespace graspcue::physics {
 
+// A further object on the table of a grasp (a scene with several objects): fixed, and never read by
+// the tactile sensor (hand_sim.h, WorldSetup::Obstacle).
+struct GraspObstacle {
+  ObjectPtr object;
+  std::shared_ptr<const ObjectSurface> surface;  // built from `object` (checked)
+  Pose2D pose;
+};
+
 struct GraspRequest {
   // --- The world (the simulator's side; the controller never reads it) ---
   ObjectPtr object;
@@ -23,6 +31,7 @@ struct GraspRequest {
   // run_grasp builds one for this call. It must have been built from `object` (checked).
   std::shared_ptr<const ObjectSurface> surface;
   Pose2D object_pose;
+  std::vector<GraspObstacle> obstacles;  // empty: the object alone on the table
   // --- The hand (what the controller is told before its first touch) ---
   int fingers = 2;                     // 2 (thumb + finger 1) or 3
   double initial_orientation_deg = 0;  // hand orientation at the start (world yaw of the thumb)
@@ -57,8 +66,13 @@ struct GraspResult {
   double final_orientation_deg = 0;  // theta_H of the final contacts, [0, 360)
   std::optional<double> mu0;         // of the final contacts; empty when infeasible / no grasp
   int probes = 0;                    // tactile probes, >= 1
-  bool stable = false;               // stayed within the tolerances while lifted and held
-  bool hold_tested = true;           // false: grasp.hold_test was off and `stable` is not measured
+  // Scenes with several objects: the lowerings of the hand that met a neighbouring object (each
+  // one of the probes), and whether every start orientation tried did (the grasp then never
+  // started: no contacts, mu0 empty).
+  int blocked_descents = 0;
+  bool start_blocked = false;
+  bool stable = false;      // stayed within the tolerances while lifted and held
+  bool hold_tested = true;  // false: grasp.hold_test was off and `stable` is not measured
   // Largest displacement of the object relative to the hand between the start of the lift and
   // the end of the hold (what `stable` tests), and the same for the rotation.
   double object_displacement_m = 0;

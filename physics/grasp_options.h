@@ -47,6 +47,10 @@ struct GraspOptions {
   double fingertip_length_m = 0.02;   // capsule segment length (vertical line contact)
   double finger_length_m = 0.06;      // palm joint to fingertip centre, vertical
   double open_clearance_m = 0.01;     // a sensed opening clears the object's extent by this much
+  // Lowered with a fingertip onto a neighbouring object (scenes with several objects), the hand
+  // lifts, turns by this much and is lowered again, alternating sides (docs/physics.md, "Grasping
+  // in clutter"); each lowering that meets a neighbour is a probe.
+  double descent_turn_deg = 15.0;
   // The hand's set-up before the first touch (docs/physics.md, "The scene"): configured, never
   // read from the object. The opening is used whenever the request carries no sensed one (no
   // image, or nothing segmented); 0.07 m clears every built-in object (the box's half-diagonal
@@ -113,6 +117,9 @@ struct GraspOptions {
     v.field("open_clearance_m", open_clearance_m,
             "a sensed opening clears the object's extent in the image by this much (m)", 0.001,
             0.1);
+    v.field("descent_turn_deg", descent_turn_deg,
+            "turn between two lowerings of the hand when a fingertip met a neighbouring object",
+            1.0, 60.0);
     v.field("open_radius_m", open_radius_m,
             "radius the fingertips open to unless one is sensed (no image, nothing segmented; m)",
             0.01, kHandReachM);

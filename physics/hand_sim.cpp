@@ -36,6 +36,7 @@ constexpr int kLinks = kHandJoints;  // x, y, z, yaw, then (azimuth, radial) per
 constexpr int kObjectGroup = 1 << 6;
 constexpr int kTableGroup = 1 << 7;
 constexpr int kHandGroup = 1 << 8;
+constexpr int kObstacleGroup = 1 << 9;
 
 // Masses (kg): a light hand on a heavy, stiff arm. Featherstone's articulated-body algorithm is
 // exact along the chain, so the mass ratios do not hurt.
@@ -104,6 +105,7 @@ struct HandSim::Impl {
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
   std::unique_ptr<btRigidBody> table;
   std::unique_ptr<btRigidBody> object;
+  std::vector<std::unique_ptr<btRigidBody>> obstacles;
   std::unique_ptr<btMultiBody> hand;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
   std::vector<std::unique_ptr<btMultiBodyJointMotor>> motors;
@@ -123,6 +125,7 @@ struct HandSim::Impl {
     for (auto& c : colliders) world->removeCollisionObject(c.get());
     if (hand) world->removeMultiBody(hand.get());
     if (object) world->removeRigidBody(object.get());
+    for (auto& o : obstacles) world->removeRigidBody(o.get());
     if (table) world->removeRigidBody(table.get());
   }
 
@@ -137,7 +140,11 @@ struct HandSim::Impl {
   // Scale of a joint's generalised force (N -> Bullet for prismatic, N m for revolute).
   double force_scale(int j) const { return prismatic[j] ? kS : kS * kS; }
 
-  btCollisionShape* object_shape(const ObjectModel& obj, const ObjectSurface& surface) {
+  // The object's shape in its body frame: the object frame moved to `origin` (the centre of mass)
+  // and turned to `axes` when given.
+  btCollisionShape* object_shape(const ObjectModel& obj, const ObjectSurface& surface,
+                                 const Eigen::Vector3d& origin,
+                                 const std::optional<Eigen::Matrix3d>& axes) {
     const double margin = options.collision_margin_m * kS;
     if (obj.kind == ShapeKind::kBox || obj.kind == ShapeKind::kCube) {
       // btBoxShape keeps its margin inside the given extents: the faces are exact.
@@ -154,23 +161,26 @@ struct HandSim::Impl {
     // Polyhedra and meshes: the convex hull (or, for a decomposed mesh, a compound of the convex
     // parts), each shrunk by the margin that Bullet adds back, so the simulated faces lie where
     // the sensor's face planes are (edges rounded by the margin).
-    if (surface.parts().size() == 1) return keep(convex_shape(surface.parts().front(), margin));
+    if (surface.parts().size() == 1) {
+      return keep(convex_shape(surface.parts().front(), margin, origin, axes));
+    }
     auto* compound = new btCompoundShape(true, static_cast<int>(surface.parts().size()));
     btTransform identity;
     identity.setIdentity();
     for (const auto& part : surface.parts()) {
-      compound->addChildShape(identity, keep(convex_shape(part, margin)));
+      compound->addChildShape(identity, keep(convex_shape(part, margin, origin, axes)));
     }
     compound->setMargin(margin);
     return keep(compound);
   }
 
-  btConvexHullShape* convex_shape(const ConvexHull& hull, double margin) const {
+  static btConvexHullShape* convex_shape(const ConvexHull& hull, double margin,
+                                         const Eigen::Vector3d& origin,
+                                         const std::optional<Eigen::Matrix3d>& axes) {
     std::vector<double> coords;
     for (const auto& v : hull.vertices) {
       const Eigen::Vector3d c =
-          (body_axes ? Eigen::Vector3d(body_axes->transpose() * (v - com_in_object))
-                     : Eigen::Vector3d(v - com_in_object)) *
+          (axes ? Eigen::Vector3d(axes->transpose() * (v - origin)) : Eigen::Vector3d(v - origin)) *
           kS;
       coords.insert(coords.end(), {c.x(), c.y(), c.z()});
     }
@@ -254,7 +264,7 @@ HandSim::HandSim(const HandSimSetup& setup, const GraspOptions& options)
       const Eigen::Vector3d diag = (axes.transpose() * I * axes).diagonal();
       inertia = btVector3(diag.x(), diag.y(), diag.z()) * (kS * kS);
     }
-    btCollisionShape* shape = s.object_shape(obj, *w.surface);
+    btCollisionShape* shape = s.object_shape(obj, *w.surface, s.com_in_object, s.body_axes);
     if (!w.surface->inertia()) shape->calculateLocalInertia(obj.mass_kg, inertia);
     const Eigen::Vector3d com_world = pose_point(w.object_pose, s.com_in_object);
     btTransform t;
@@ -272,7 +282,33 @@ HandSim::HandSim(const HandSimSetup& setup, const GraspOptions& options)
       s.object->setCollisionFlags(s.object->getCollisionFlags() |
                                   btCollisionObject::CF_HAS_FRICTION_ANCHOR);
     }
-    world.addRigidBody(s.object.get(), kObjectGroup, kTableGroup | kHandGroup);
+    world.addRigidBody(s.object.get(), kObjectGroup, kTableGroup | kHandGroup | kObstacleGroup);
+  }
+
+  // Further objects: fixed where they stand (their shapes as the object's, body frame = object
+  // frame; a static body needs no centre of mass).
+  for (const WorldSetup::Obstacle& o : setup.world.obstacles) {
+    if (!o.object || !o.surface) throw std::invalid_argument("HandSim: obstacle without object");
+    btCompoundShape* placed = new btCompoundShape(true, 1);
+    s.keep(placed);
+    const Eigen::Vector3d com = o.surface->centre_of_mass();
+    btCollisionShape* shape = s.object_shape(*o.object, *o.surface, com, std::nullopt);
+    // object_shape() centres the shape on the surface's centre of mass (the body frame); put it
+    // back into the object frame.
+    btTransform local;
+    local.setIdentity();
+    local.setOrigin(to_bt(com));
+    placed->addChildShape(local, shape);
+    btTransform t;
+    t.setIdentity();
+    t.setOrigin(to_bt(pose_point(o.pose, Eigen::Vector3d::Zero())));
+    t.setRotation(btQuaternion(btVector3(0, 0, 1), deg_to_rad(o.pose.yaw_deg)));
+    btRigidBody::btRigidBodyConstructionInfo ci(0, nullptr, placed);
+    ci.m_startWorldTransform = t;
+    ci.m_friction = o.object->friction;
+    ci.m_restitution = 0;
+    s.obstacles.push_back(std::make_unique<btRigidBody>(ci));
+    world.addRigidBody(s.obstacles.back().get(), kObstacleGroup, kHandGroup | kObjectGroup);
   }
 
   // Arm and hand: one fixed-base multibody.
@@ -314,7 +350,7 @@ HandSim::HandSim(const HandSimSetup& setup, const GraspOptions& options)
       mb->setJointPos(azimuth_dof(f), h.azimuth_rad[f]);
       mb->setJointPos(radial_dof(f), h.open_radius_m * kS);
     }
-    world.addMultiBody(mb.get(), kHandGroup, kObjectGroup);
+    world.addMultiBody(mb.get(), kHandGroup, kObjectGroup | kObstacleGroup);
 
     btAlignedObjectArray<btQuaternion> scratch_q;
     btAlignedObjectArray<btVector3> scratch_v;
@@ -344,11 +380,12 @@ HandSim::HandSim(const HandSimSetup& setup, const GraspOptions& options)
     s.palm = add_collider(3,
                           s.keep(new btCylinderShapeZ(to_bt(
                               Eigen::Vector3d(kPalmRadius, kPalmRadius, kPalmHalfThickness)))),
-                          kObjectGroup);
+                          kObjectGroup | kObstacleGroup);
     auto* tip_shape = s.keep(
         new btCapsuleShapeZ(options.fingertip_radius_m * kS, options.fingertip_length_m * kS));
     for (int f = 0; f < 3; ++f) {
-      btMultiBodyLinkCollider* col = add_collider(radial_dof(f), tip_shape, kObjectGroup);
+      btMultiBodyLinkCollider* col =
+          add_collider(radial_dof(f), tip_shape, kObjectGroup | kObstacleGroup);
       col->setFriction(options.fingertip_friction);
       col->setSpinningFriction(options.fingertip_spinning_friction * kS);
       if (options.friction_anchors) {
@@ -599,6 +636,24 @@ RawTouch HandSim::finger_touch(int f, double max_distance) const {
     out.point_world = from_bt(sum) / out.points;
   }
   return out;
+}
+
+bool HandSim::fingertip_on_obstacle(int f, double depth) const {
+  const Impl& s = *impl_;
+  struct Deepest : btCollisionWorld::ContactResultCallback {
+    double distance = 0;  // Bullet units, negative inside
+    btScalar addSingleResult(btManifoldPoint& p, const btCollisionObjectWrapper*, int, int,
+                             const btCollisionObjectWrapper*, int, int) override {
+      distance = std::min(distance, static_cast<double>(p.getDistance()));
+      return 0;
+    }
+  };
+  for (const auto& o : s.obstacles) {
+    Deepest deepest;
+    s.world->contactPairTest(const_cast<btCollisionObject*>(s.fingertips[f]), o.get(), deepest);
+    if (-deepest.distance / kS > depth) return true;
+  }
+  return false;
 }
 
 Eigen::Vector3d HandSim::fingertip_centre_world(int f) const {

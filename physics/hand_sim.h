@@ -39,6 +39,15 @@ struct WorldSetup {
   const ObjectModel* object = nullptr;
   const ObjectSurface* surface = nullptr;
   Pose2D object_pose;
+  // Further objects on the table (a scene with several objects, docs/physics.md, "Grasping in
+  // clutter"): fixed bodies the hand and the object collide with. The tactile sensor reads
+  // `object` only, and they do not move, so the next image of the scene shows them as placed.
+  struct Obstacle {
+    const ObjectModel* object = nullptr;
+    const ObjectSurface* surface = nullptr;
+    Pose2D pose;
+  };
+  std::vector<Obstacle> obstacles;
 };
 
 struct HandSimSetup {
@@ -124,6 +133,10 @@ class HandSim {
   static int arm_z_dof() { return 2; }
 
   RawTouch finger_touch(int f, double max_distance) const;
+  // Whether fingertip f overlaps one of the world's obstacles by more than `depth` (m) where it
+  // stands now: what the hand feels when it is lowered with that fingertip onto a neighbouring
+  // object (docs/physics.md, "Grasping in clutter"). False without obstacles.
+  bool fingertip_on_obstacle(int f, double depth) const;
   Eigen::Vector3d fingertip_centre_world(int f) const;
   Eigen::Isometry3d world_from_object() const;
   Eigen::Isometry3d world_from_palm() const;

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "core/angles.h"
 #include "core/errors.h"
@@ -355,6 +357,32 @@ std::vector<float> response_at(const ImagePlanes& planes, int x, int y, Primitiv
   if (orientation_deg) *orientation_deg = planes.orientation_deg(x, y);
   const int size = kind == PrimitiveKind::kEdgel ? kEdgelSize : kTexelSize;
   return std::vector<float>(v, v + size);
+}
+
+void restrict_evaluation(ImagePlanes* planes, double center_x, double center_y, double radius_px) {
+  ImagePlanes& p = *planes;
+  const size_t old_stride = p.eval_stride_;
+  std::vector<size_t> kept;
+  for (size_t e = 0; e < p.eval_.size(); ++e) {
+    const int i = p.eval_[e];
+    const int col = i % p.width_, row = i / p.width_;
+    const double dx = col - center_x, dy = row - center_y;
+    if (dx * dx + dy * dy <= radius_px * radius_px) kept.push_back(e);
+  }
+  const size_t count = kept.size();
+  const size_t stride = (count + 15) / 16 * 16;
+  FloatBuffer texel(18 * stride, 0.f);
+  std::vector<int> eval(count);
+  std::vector<uint8_t> has_gradient(count);
+  for (size_t k = 0; k < count; ++k) {
+    eval[k] = p.eval_[kept[k]];
+    has_gradient[k] = p.eval_has_gradient_[kept[k]];
+    for (size_t c = 0; c < 18; ++c) texel[c * stride + k] = p.unit_texel_[c * old_stride + kept[k]];
+  }
+  p.eval_ = std::move(eval);
+  p.eval_has_gradient_ = std::move(has_gradient);
+  p.unit_texel_ = std::move(texel);
+  p.eval_stride_ = stride;
 }
 
 }  // namespace graspcue::vision

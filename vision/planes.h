@@ -83,6 +83,8 @@ class ImagePlanes {
 
  private:
   friend ImagePlanes compute_planes(const ImageF& grey, const VisionOptions& options);
+  friend void restrict_evaluation(ImagePlanes* planes, double center_x, double center_y,
+                                  double radius_px);
   int width_ = 0, height_ = 0;
   // The basis is stored as 18 planes (component-major): the filter bank writes whole rows with
   // vector stores, and an edgel reads 2 of the 18 components (docs/performance.md, vision).
@@ -96,6 +98,12 @@ class ImagePlanes {
   FloatBuffer unit_texel_;  // 18 * eval_stride_
   std::vector<uint8_t> eval_has_gradient_;
 };
+
+// Keeps only the evaluation pixels within radius_px of (center_x, center_y) (column, row), in
+// place: a feature is then matched inside that window alone (its compound parts may still reach
+// outside it). In a scene with several objects each grasp evaluates the features in its own
+// region's window (docs/physics.md, "Grasping in clutter"). The salient pixels stay as they were.
+void restrict_evaluation(ImagePlanes* planes, double center_x, double center_y, double radius_px);
 
 // The salient pixel nearest to (x, y) in Euclidean distance, as (column, row); ties go to the first
 // in row-major order. (x, y) itself when it is salient; nullopt when nothing is salient. Matching

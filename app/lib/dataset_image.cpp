@@ -244,7 +244,7 @@ ImageRecord make_image(const Context& ctx, const Scene& scene) {
   const render::Camera& cam = camera ? *camera : ctx.renderer->camera();
   trial::TrialScene ts{seed, scene.index, ctx.objects[slot0], slots[0].pose, ctx.surfaces[slot0]};
   for (size_t k = 1; k < slots.size(); ++k) {
-    ts.further_objects.push_back({ctx.objects[slots[k].object_index], slots[k].pose});
+    ts.further_objects.push_back({ctx.objects[slots[k].object_index], slots[k].pose, nullptr});
   }
   trial::Observation obs = trial::observe(*ctx.renderer, ts, config.servo, true, camera);
 

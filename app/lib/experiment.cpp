@@ -198,11 +198,11 @@ RunSummary run_experiment(const ExperimentConfig& config, const std::string& con
                      "down (set it to 0)");
     }
   }
-  // Grasping in clutter is not built yet: a scene of an experiment holds one object.
-  if (config.scene.objects_per_scene != 1) {
-    throw BadInput("scene.objects_per_scene: " + std::to_string(config.scene.objects_per_scene) +
-                   " objects per scene are supported for `graspcue dataset` only (grasping in "
-                   "clutter is not built yet; set it to 1)");
+  // A test outlier turns its object after the image; beside other objects it would turn into them.
+  if (config.scene.objects_per_scene > 1 && config.crossval.test_outliers > 0) {
+    throw BadInput(
+        "crossval.test_outliers: needs scene.objects_per_scene = 1 (an outlier's object "
+        "is turned after the image and would turn into its neighbours)");
   }
   // Resolves objects first: a bad mesh fails before any file is written.
   RunModel model(config, options.observation_cache_bytes, options.render_cache);
@@ -260,7 +260,9 @@ RunSummary merge_parts(const std::vector<fs::path>& parts, const fs::path& out_d
   std::set<std::string> keys;
   for (const auto& r : collected.records) {
     const std::string key = std::to_string(r.fold) + r.phase + r.controller +
-                            std::to_string(r.trial) + "/" + std::to_string(r.fingers);
+                            std::to_string(r.trial) + "/" + std::to_string(r.fingers) + " pass " +
+                            std::to_string(r.train_pass) + " grasp " +
+                            std::to_string(r.scene_grasp);
     if (!keys.insert(key).second) throw BadInput("merge: parts overlap (" + key + " twice)");
   }
   int expected = 0;

@@ -17,6 +17,13 @@
 
 namespace graspcue::app {
 
+inline const EnumNames<trial::GraspOrder>& grasp_order_names() {
+  static const EnumNames<trial::GraspOrder> names = {
+      {trial::GraspOrder::kLargestFirst, "largest_first"},
+      {trial::GraspOrder::kSmallestFirst, "smallest_first"}};
+  return names;
+}
+
 struct SceneOptions {
   std::vector<std::string> objects = {"box", "triangle", "cylinder"};
   // The extruded polygons among the objects (inline tables in scene.objects, docs/objects.md),
@@ -24,10 +31,11 @@ struct SceneOptions {
   std::vector<PolygonSpec> polygons;
   int trials_per_object = 40;
   double pose_jitter_m = 0.02;
-  // Objects in one scene (datasets only; experiments refuse more than one): 1 is the scene's
-  // object at its planned pose; more are placed without overlap by app/lib/scene_placement.h
-  // (docs/datasets.md, "Several objects per scene").
+  // Objects in one scene: 1 is the scene's object at its planned pose; more are placed without
+  // overlap by app/lib/scene_placement.h (docs/datasets.md, "Several objects per scene") and an
+  // experiment grasps them one after another (docs/physics.md, "Grasping in clutter").
   int objects_per_scene = 1;
+  trial::GraspOrder grasp_order = trial::GraspOrder::kLargestFirst;
   double mesh_scale = 1.0;
   std::string mesh_up = "z";
 
@@ -43,9 +51,11 @@ struct SceneOptions {
             "object centre drawn uniformly within this radius of the origin; yaw uniform", 0.0,
             0.08);
     v.field("objects_per_scene", objects_per_scene,
-            "objects in one scene, placed apart on the visible table (dataset only; experiments "
-            "need 1)",
-            1, 8);
+            "objects in one scene, placed apart on the visible table; an experiment grasps each", 1,
+            8);
+    v.field("grasp_order", grasp_order,
+            "which segmented region of a scene with several objects is grasped next",
+            grasp_order_names());
     v.field("mesh_scale", mesh_scale, "scale applied to mesh objects (like --scale)", 1e-4, 1e4);
     v.field("mesh_up", mesh_up, "up axis of mesh objects (like --up)", {"z", "y"});
   }

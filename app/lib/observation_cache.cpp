@@ -15,12 +15,12 @@ void ObservationCache::expect(int scene, int uses) {
   slot.remaining += uses;
 }
 
-std::shared_ptr<const trial::Observation> ObservationCache::get(
-    int scene, const std::function<trial::Observation()>& make) {
+std::shared_ptr<const trial::SceneObservation> ObservationCache::get(
+    int scene, const std::function<trial::SceneObservation()>& make) {
   Slot& slot = slots_.at(static_cast<size_t>(scene));
   std::lock_guard<std::mutex> lock(slot.mutex);
   if (slot.obs) return slot.obs;
-  auto obs = std::make_shared<const trial::Observation>(make());
+  auto obs = std::make_shared<const trial::SceneObservation>(make());
   {
     std::lock_guard<std::mutex> total_lock(total_mutex_);
     ++computed_;

@@ -21,10 +21,10 @@ class ObservationCache {
 
   // Plans `uses` more uses of `scene` (call before the run starts).
   void expect(int scene, int uses = 1);
-  // The scene's observation: cached, or made by `make` (on this thread; a concurrent get of the
-  // same scene waits for it).
-  std::shared_ptr<const trial::Observation> get(int scene,
-                                                const std::function<trial::Observation()>& make);
+  // The scene's observation (every image of it): cached, or made by `make` (on this thread; a
+  // concurrent get of the same scene waits for it).
+  std::shared_ptr<const trial::SceneObservation> get(
+      int scene, const std::function<trial::SceneObservation()>& make);
   // One planned use of `scene` is over (also for a use that was skipped, e.g. resumed from the
   // journal); the last one drops the cached observation.
   void release(int scene);
@@ -36,7 +36,7 @@ class ObservationCache {
  private:
   struct Slot {
     std::mutex mutex;
-    std::shared_ptr<const trial::Observation> obs;
+    std::shared_ptr<const trial::SceneObservation> obs;
     size_t bytes = 0;
     int remaining = 0;
   };

@@ -40,6 +40,47 @@ std::string trials_csv(const std::vector<TrialRecord>& records) {
   return out;
 }
 
+namespace {
+
+// Scenes with several objects (docs/physics.md, "Grasping in clutter"): the grasps of each place
+// in a scene's sequence (the first grasp meets all N objects, the last one alone), per controller,
+// with the share of grasps the neighbours kept from starting at all.
+nlohmann::json scene_grasp_results(const ExperimentConfig& c,
+                                   const std::vector<TrialRecord>& records) {
+  nlohmann::json out = nlohmann::json::array();
+  for (int k = 0; k < c.scene.objects_per_scene; ++k) {
+    nlohmann::json g;
+    g["scene_grasp"] = k;
+    g["objects_on_table"] = c.scene.objects_per_scene - k;
+    g["vision_test"] = error_stats(select(
+        records, [&](const TrialRecord& r) { return is_vision_eval(c, r) && r.scene_grasp == k; }));
+    nlohmann::json ctrls = nlohmann::json::object();
+    for (const Controller controller : c.compare.controllers) {
+      const std::string ctrl = to_string(controller);
+      const auto rows = select(records, [&](const TrialRecord& r) {
+        if (r.controller != ctrl || r.scene_grasp != k) return false;
+        return controller == Controller::kVision ? is_vision_eval(c, r) : true;
+      });
+      if (rows.empty()) continue;
+      nlohmann::json st = controller_stats(rows);
+      int blocked_start = 0, met_neighbour = 0;
+      for (const TrialRecord* r : rows) {
+        blocked_start += r->blocked_descents > 0 && r->probes == r->blocked_descents;
+        met_neighbour += r->blocked_descents > 0;
+      }
+      const double n = static_cast<double>(rows.size());
+      st["blocked_start_fraction"] = number_or_null(blocked_start / n);
+      st["lowered_onto_neighbour_fraction"] = number_or_null(met_neighbour / n);
+      ctrls[ctrl] = st;
+    }
+    g["controllers"] = ctrls;
+    out.push_back(g);
+  }
+  return out;
+}
+
+}  // namespace
+
 nlohmann::json make_results(const ExperimentConfig& c, const std::vector<TrialRecord>& records) {
   nlohmann::json j;
   j["schema"] = 1;
@@ -118,6 +159,7 @@ nlohmann::json make_results(const ExperimentConfig& c, const std::vector<TrialRe
     ctrls[ctrl] = st;
   }
   j["controllers"] = ctrls;
+  if (c.scene.objects_per_scene > 1) j["scene_grasps"] = scene_grasp_results(c, records);
   return j;
 }
 

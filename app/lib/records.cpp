@@ -43,6 +43,9 @@ const char* kColumns[] = {"fold",
                           "oracle_optima",
                           "oracle_mu0",
                           "train_pass",
+                          "scene_object",
+                          "scene_grasp",
+                          "blocked_descents",
                           "sim_warning"};
 constexpr int kNumColumns = sizeof(kColumns) / sizeof(kColumns[0]);
 
@@ -128,6 +131,7 @@ std::string trials_csv_row(const TrialRecord& r) {
     << num(r.hand_center_error_m, 6) << ',' << r.sim_steps << ',' << (r.new_features ? 1 : 0) << ','
     << (r.oracle_all_optimal ? std::string("all") : opt_int(r.oracle_optima)) << ','
     << opt(r.oracle_mu0, 6) << ',' << (r.train_pass > 0 ? std::to_string(r.train_pass) : "") << ','
+    << r.scene_object << ',' << r.scene_grasp << ',' << r.blocked_descents << ','
     << field(r.sim_warning) << '\n';
   return o.str();
 }
@@ -220,6 +224,9 @@ TrialRecord parse_trials_csv_row(const std::string& line_in, const std::string& 
   if (!f[at("train_pass")].empty()) {
     r.train_pass = static_cast<int>(integer(at("train_pass"), 1, kIntMax));
   }
+  r.scene_object = static_cast<int>(integer(at("scene_object"), 0, 7));
+  r.scene_grasp = static_cast<int>(integer(at("scene_grasp"), 0, 7));
+  r.blocked_descents = static_cast<int>(integer(at("blocked_descents"), 0, kIntMax));
   r.sim_warning = f[at("sim_warning")];
   return r;
 }
@@ -227,7 +234,7 @@ TrialRecord parse_trials_csv_row(const std::string& line_in, const std::string& 
 void sort_records(std::vector<TrialRecord>& records) {
   auto key = [](const TrialRecord& r) {
     return std::make_tuple(r.fold, r.phase == "train" ? 0 : 1, r.train_pass, r.controller, r.trial,
-                           r.fingers);
+                           r.scene_grasp, r.fingers);
   };
   std::stable_sort(records.begin(), records.end(),
                    [&](const TrialRecord& a, const TrialRecord& b) { return key(a) < key(b); });
@@ -244,13 +251,11 @@ double quantile(std::vector<double> v, double q) {
 
 double median(std::vector<double> v) { return quantile(std::move(v), 0.5); }
 
-namespace {
 nlohmann::json number_or_null(double x) {
   if (!std::isfinite(x)) return nullptr;
   // Round to 1e-9 so the JSON text does not carry summation noise.
   return std::round(x * 1e9) / 1e9;
 }
-}  // namespace
 
 nlohmann::json error_stats(const std::vector<const TrialRecord*>& rows) {
   std::vector<double> errors;

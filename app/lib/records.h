@@ -50,6 +50,15 @@ struct TrialRecord {
   // The training stream's pass (1-based; crossval.train_passes) of a training row, 0 (empty in
   // trials.csv) on test rows.
   int train_pass = 0;
+  // A scene with several objects (scene.objects_per_scene; docs/physics.md, "Grasping in
+  // clutter"): the object the grasp met (its index in the scene, 0 = the scene's first) and the
+  // grasp's place in the scene's sequence (0 = the first image; N - scene_grasp objects were on
+  // the table). Both 0 in a scene with one object.
+  int scene_object = 0;
+  int scene_grasp = 0;
+  // Lowerings of the hand that met a neighbouring object (physics::GraspResult), each one of the
+  // probes; probes == blocked_descents: the grasp never started.
+  int blocked_descents = 0;
   // The simulation's health warning (physics::GraspResult::health_warning; docs/physics.md,
   // "Health checks"), empty when healthy. Last column of trials.csv. A warned trial is counted
   // in results.json ("sim_warnings") and left out of the controller statistics.
@@ -61,8 +70,8 @@ std::string trials_csv_row(const TrialRecord& r);
 // Parses a row written by trials_csv_row (journal replay, merge). Throws BadInput on malformed.
 TrialRecord parse_trials_csv_row(const std::string& line, const std::string& origin);
 
-// Canonical order of rows in trials.csv: fold, phase (train before test), controller, trial,
-// fingers.
+// Canonical order of rows in trials.csv: fold, phase (train before test), pass, controller, trial,
+// scene_grasp, fingers.
 void sort_records(std::vector<TrialRecord>& records);
 
 // {"trials", "median_error_deg", "correct_rate", "mean_abs_error_deg", "objects", "outliers",
@@ -77,6 +86,8 @@ nlohmann::json error_stats(const std::vector<const TrialRecord*>& rows);
 nlohmann::json controller_stats(const std::vector<const TrialRecord*>& rows);
 
 double median(std::vector<double> v);
+// A statistic for results.json: rounded to 1e-9, null when not finite.
+nlohmann::json number_or_null(double x);
 double quantile(std::vector<double> v, double q);  // linear interpolation (type 7)
 
 }  // namespace graspcue::app

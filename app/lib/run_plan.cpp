@@ -12,6 +12,13 @@ bool has_controller(const ExperimentConfig& c, Controller name) {
   return false;
 }
 
+// A unit's scene in its id: the index, and the grasp's stage when a scene has several objects.
+std::string scene_id(const ExperimentConfig& c, const Scene& s, int stage) {
+  std::string id = std::to_string(s.index);
+  if (c.scene.objects_per_scene > 1) id += "-" + std::to_string(stage);
+  return id;
+}
+
 int shard_of(const Unit& u, int group_count, int native_ordinal, int shards) {
   if (u.group >= 0) return u.group % shards;
   return (group_count + native_ordinal) % shards;
@@ -45,15 +52,18 @@ std::vector<Unit> plan_units(const ExperimentConfig& c, const std::vector<Scene>
     // fold k with the model trained without it.
     if (c.kind == ExperimentKind::kCrossval) {
       for (const Scene& s : scenes) {
-        Unit u;
-        u.kind = UnitKind::kVisionTest;
-        u.fold = s.fold;
-        u.scene = s.index;
-        u.fingers = c.fingers.value;
-        u.controller = "vision";
-        u.id = "test-fold" + std::to_string(s.fold) + "-vision-" + std::to_string(s.index);
-        u.group = s.fold;
-        units.push_back(u);
+        for (int stage = 0; stage < c.scene.objects_per_scene; ++stage) {
+          Unit u;
+          u.kind = UnitKind::kVisionTest;
+          u.fold = s.fold;
+          u.scene = s.index;
+          u.stage = stage;
+          u.fingers = c.fingers.value;
+          u.controller = "vision";
+          u.id = "test-fold" + std::to_string(s.fold) + "-vision-" + scene_id(c, s, stage);
+          u.group = s.fold;
+          units.push_back(u);
+        }
       }
     }
   }
@@ -62,14 +72,17 @@ std::vector<Unit> plan_units(const ExperimentConfig& c, const std::vector<Scene>
     const int fingers = controller == Controller::kNative2 ? 2 : 3;
     const std::string ctrl = to_string(controller);
     for (const Scene& s : scenes) {
-      Unit u;
-      u.kind = UnitKind::kNative;
-      u.fold = s.fold;
-      u.scene = s.index;
-      u.fingers = fingers;
-      u.controller = ctrl;
-      u.id = "test-fold" + std::to_string(s.fold) + "-" + ctrl + "-" + std::to_string(s.index);
-      units.push_back(u);
+      for (int stage = 0; stage < c.scene.objects_per_scene; ++stage) {
+        Unit u;
+        u.kind = UnitKind::kNative;
+        u.fold = s.fold;
+        u.scene = s.index;
+        u.stage = stage;
+        u.fingers = fingers;
+        u.controller = ctrl;
+        u.id = "test-fold" + std::to_string(s.fold) + "-" + ctrl + "-" + scene_id(c, s, stage);
+        units.push_back(u);
+      }
     }
   }
   return units;
@@ -99,7 +112,7 @@ std::vector<StreamPosition> training_stream(const ExperimentConfig& c,
 int unit_grasp_count(const ExperimentConfig& c, const std::vector<Scene>& scenes, const Unit& u) {
   if (u.kind != UnitKind::kTrain) return 1;
   return static_cast<int>(training_stream(c, scenes, u.fold).size()) *
-         static_cast<int>(finger_counts(c).size());
+         static_cast<int>(finger_counts(c).size()) * c.scene.objects_per_scene;
 }
 
 std::vector<Unit> units_of_shard(const std::vector<Unit>& units, int index, int count) {

@@ -17,6 +17,7 @@ struct Unit {
   UnitKind kind = UnitKind::kNative;
   int fold = 0;
   int scene = -1;   // test / native units
+  int stage = 0;    // test / native units: the grasp's place in its scene (objects_per_scene > 1)
   int fingers = 0;  // native: 2 or 3; vision test: 0 (choose) or fixed
   std::string controller;
   std::string id;  // file name in .state/
@@ -44,8 +45,8 @@ struct StreamPosition {
 // crossval.train_scenes of them (0: all), repeated crossval.train_passes times.
 std::vector<StreamPosition> training_stream(const ExperimentConfig& c,
                                             const std::vector<Scene>& scenes, int fold);
-// Grasps a unit records: a training unit grasps each of its scenes once per finger count, every
-// other unit grasps once.
+// Grasps a unit records: a training unit grasps each object of each of its scenes once per finger
+// count, every other unit grasps once.
 int unit_grasp_count(const ExperimentConfig& c, const std::vector<Scene>& scenes, const Unit& u);
 
 }  // namespace graspcue::app

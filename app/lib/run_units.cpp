@@ -15,14 +15,17 @@ namespace graspcue::app {
 namespace fs = std::filesystem;
 namespace {
 
-// The row of one grasp of a trial. The object's pose is the one the grasp met (scene.pose).
-TrialRecord record_of(const Scene& s, const trial::TrialScene& scene, const trial::Observation& obs,
-                      const trial::TrialResult& t) {
+// The row of one grasp of a trial. The object and its pose are the ones the grasp met (in a scene
+// with several objects, obs.scene_object).
+TrialRecord record_of(const RunModel& model, const Scene& s, const trial::TrialScene& scene,
+                      const trial::Observation& obs, const trial::TrialResult& t) {
   const physics::GraspResult& g = t.grasp;
   TrialRecord r;
   r.fold = s.fold;
   r.trial = s.index;
-  r.object = s.object;
+  r.object = model.object_name(s, obs.scene_object);
+  r.scene_object = obs.scene_object;
+  r.scene_grasp = scene.stage;
   r.object_x_m = scene.pose.x;
   r.object_y_m = scene.pose.y;
   r.object_yaw_deg = scene.pose.yaw_deg;
@@ -31,12 +34,13 @@ TrialRecord record_of(const Scene& s, const trial::TrialScene& scene, const tria
   r.final_orientation_deg = g.final_orientation_deg;
   r.mu0 = g.mu0;
   r.probes = g.probes;
+  r.blocked_descents = g.blocked_descents;
   r.stable = g.stable;
   r.stable_measured = g.hold_tested;
   r.sim_steps = g.sim_steps;
   r.sim_warning = g.health_warning;
   r.hand_center_error_m =
-      std::hypot(obs.hand_center_xy.x() - s.pose.x, obs.hand_center_xy.y() - s.pose.y);
+      std::hypot(obs.hand_center_xy.x() - scene.pose.x, obs.hand_center_xy.y() - scene.pose.y);
   const learning::Recommendation& rec = t.decision.recommendation;
   if (rec.has_value) r.recommended_orientation_deg = wrap_deg(rec.theta_hand_deg);
   r.feature_id = rec.feature_id;
@@ -74,7 +78,7 @@ class TrainLoop {
   void run(TrainState* st, const fs::path& checkpoint, int checkpoint_every) {
     if (!st->model) st->model = std::make_unique<trial::LearnedModel>(c_.learning);
     const std::vector<StreamPosition> stream = training_stream(c_, model_.scenes(), fold_);
-    const int per_scene = static_cast<int>(finger_counts(c_).size());
+    const int per_scene = static_cast<int>(finger_counts(c_).size()) * model_.grasps_per_scene();
     progress_->add_done(st->done * per_scene);
     for (size_t i = 0; i < static_cast<size_t>(st->done) && i < stream.size(); ++i) {
       model_.done_with(stream[i].scene);  // resumed from the checkpoint
@@ -91,24 +95,27 @@ class TrainLoop {
   }
 
  private:
-  // One scene of pass `pass`: observed and perceived once, then a training trial of each finger
-  // count's model (with fingers = "choose" both models learn from their own grasp).
+  // One scene of pass `pass`, one image per object on it: each image observed and perceived once,
+  // then a training trial of each finger count's model (with fingers = "choose" both models learn
+  // from their own grasp).
   void learn_from(const Scene& s, int pass, TrainState* st) {
-    const std::shared_ptr<const trial::Observation> obs = model_.observation(s.index);
-    trial::TrialScene scene = model_.trial_scene(s);
-    scene.pass = pass;
-    const vision::ImagePlanes planes = trial::perceive(*obs, c_.vision);
-    for (int fingers : finger_counts(c_)) {
-      const uint64_t stream = static_cast<uint64_t>(fold_) * 16 + static_cast<uint64_t>(fingers);
-      const trial::TrialResult t = trial::run_training_trial(model_.setup(), scene, *obs, planes,
-                                                             *st->model, fingers, stream);
-      TrialRecord r = record_of(s, scene, *obs, t);
-      r.fold = fold_;
-      r.phase = "train";
-      r.train_pass = pass + 1;
-      r.controller = "vision";
-      set_score(&r, model_, scene, *obs, t);
-      st->records.push_back(r);
+    for (int stage = 0; stage < model_.grasps_per_scene(); ++stage) {
+      const std::shared_ptr<const trial::Observation> obs = model_.observation(s.index, stage);
+      trial::TrialScene scene = trial::stage_scene(model_.trial_scene(s), *obs, stage);
+      scene.pass = pass;
+      const vision::ImagePlanes planes = trial::perceive(*obs, c_.vision);
+      for (int fingers : finger_counts(c_)) {
+        const uint64_t stream = static_cast<uint64_t>(fold_) * 16 + static_cast<uint64_t>(fingers);
+        const trial::TrialResult t = trial::run_training_trial(model_.setup(), scene, *obs, planes,
+                                                               *st->model, fingers, stream);
+        TrialRecord r = record_of(model_, s, scene, *obs, t);
+        r.fold = fold_;
+        r.phase = "train";
+        r.train_pass = pass + 1;
+        r.controller = "vision";
+        set_score(&r, model_, scene, *obs, t);
+        st->records.push_back(r);
+      }
     }
   }
 
@@ -119,6 +126,23 @@ class TrainLoop {
 };
 
 }  // namespace
+
+trial::TrialScene RunModel::trial_scene_at(const Scene& s, const Pose2D& pose) const {
+  trial::TrialScene scene{static_cast<uint64_t>(config_.seed), s.index, object(s), pose,
+                          surfaces_[static_cast<size_t>(s.object_index)]};
+  const std::vector<PlacedSlot>& slots = placements_[static_cast<size_t>(s.index)];
+  if (slots.size() > 1) {
+    // Several objects (never a test outlier: run_experiment refuses the two together).
+    scene.object = objects_[static_cast<size_t>(slots[0].object_index)];
+    scene.pose = slots[0].pose;
+    scene.surface = surfaces_[static_cast<size_t>(slots[0].object_index)];
+    for (size_t k = 1; k < slots.size(); ++k) {
+      const auto index = static_cast<size_t>(slots[k].object_index);
+      scene.further_objects.push_back({objects_[index], slots[k].pose, surfaces_[index]});
+    }
+  }
+  return scene;
+}
 
 RunModel::RunModel(const ExperimentConfig& config, size_t observation_budget_bytes,
                    std::shared_ptr<const render::LinearCache> render_cache)
@@ -131,6 +155,7 @@ RunModel::RunModel(const ExperimentConfig& config, size_t observation_budget_byt
     trial::check_tip_height(*objects_.back(), config.grasp);
     surfaces_.push_back(physics::build_object_surface(*objects_.back()));
   }
+  placements_ = place_scenes(config, scenes_, objects_);
   setup_ = trial_setup(config);
 }
 
@@ -194,13 +219,13 @@ int fallback_fingers(const std::vector<TrialRecord>& train) {
 TrialRecord run_test_unit(const RunModel& model, const Unit& u, const FoldModels& folds) {
   const ExperimentConfig& c = model.config();
   const Scene& s = model.scenes()[u.scene];
-  const std::shared_ptr<const trial::Observation> obs = model.observation(s.index);
+  const std::shared_ptr<const trial::Observation> obs = model.observation(s.index, u.stage);
   // A test outlier's object was turned after the image (scene_plan.h): the grasp and the score
   // meet the turned pose, the image shows the old one.
-  const trial::TrialScene scene = model.test_trial_scene(s);
+  const trial::TrialScene scene = trial::stage_scene(model.test_trial_scene(s), *obs, u.stage);
   if (u.kind == UnitKind::kNative) {
-    TrialRecord r =
-        record_of(s, scene, *obs, trial::run_native_trial(model.setup(), scene, *obs, u.fingers));
+    TrialRecord r = record_of(model, s, scene, *obs,
+                              trial::run_native_trial(model.setup(), scene, *obs, u.fingers));
     r.phase = "test";
     r.outlier = s.test_turn_deg != 0;
     r.controller = u.controller;
@@ -209,7 +234,7 @@ TrialRecord run_test_unit(const RunModel& model, const Unit& u, const FoldModels
   const trial::TrialResult t =
       trial::run_test_trial(model.setup(), scene, *obs, *folds.models.at(u.fold), c.fingers.value,
                             folds.fallback_fingers.at(u.fold));
-  TrialRecord r = record_of(s, scene, *obs, t);
+  TrialRecord r = record_of(model, s, scene, *obs, t);
   r.phase = "test";
   r.outlier = s.test_turn_deg != 0;
   r.controller = "vision";

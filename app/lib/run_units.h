@@ -16,6 +16,7 @@
 #include "app/lib/progress.h"
 #include "app/lib/records.h"
 #include "app/lib/run_plan.h"
+#include "app/lib/scene_placement.h"
 #include "app/lib/scene_plan.h"
 #include "app/trial/trial.h"
 #include "physics/object_surface.h"
@@ -36,18 +37,30 @@ class RunModel {
   const trial::TrialSetup& setup() const { return setup_; }
   const std::vector<Scene>& scenes() const { return scenes_; }
   const ObjectPtr& object(const Scene& s) const { return objects_[s.object_index]; }
-  // The scene as imaged and as a training stream grasps it.
+  // The grasps of every scene (scene.objects_per_scene: one per object, docs/physics.md,
+  // "Grasping in clutter").
+  int grasps_per_scene() const { return config_.scene.objects_per_scene; }
+  // The scene as imaged and as a training stream grasps it: all of its objects (the first as
+  // TrialScene::object); trial::stage_scene() picks the one a grasp meets.
   trial::TrialScene trial_scene(const Scene& s) const { return trial_scene_at(s, s.pose); }
   // The scene as its test grasps meet it (turned when it is a test outlier: scene_plan.h).
   trial::TrialScene test_trial_scene(const Scene& s) const {
     return trial_scene_at(s, test_pose(s));
   }
+  // The configured name (scene.objects) of object `k` of scene `s` (Observation::scene_object).
+  const std::string& object_name(const Scene& s, int k) const {
+    return config_.scene.objects[static_cast<size_t>(
+        placements_[static_cast<size_t>(s.index)][static_cast<size_t>(k)].object_index)];
+  }
 
-  // Thread-safe. Every use planned with expect_use() ends with done_with().
-  std::shared_ptr<const trial::Observation> observation(int scene) const {
-    return cache_.get(scene, [&] {
-      return trial::observe(renderer_, trial_scene(scenes_[scene]), config_.servo);
+  // The image of grasp `stage` of a scene (trial::observe_scene). Thread-safe. Every use planned
+  // with expect_use() ends with done_with().
+  std::shared_ptr<const trial::Observation> observation(int scene, int stage = 0) const {
+    const std::shared_ptr<const trial::SceneObservation> all = cache_.get(scene, [&] {
+      return trial::observe_scene(renderer_, trial_scene(scenes_[scene]), config_.servo,
+                                  config_.scene.grasp_order);
     });
+    return {all, &all->stages.at(static_cast<size_t>(stage))};
   }
   void expect_use(int scene) const { cache_.expect(scene); }
   void done_with(int scene) const { cache_.release(scene); }
@@ -56,15 +69,13 @@ class RunModel {
   ExperimentConfig config_;
   render::Renderer renderer_;
   std::vector<Scene> scenes_;
+  std::vector<std::vector<PlacedSlot>> placements_;  // by scene: its objects (scene_placement.h)
   std::vector<ObjectPtr> objects_;
   std::vector<std::shared_ptr<const physics::ObjectSurface>> surfaces_;  // by object index
   trial::TrialSetup setup_;
   mutable ObservationCache cache_;
 
-  trial::TrialScene trial_scene_at(const Scene& s, const Pose2D& pose) const {
-    return {static_cast<uint64_t>(config_.seed), s.index, object(s), pose,
-            surfaces_[s.object_index]};
-  }
+  trial::TrialScene trial_scene_at(const Scene& s, const Pose2D& pose) const;
 };
 
 // Plans the observation uses of `units`: a training unit uses each scene its stream learns from,

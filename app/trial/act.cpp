@@ -27,6 +27,8 @@ physics::GraspResult act(const TrialScene& scene, const Observation& obs, int fi
   req.object = scene.object;
   req.surface = scene.surface;
   req.object_pose = scene.pose;
+  for (const SceneObject& o : scene.further_objects)
+    req.obstacles.push_back({o.object, o.surface, o.pose});
   req.fingers = fingers;
   req.initial_orientation_deg = start_deg;
   req.hand_center_xy = obs.hand_center_xy;

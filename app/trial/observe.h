@@ -22,6 +22,14 @@ class ObjectSurface;
 
 namespace graspcue::trial {
 
+// A further object of a scene with several objects: rendered beside the grasped one and, in the
+// grasp's world, a fixed obstacle (physics::GraspObstacle).
+struct SceneObject {
+  ObjectPtr object;
+  Pose2D pose;
+  std::shared_ptr<const physics::ObjectSurface> surface;  // null: not grasped (datasets)
+};
+
 // One scene of a run: the object at its pose, and the keys of every random stream it uses.
 struct TrialScene {
   uint64_t seed = 1;  // the run's master seed
@@ -34,15 +42,24 @@ struct TrialScene {
   // A training stream's pass over the scene (crossval.train_passes; 0 = the first). A later pass
   // grasps the same image again with draws of its own.
   int pass = 0;
-  // The "trial" key of every random stream of the grasp and the learning step: the index, and
-  // the pass above bit 32 (so the first pass keeps the keys it always had).
-  uint64_t key() const {
-    return static_cast<uint64_t>(index) + (static_cast<uint64_t>(pass) << 32);
+  // In a scene with several objects, the grasp's place in the scene's sequence (0 = the first;
+  // each later one is a new image of what is left, observe_scene()).
+  int stage = 0;
+  // The "trial" key of the images: the index, and the stage above bit 40 (so a scene's first
+  // image keeps the keys it always had).
+  uint64_t image_key() const {
+    return static_cast<uint64_t>(index) + (static_cast<uint64_t>(stage) << 40);
   }
-  // Further objects in the image (datasets with several objects per scene; docs/datasets.md): they
-  // are rendered (hit ids 2, 3, ...) but never grasped. Empty in every experiment.
-  std::vector<render::PlacedObject> further_objects = {};
+  // The "trial" key of every random stream of the grasp and the learning step: the image's key,
+  // and the pass above bit 32.
+  uint64_t key() const { return image_key() + (static_cast<uint64_t>(pass) << 32); }
+  // Further objects on the table (scene.objects_per_scene > 1; docs/datasets.md, docs/physics.md
+  // "Grasping in clutter"): rendered (hit ids 2, 3, ...) and fixed obstacles of the grasp.
+  std::vector<SceneObject> further_objects = {};
 };
+
+// Which region of an image with several objects is grasped first (scene.grasp_order).
+enum class GraspOrder { kLargestFirst, kSmallestFirst };
 
 struct ServoOptions {
   // A pixel belongs to the object when its grey difference from the empty table exceeds
@@ -82,6 +99,16 @@ struct Observation {
   // when nothing was segmented. The hand opens to it (act.h): docs/physics.md, "The scene".
   std::optional<double> region_radius_m;
   double render_seconds = 0;
+  // Scenes with several objects (observe_scene()): the radius (pixels) around the region's centroid
+  // within which the features are evaluated (perceive()); empty for a scene with one object, whose
+  // features are evaluated over the whole image.
+  std::optional<double> window_radius_px;
+  // The world's side of a scene with several objects, for the simulator and the scorer only: the
+  // objects in this image (indices into the scene's objects, 0 = TrialScene::object, k = its
+  // further_objects[k - 1]) and the one the grasp meets (the object most of the grasped region's
+  // pixels show; stage_scene()).
+  std::vector<int> on_table = {0};
+  int scene_object = 0;
   // The renderer's labels of the scene image, kept only when observe() is asked to (datasets):
   // they are ground truth and never reach servoing, vision or learning.
   Image16 depth_mm;
@@ -89,6 +116,13 @@ struct Observation {
   Image16 hit_id;  // 0 = table, k = the scene's object k - 1 (render::RenderOutput::hit_id)
 
   size_t bytes() const;  // memory held by the images
+};
+
+// The images of one scene, one per grasp: a scene with one object has one; a scene with N objects
+// has N, each taken after the previous grasp's object was lifted away.
+struct SceneObservation {
+  std::vector<Observation> stages;
+  size_t bytes() const;
 };
 
 // The extent of a segmented region (pixel indices row * width + col) around centre_xy, as
@@ -104,5 +138,20 @@ double region_radius_m(const render::Camera& camera, const std::vector<int>& reg
 Observation observe(const render::Renderer& renderer, const TrialScene& scene,
                     const ServoOptions& options, bool keep_labels = false,
                     const std::optional<render::Camera>& image_camera = std::nullopt);
+
+// Every image of a scene (docs/physics.md, "Grasping in clutter"). With no further objects it is
+// observe() once. With further objects, stage k images the objects still on the table (two fresh
+// exposures keyed by TrialScene::image_key()), segments every region, and takes the largest (or
+// smallest) as the grasp's: the hand centre and opening come from that region, the features are
+// evaluated within its window, and the object most of its pixels show (the renderer's hit ids:
+// the world's side, never the controller's) is lifted away before stage k + 1. When nothing is
+// segmented, the object nearest to the image centre is the one met.
+SceneObservation observe_scene(const render::Renderer& renderer, const TrialScene& scene,
+                               const ServoOptions& options, GraspOrder order,
+                               bool keep_labels = false);
+
+// The scene as stage `stage` of observe_scene() meets it: the object obs.scene_object at its pose,
+// the other objects of obs.on_table as further objects.
+TrialScene stage_scene(const TrialScene& scene, const Observation& obs, int stage);
 
 }  // namespace graspcue::trial

@@ -31,7 +31,12 @@ learning::Responses ModelResponses::for_learner() const {
 }
 
 vision::ImagePlanes perceive(const Observation& obs, const vision::VisionOptions& options) {
-  return vision::compute_planes(obs.grey, options);
+  vision::ImagePlanes planes = vision::compute_planes(obs.grey, options);
+  if (obs.window_radius_px) {
+    vision::restrict_evaluation(&planes, obs.segmentation.centroid_col,
+                                obs.segmentation.centroid_row, *obs.window_radius_px);
+  }
+  return planes;
 }
 
 ModelResponses respond(const FeatureStore& store, const vision::ImagePlanes& planes,

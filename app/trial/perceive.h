@@ -36,7 +36,8 @@ struct ModelResponses {
   learning::Responses for_learner() const;
 };
 
-// The filter bank on the observed image.
+// The filter bank on the observed image; in a scene with several objects the features are then
+// evaluated within the grasped region's window only (Observation::window_radius_px).
 vision::ImagePlanes perceive(const Observation& obs, const vision::VisionOptions& options);
 
 // Every feature of `store` evaluated on `planes` (in parallel; any thread count gives the same

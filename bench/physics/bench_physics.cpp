@@ -111,7 +111,7 @@ void BM_RawStep(benchmark::State& state) {
   const ObjectSurface surface(*object);
   const GraspOptions options;
   HandSimSetup setup;
-  setup.world = {object.get(), &surface, {}};
+  setup.world = {object.get(), &surface, {}, {}};
   setup.hand = hand_start(Eigen::Vector2d::Zero(), 41.0, static_cast<int>(state.range(1)),
                           std::nullopt, options);
   constexpr int64_t kSteps = 1000;  // the world build (~0.1 ms) is then negligible

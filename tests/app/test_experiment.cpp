@@ -12,6 +12,7 @@
 #include <set>
 #include <sstream>
 #include <thread>
+#include <tuple>
 
 #include "../support/run_binary.h"
 #include "core/sha256.h"
@@ -526,18 +527,119 @@ TEST(Experiment, ShardsMergeToTheUnshardedRun) {
   fs::remove_all(merge[2]);
 }
 
+// Scenes with several objects (docs/physics.md, "Grasping in clutter"): every object of every
+// scene is grasped once, largest first, with the hand centred on it; every controller meets the
+// same object at the same place in the sequence; --jobs and shards change no byte.
+const std::vector<std::string> kClutter = {
+    "--set", "scene.objects=[\"box\",\"triangle\",\"cylinder\"]",
+    "--set", "scene.trials_per_object=2",
+    "--set", "scene.objects_per_scene=2",
+    "--set", "grasp.hold_test=false",
+    "--set", "render.spp=2",
+    "--set", "render.width=160",
+    "--set", "render.height=120"};
+
+TEST(Experiment, ScenesWithSeveralObjectsGraspEachObjectOnceLargestFirst) {
+  const fs::path a = fresh_dir("clutter1"), b = fresh_dir("clutter2");
+  ProcessResult r1 = run_binary(with({"experiment", "--out", a.string(), "--jobs", "1"}, kClutter));
+  ASSERT_EQ(r1.code, 0) << r1.err;
+  ASSERT_EQ(run_binary(with({"experiment", "--out", b.string(), "--jobs", "2"}, kClutter)).code, 0);
+  for (const char* f : {"trials.csv", "results.json", "report.html"}) {
+    EXPECT_EQ(slurp(a / f), slurp(b / f)) << f;
+  }
+  // Footprint areas (m^2) from the objects' dimensions: box 80 x 50 mm, cylinder 50 mm across,
+  // triangle of 60 mm sides.
+  const std::map<std::string, double> area = {{"box", 0.08 * 0.05},
+                                              {"cylinder", M_PI * 0.025 * 0.025},
+                                              {"triangle", std::sqrt(3.0) / 4 * 0.0036}};
+  std::map<std::tuple<std::string, std::string, std::string>,
+           std::vector<std::map<std::string, std::string>>>
+      by_scene;
+  for (const auto& row : read_csv(a / "trials.csv")) {
+    by_scene[{row.at("phase"), row.at("controller"), row.at("trial")}].push_back(row);
+    // Centred on the object it met (the parallax of an off-centre object stays below 1 cm).
+    EXPECT_LT(std::stod(row.at("hand_center_error_m")), 0.01) << row.at("trial");
+  }
+  // 3 objects x 2 trials x 2 folds = 12 scenes; a test row per scene, object and controller
+  // (vision, native2, native3), and per fold's training stream 6 scenes x 2 objects x 2 finger
+  // counts.
+  int test_rows = 0;
+  std::map<std::pair<std::string, std::string>, std::string>
+      met;  // (trial, scene_object) -> object
+  for (const auto& [key, rows] : by_scene) {
+    const bool train = std::get<0>(key) == "train";
+    ASSERT_EQ(rows.size(), train ? 4u : 2u) << std::get<2>(key);
+    if (!train) test_rows += 2;
+    std::map<int, const std::map<std::string, std::string>*> grasp;
+    for (const auto& row : rows) grasp[std::stoi(row.at("scene_grasp"))] = &row;
+    ASSERT_EQ(grasp.size(), 2u);
+    const auto& first = *grasp[0];
+    const auto& second = *grasp[1];
+    EXPECT_NE(first.at("object"), second.at("object"));
+    EXPECT_NE(first.at("scene_object"), second.at("scene_object"));
+    EXPECT_GT(area.at(first.at("object")), area.at(second.at("object"))) << "largest first";
+    // Two objects 2 mm apart at least: their centres are further apart than 3 cm.
+    EXPECT_GT(std::hypot(std::stod(first.at("object_x_m")) - std::stod(second.at("object_x_m")),
+                         std::stod(first.at("object_y_m")) - std::stod(second.at("object_y_m"))),
+              0.03);
+    for (const auto* row : {&first, &second}) {
+      const auto k = std::make_pair(std::get<2>(key), row->at("scene_object"));
+      const std::string what = row->at("object") + "@" + row->at("object_x_m") + "," +
+                               row->at("object_y_m") + "#" + row->at("scene_grasp");
+      if (met.count(k)) {
+        EXPECT_EQ(met[k], what) << "every controller meets the same object";
+      }
+      met[k] = what;
+      EXPECT_GE(std::stoi(row->at("probes")), std::stoi(row->at("blocked_descents")));
+    }
+  }
+  EXPECT_EQ(test_rows, 12 * 2 * 3);
+  const auto results = nlohmann::json::parse(slurp(a / "results.json"));
+  ASSERT_EQ(results["scene_grasps"].size(), 2u);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_EQ(results["scene_grasps"][k]["objects_on_table"], 2 - k);
+    for (const char* ctrl : {"vision", "native2", "native3"}) {
+      EXPECT_EQ(results["scene_grasps"][k]["controllers"][ctrl]["trials"].get<int>() +
+                    results["scene_grasps"][k]["controllers"][ctrl]["sim_warnings"].get<int>(),
+                12)
+          << ctrl;
+    }
+  }
+  // Shards merge to the unsharded run.
+  std::vector<std::string> merge = {"merge", "--out", fresh_dir("clutter_merged").string()};
+  std::vector<fs::path> parts;
+  for (int i = 1; i <= 2; ++i) {
+    const fs::path p = fresh_dir("clutter_part" + std::to_string(i));
+    ProcessResult r = run_binary(
+        with({"experiment", "--out", p.string(), "--shard", std::to_string(i) + "/2"}, kClutter));
+    ASSERT_EQ(r.code, 0) << r.err;
+    parts.push_back(p);
+    merge.push_back(p.string());
+  }
+  ASSERT_EQ(run_binary(merge).code, 0);
+  for (const char* f : {"trials.csv", "results.json"}) {
+    EXPECT_EQ(slurp(fs::path(merge[2]) / f), slurp(a / f)) << f;
+  }
+  for (const auto& p : parts) fs::remove_all(p);
+  fs::remove_all(merge[2]);
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
 TEST(Experiment, BadInputIsRefusedBeforeAnyOutput) {
   const fs::path out = fresh_dir("bad");
-  for (const auto& args :
-       std::vector<std::vector<std::string>>{{"--set", "no.such.key=1"},
-                                             {"--set", "scene.objects=[\"boxx\"]"},
-                                             {"--set", "scene.objects=[\"/no/such/mesh.obj\"]"},
-                                             // line contact from 4.5 cm up: above the 4 cm box
-                                             {"--set", "grasp.tip_height_m=0.055"},
-                                             {"--shard", "4/3"},
-                                             {"--shard", "x"},
-                                             {"--jobs", "0"},
-                                             {"--render-cache", "/dev/null/cache"}}) {
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {"--set", "no.such.key=1"},
+           {"--set", "scene.objects=[\"boxx\"]"},
+           {"--set", "scene.objects=[\"/no/such/mesh.obj\"]"},
+           // line contact from 4.5 cm up: above the 4 cm box
+           {"--set", "grasp.tip_height_m=0.055"},
+           {"--shard", "4/3"},
+           {"--shard", "x"},
+           {"--jobs", "0"},
+           {"--set", "scene.objects_per_scene=2", "--set", "crossval.test_outliers=0.1"},
+           {"--set", "scene.grasp_order=\"random\""},
+           {"--render-cache", "/dev/null/cache"}}) {
     ProcessResult r = run_binary(with({"experiment", "--out", out.string()}, args));
     EXPECT_EQ(r.code, 2) << args[1] << ": " << r.err;
     EXPECT_EQ(graspcue::testing::count_lines(r.err), 1) << r.err;

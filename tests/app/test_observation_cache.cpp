@@ -3,19 +3,22 @@
 #include <gtest/gtest.h>
 
 #include <stdexcept>
+#include <utility>
 
 #include "app/lib/observation_cache.h"
 
 namespace graspcue::app {
 namespace {
 
-// An observation of w x h pixels: rgb (3 bytes) + grey (4 bytes) per pixel.
-trial::Observation fake(int w, int h, int* made) {
+// A scene of one image of w x h pixels: rgb (3 bytes) + grey (4 bytes) per pixel.
+trial::SceneObservation fake(int w, int h, int* made) {
   ++*made;
   trial::Observation o;
   o.rgb = Image8(w, h, 3);
   o.grey = ImageF(w, h, 1);
-  return o;
+  trial::SceneObservation scene;
+  scene.stages.push_back(std::move(o));
+  return scene;
 }
 
 TEST(ObservationCache, KeepsAnObservationUntilItsLastPlannedUse) {

@@ -77,16 +77,29 @@ TEST(Records, UnmeasuredStabilityIsEmptyAndLeftOutOfTheStableFraction) {
 
 TEST(Records, SimWarningIsTheLastColumnAndRoundTrips) {
   const std::string header = trials_csv_header();
-  const std::string tail = ",new_features,oracle_optima,oracle_mu0,train_pass,sim_warning\n";
+  const std::string tail =
+      ",new_features,oracle_optima,oracle_mu0,train_pass,scene_object,scene_grasp,blocked_"
+      "descents,sim_warning\n";
   ASSERT_GE(header.size(), tail.size());
   EXPECT_EQ(header.substr(header.size() - tail.size()), tail);
   TrialRecord r = sample();
   const std::string healthy = trials_csv_row(r);
-  // new_features 0, no oracle, a test row (no pass), no warning
-  EXPECT_EQ(healthy.substr(healthy.size() - 7), ",0,,,,\n");
+  // new_features 0, no oracle, a test row (no pass), the scene's only object at its first grasp,
+  // no neighbour met, no warning
+  EXPECT_EQ(healthy.substr(healthy.size() - 13), ",0,,,,0,0,0,\n");
   r.phase = "train";
   r.train_pass = 2;
   EXPECT_EQ(parse_trials_csv_row(trials_csv_row(r), "test").train_pass, 2);
+  r.scene_object = 2;
+  r.scene_grasp = 1;
+  r.blocked_descents = 3;
+  const TrialRecord clutter = parse_trials_csv_row(trials_csv_row(r), "test");
+  EXPECT_EQ(clutter.scene_object, 2);
+  EXPECT_EQ(clutter.scene_grasp, 1);
+  EXPECT_EQ(clutter.blocked_descents, 3);
+  r.scene_object = 0;
+  r.scene_grasp = 0;
+  r.blocked_descents = 0;
   r.phase = "test";
   r.train_pass = 0;
   r.sim_warning = "runaway at step 41: object speed 20, then more \"quoted\"";

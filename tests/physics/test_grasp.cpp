@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <tuple>
@@ -371,6 +372,89 @@ TEST(HandOrientation, ContractDefinition) {
   std::reverse(three.begin(), three.end());
   EXPECT_NEAR(hand_orientation_deg(three, 3), 315.0, 1e-9);
   EXPECT_TRUE(std::isnan(hand_orientation_deg({three[0]}, 3)));
+}
+
+// Scenes with several objects (docs/physics.md, "Grasping in clutter"). The cylinder (radius
+// 25 mm) to grasp stands at the origin, the hand centred on it and opened to 45 mm (fingertip
+// centres; radius 5 mm). Fingertip positions follow from the azimuths alone, so which lowerings
+// meet a neighbouring cylinder (overlap = 25 + 5 mm - centre distance > the 1 mm margin) is a
+// known answer.
+GraspRequest cylinder_request(double orientation_deg) {
+  GraspRequest req;
+  req.object = make_builtin_object("cylinder");
+  req.fingers = 2;
+  req.initial_orientation_deg = orientation_deg;
+  req.open_radius_m = 0.045;
+  return req;
+}
+
+GraspObstacle cylinder_at(double x, double y) {
+  GraspObstacle o;
+  o.object = make_builtin_object("cylinder");
+  o.surface = build_object_surface(*o.object);
+  o.pose = {x, y, 0.0};
+  return o;
+}
+
+TEST(GraspClutter, AnObstacleOutOfReachChangesNothing) {
+  const GraspRequest alone = cylinder_request(10.0);
+  GraspRequest beside = alone;
+  beside.obstacles.push_back(cylinder_at(0.2, -0.15));
+  const GraspResult a = run_grasp(alone, {}), b = run_grasp(beside, {});
+  EXPECT_EQ(b.blocked_descents, 0);
+  EXPECT_EQ(a.final_orientation_deg, b.final_orientation_deg);
+  EXPECT_EQ(a.mu0, b.mu0);
+  EXPECT_EQ(a.probes, b.probes);
+  EXPECT_EQ(a.sim_steps, b.sim_steps);
+  EXPECT_EQ(a.stable, b.stable);
+}
+
+// A neighbour centred at (68, 0) mm: the thumb (azimuth 0) lowered at 0, +15 and -15 deg sits on
+// it (centre distances 23.0, 27.2, 27.2 mm: overlaps 7.0, 2.8, 2.8 mm); at +30 deg it is 36.7 mm
+// away and every fingertip is clear. So three lowerings meet it, and the grasp starts at +30.
+TEST(GraspClutter, ANeighbourUnderAFingertipTurnsTheHandUntilItIsClear) {
+  GraspRequest req = cylinder_request(0.0);
+  req.obstacles.push_back(cylinder_at(0.068, 0.0));
+  const GraspResult r = run_grasp(req, {});
+  SCOPED_TRACE(describe(r));
+  EXPECT_EQ(r.blocked_descents, 3);
+  EXPECT_FALSE(r.start_blocked);
+  EXPECT_GE(r.probes, 4);  // the three lowerings and at least the first closing
+  ASSERT_TRUE(r.mu0.has_value());
+  EXPECT_LT(*r.mu0, 0.05);  // every normal of a cylinder passes through its axis
+  EXPECT_EQ(r.health_warning, "");
+  // A 45 deg turn clears it at the first turn.
+  GraspOptions wide;
+  wide.descent_turn_deg = 45.0;
+  EXPECT_EQ(run_grasp(req, wide).blocked_descents, 1);
+}
+
+// Eight neighbours on a 68 mm circle, every 45 deg (52 mm apart, so they do not overlap): every
+// azimuth is within 22.5 deg of one, and every lowering tried (turns of 15 deg up to +-90: 13 of
+// them) puts the thumb within 15 deg of one (27.2 mm or closer: overlap 2.8 mm). The grasp never
+// starts: 13 probes, no contacts, no mu0.
+TEST(GraspClutter, NeighboursAllRoundKeepTheGraspFromStarting) {
+  GraspRequest req = cylinder_request(0.0);
+  for (int k = 0; k < 8; ++k) {
+    const double a = deg_to_rad(45.0 * k);
+    req.obstacles.push_back(cylinder_at(0.068 * std::cos(a), 0.068 * std::sin(a)));
+  }
+  const GraspResult r = run_grasp(req, {});
+  EXPECT_TRUE(r.start_blocked);
+  EXPECT_EQ(r.blocked_descents, 13);
+  EXPECT_EQ(r.probes, 13);
+  EXPECT_FALSE(r.mu0.has_value());
+  EXPECT_TRUE(r.contacts.empty());
+  EXPECT_FALSE(r.stable);
+  EXPECT_EQ(r.final_orientation_deg, r.initial_orientation_deg);
+}
+
+TEST(GraspClutter, AnObstacleWithoutItsSurfaceIsRefused) {
+  GraspRequest req = cylinder_request(0.0);
+  GraspObstacle o = cylinder_at(0.1, 0.0);
+  o.surface = build_object_surface(*make_builtin_object("box"));
+  req.obstacles.push_back(o);
+  EXPECT_THROW(run_grasp(req, {}), std::invalid_argument);
 }
 
 }  // namespace

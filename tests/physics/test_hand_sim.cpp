@@ -52,7 +52,7 @@ HandState state_in(const HandStart& hand, const ObjectModel& object, const Pose2
                    const GraspOptions& options) {
   const ObjectSurface surface(object);
   HandSimSetup setup;
-  setup.world = {&object, &surface, pose};
+  setup.world = {&object, &surface, pose, {}};
   setup.hand = hand;
   const HandSim sim(setup, options);
   HandState s;
@@ -157,7 +157,7 @@ TEST(HandSimWrist, MovesThePalmToTheTargetAndHoldsIt) {
   const ObjectSurface surface(*object);
   const GraspOptions options;
   HandSimSetup setup;
-  setup.world = {object.get(), &surface, {0.3, 0.0, 0.0}};  // far beside the hand
+  setup.world = {object.get(), &surface, {0.3, 0.0, 0.0}, {}};  // far beside the hand
   setup.hand = hand_start({0.01, -0.02}, 30.0, 2, 0.06, options);
   HandSim sim(setup, options);
   const double z0 = sim.world_from_palm().translation().z();

@@ -284,6 +284,42 @@ TEST(VisionFeatures, EvaluateAllIsIndependentOfThreadCountAndEqualsEvaluate) {
   }
 }
 
+// A scene with several objects evaluates each grasp's features within its region's window: the
+// match is then the maximum over the salient pixels inside the window (brute force), located
+// inside it; an empty window finds nothing.
+TEST(VisionFeatures, RestrictedEvaluationIsTheMaximumInsideTheWindow) {
+  VisionOptions o;
+  const ImagePlanes src = compute_planes(testing::rendered_like(160, 120, 1), o);
+  ImagePlanes img = compute_planes(testing::photo_like(160, 120, 6), o);
+  const std::vector<Feature> fs = model(src, o, 21);
+  const double cx = 40.0, cy = 70.0, radius = 25.0;
+  restrict_evaluation(&img, cx, cy, radius);
+  ASSERT_GT(img.eval_count(), 0);
+  for (const int idx : img.eval_pixels()) {
+    EXPECT_LE(std::hypot(idx % img.width() - cx, idx / img.width() - cy), radius);
+  }
+  const std::vector<Match> got = evaluate_all(fs, img, o);
+  for (size_t i = 0; i < fs.size(); ++i) {
+    double best = -1;
+    int best_i = -1;
+    for (const int idx : img.salient()) {
+      const int x = idx % img.width(), y = idx / img.width();
+      if (std::hypot(x - cx, y - cy) > radius) continue;
+      const double s = evaluate_at(fs[i], img, x, y, o).strength;
+      if (s > best) best = s, best_i = idx;
+    }
+    ASSERT_TRUE(got[i].found) << i;
+    EXPECT_NEAR(got[i].strength, best, 1e-6) << i;
+    EXPECT_LE(std::hypot(got[i].x - cx, got[i].y - cy), radius) << i;
+    if (std::fabs(got[i].strength - best) < 1e-7) {
+      EXPECT_EQ(got[i].y * img.width() + got[i].x, best_i) << i;
+    }
+  }
+  restrict_evaluation(&img, -500.0, -500.0, 3.0);
+  EXPECT_EQ(img.eval_count(), 0);
+  EXPECT_FALSE(evaluate(fs[0], img, o).found);
+}
+
 TEST(VisionFeatures, AllPixelsModeScansEveryPixel) {
   VisionOptions o;
   o.salient_only = false;

@@ -213,5 +213,77 @@ TEST(Learn, TrainingSignalIsTheFinalOrientationWithoutNoiseOrOutliers) {
   EXPECT_LT(o.recorded_deg, 360.0);
 }
 
+// A scene with several objects (docs/physics.md, "Grasping in clutter"): a box (80 x 50 mm) and a
+// cylinder (50 mm across, half the box's footprint) well apart. Largest first, the first image's
+// grasp meets the box with the hand centred on it, the second image shows the cylinder alone; the
+// smallest-first order reverses that. Each image is a fresh exposure of what is on the table.
+TrialScene two_object_scene() {
+  TrialScene scene{3, 7, make_builtin_object("box"), Pose2D{-0.06, 0.0, 20.0}, nullptr};
+  scene.further_objects.push_back(
+      {make_builtin_object("cylinder"), Pose2D{0.06, 0.02, 0.0}, nullptr});
+  return scene;
+}
+
+TEST(ObserveScene, GraspsTheLargestRegionFirstAndReimagesWhatIsLeft) {
+  const render::Renderer renderer(cheap_render());
+  const TrialScene scene = two_object_scene();
+  const SceneObservation all =
+      observe_scene(renderer, scene, ServoOptions{}, GraspOrder::kLargestFirst);
+  ASSERT_EQ(all.stages.size(), 2u);
+  const Observation& first = all.stages[0];
+  EXPECT_EQ(first.on_table, (std::vector<int>{0, 1}));
+  EXPECT_EQ(first.scene_object, 0);  // the box
+  // Off the image centre the region's centroid moves outward (parallax of the top face and the
+  // shadow, docs/physics.md): within 5 mm at 6 cm from the centre.
+  EXPECT_NEAR(first.hand_center_xy.x(), -0.06, 0.005);
+  EXPECT_NEAR(first.hand_center_xy.y(), 0.0, 0.005);
+  ASSERT_TRUE(first.window_radius_px.has_value());
+  const render::Camera& camera = renderer.camera();
+  // The window holds the box's region and not the cylinder: the cylinder's centre is further
+  // from the box's centroid than the window reaches.
+  double col = 0, row = 0;
+  camera.project(0.06, 0.02, 0.0, &col, &row);
+  EXPECT_GT(
+      std::hypot(col - first.segmentation.centroid_col, row - first.segmentation.centroid_row),
+      *first.window_radius_px);
+  const Observation& second = all.stages[1];
+  EXPECT_EQ(second.on_table, (std::vector<int>{1}));
+  EXPECT_EQ(second.scene_object, 1);
+  EXPECT_NEAR(second.hand_center_xy.x(), 0.06, 0.005);
+  EXPECT_NEAR(second.hand_center_xy.y(), 0.02, 0.005);
+  EXPECT_LT(second.segmentation.pixels, first.segmentation.pixels);
+  // The box was lifted away: the second grasp meets the cylinder alone.
+  const TrialScene second_scene = stage_scene(scene, second, 1);
+  EXPECT_EQ(second_scene.object->name, "cylinder");
+  EXPECT_TRUE(second_scene.further_objects.empty());
+  EXPECT_EQ(second_scene.stage, 1);
+  EXPECT_NE(second_scene.key(), scene.key());
+  const TrialScene first_scene = stage_scene(scene, first, 0);
+  EXPECT_EQ(first_scene.object->name, "box");
+  ASSERT_EQ(first_scene.further_objects.size(), 1u);
+  EXPECT_EQ(first_scene.further_objects[0].object->name, "cylinder");
+  EXPECT_EQ(first_scene.key(), scene.key());  // the first image keeps the scene's keys
+
+  const SceneObservation reversed =
+      observe_scene(renderer, scene, ServoOptions{}, GraspOrder::kSmallestFirst);
+  ASSERT_EQ(reversed.stages.size(), 2u);
+  EXPECT_EQ(reversed.stages[0].scene_object, 1);
+  EXPECT_EQ(reversed.stages[1].scene_object, 0);
+  EXPECT_NEAR(reversed.stages[1].hand_center_xy.x(), -0.06, 0.005);
+}
+
+TEST(ObserveScene, OneObjectIsOneObservation) {
+  const render::Renderer renderer(cheap_render());
+  const TrialScene scene{3, 7, make_builtin_object("box"), Pose2D{0.02, -0.015, 30.0}, nullptr};
+  const SceneObservation all =
+      observe_scene(renderer, scene, ServoOptions{}, GraspOrder::kLargestFirst);
+  ASSERT_EQ(all.stages.size(), 1u);
+  const Observation one = observe(renderer, scene, ServoOptions{});
+  EXPECT_EQ(all.stages[0].rgb.data, one.rgb.data);
+  EXPECT_EQ(all.stages[0].hand_center_xy, one.hand_center_xy);
+  EXPECT_FALSE(all.stages[0].window_radius_px.has_value());
+  EXPECT_EQ(stage_scene(scene, all.stages[0], 0).object, scene.object);
+}
+
 }  // namespace
 }  // namespace graspcue::trial
