@@ -5,6 +5,7 @@ per object first, then pooled (naming the objects the pool holds). Objects on wh
 orientation is optimal (null statistics, docs/evaluation.md) are listed as such, never pooled.
 
   aggregate.py [DIR]      (default runs/reproduce)
+  aggregate.py --clutter [DIR]   (default runs/clutter: scripts/clutter.sh's table)
   aggregate.py --self-test
 """
 import csv
@@ -245,6 +246,77 @@ def report(groups):
     return "\n".join(out) + "\n"
 
 
+CLUTTER_CONTROLLERS = ["vision", "native2", "native3"]
+
+
+def clutter_facts(rows):
+    """Per (controller, object) of a run's test rows (crossval test phase): the shares and
+    medians the clutter table reports, from trials.csv. Rows whose simulation failed a health
+    check are left out of the grasp statistics (as in results.json), never of the counts."""
+    out = {}
+    groups = {}
+    for r in rows:
+        if r["phase"] != "test":
+            continue
+        groups.setdefault((r["controller"], r["object"]), []).append(r)
+    for key, rs in groups.items():
+        healthy = [r for r in rs if not r["sim_warning"]]
+        scored = [r for r in healthy if r["error_deg"] != ""]
+        measured = [r for r in healthy if r["stable"] != ""]
+        probes = [int(r["probes"]) for r in healthy]
+        out[key] = {
+            "grasps": len(rs),
+            "correct_rate": (sum(r["correct"] == "1" for r in scored) / len(scored)) if scored else None,
+            "median_error_deg": statistics.median(float(r["error_deg"]) for r in scored) if scored else None,
+            "probes_median": statistics.median(probes) if probes else None,
+            "single_probe": (sum(p == 1 for p in probes) / len(probes)) if probes else None,
+            "stable": (sum(r["stable"] == "1" for r in measured) / len(measured)) if measured else None,
+            "met_neighbour": (sum(int(r["blocked_descents"]) > 0 for r in healthy) / len(healthy)) if healthy else None,
+            "never_started": (sum(int(r["blocked_descents"]) > 0 and r["probes"] == r["blocked_descents"]
+                                  for r in healthy) / len(healthy)) if healthy else None,
+            "centring_mm": statistics.median(1000 * float(r["hand_center_error_m"]) for r in healthy) if healthy else None,
+            "sim_warnings": len(rs) - len(healthy),
+        }
+    return out
+
+
+def clutter_report(root):
+    """scripts/clutter.sh's table: runs clutter-nN-sSEED, per object and controller first, the
+    mean over seeds [95% bootstrap interval] of each run's statistic."""
+    runs = {}
+    for path in sorted(glob.glob(os.path.join(root, "clutter-n*-s*", "trials.csv"))):
+        match = re.match(r"^clutter-n(\d+)-s(\d+)$", os.path.basename(os.path.dirname(path)))
+        if not match or not os.path.exists(os.path.join(os.path.dirname(path), "results.json")):
+            continue
+        with open(path, newline="") as f:
+            facts = clutter_facts(list(csv.DictReader(f)))
+        runs.setdefault(int(match.group(1)), []).append((int(match.group(2)), facts))
+    out = ["Mean over seeds [95% bootstrap interval of the mean] (n = seeds); test grasps of "
+           "cross-validation, per object and controller. centring: median distance (mm) of the "
+           "hand from the object's centre.", ""]
+    out.append("| objects per scene | object | controller | seeds | correct rate | median error (deg) "
+               "| probes median | single probe | stable | lowered onto a neighbour | never started "
+               "| centring (mm) | sim warnings |")
+    out.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for n in sorted(runs):
+        objects = sorted({o for _, f in runs[n] for (_, o) in f})
+        for o in objects:
+            for c in CLUTTER_CONTROLLERS:
+                st = [f.get((c, o)) for _, f in runs[n]]
+                st = [x for x in st if x is not None]
+                if not st:
+                    continue
+                seeds = ",".join(str(s) for s, _ in sorted(runs[n]))
+                pred = lambda k: cell([x[k] for x in st]) if c == "vision" else ""
+                out.append(f"| {n} | {o} | {c} | {seeds} | {pred('correct_rate')} | "
+                           f"{pred('median_error_deg')} | {cell([x['probes_median'] for x in st])} | "
+                           f"{cell([x['single_probe'] for x in st])} | {cell([x['stable'] for x in st])} | "
+                           f"{cell([x['met_neighbour'] for x in st])} | "
+                           f"{cell([x['never_started'] for x in st])} | "
+                           f"{cell([x['centring_mm'] for x in st])} | {sum(x['sim_warnings'] for x in st)} |")
+    return "\n".join(out) + "\n"
+
+
 def self_test():
     # Known answers: a constant sample has a zero-width interval at its value; the mean is exact;
     # the interval of a spread sample contains the mean and lies within the sample's range; a
@@ -267,11 +339,33 @@ def self_test():
     row = {"phase": "train", "object": "box", "fingers": "2", "object_yaw_deg": "10",
            "initial_orientation_deg": "8.5", "final_orientation_deg": "9.5"}
     assert abs(dead_band([row])[(1, 2)] - 0.5) < 1e-9 and dead_band([row])[(0, 1)] is None
+    # The clutter facts, counted by hand: two healthy test grasps of the box (one correct, one
+    # lowered onto a neighbour twice before it started, one that never started) and a warned one.
+    def test_row(**kw):
+        r = {"phase": "test", "controller": "vision", "object": "box", "error_deg": "2.0",
+             "correct": "1", "probes": "1", "stable": "1", "blocked_descents": "0",
+             "hand_center_error_m": "0.002", "sim_warning": ""}
+        r.update(kw)
+        return r
+    facts = clutter_facts([test_row(), test_row(error_deg="30.0", correct="0", probes="5",
+                                                blocked_descents="2", stable="0",
+                                                hand_center_error_m="0.004"),
+                           test_row(probes="3", blocked_descents="3", error_deg="", correct="",
+                                    stable="0"),
+                           test_row(sim_warning="runaway"), test_row(phase="train")])
+    f = facts[("vision", "box")]
+    assert f["grasps"] == 4 and f["sim_warnings"] == 1, f
+    assert f["correct_rate"] == 0.5 and f["median_error_deg"] == 16.0, f
+    assert f["probes_median"] == 3 and abs(f["single_probe"] - 1 / 3) < 1e-12, f
+    assert abs(f["met_neighbour"] - 2 / 3) < 1e-12 and abs(f["never_started"] - 1 / 3) < 1e-12, f
+    assert abs(f["stable"] - 1 / 3) < 1e-12 and f["centring_mm"] == 2.0, f
     print("aggregate self-test: passed")
 
 
 if __name__ == "__main__":
     if sys.argv[1:] == ["--self-test"]:
         self_test()
+    elif sys.argv[1:2] == ["--clutter"]:
+        sys.stdout.write(clutter_report(sys.argv[2] if len(sys.argv) > 2 else "runs/clutter"))
     else:
         sys.stdout.write(report(load(sys.argv[1] if len(sys.argv) > 1 else "runs/reproduce")))

@@ -105,6 +105,33 @@ std::string report_html(const ExperimentConfig& config, const nlohmann::json& re
     }
   }
   h << "</table>\n";
+  if (results.contains("scene_grasps")) {
+    // docs/physics.md, "Grasping in clutter".
+    h << "<h2>Scenes with several objects</h2>\n<p>" << config.scene.objects_per_scene
+      << " objects per scene, grasped one after another ("
+      << html_escape(enum_name(grasp_order_names(), config.scene.grasp_order))
+      << "); grasp k of a scene meets N - k objects on the table. Each row pools the objects its "
+         "grasps met (named); the tables above give them per object.</p>\n<table><tr><th>grasp"
+         "</th><th>objects on the table</th><th>controller</th><th>trials</th><th>correct rate"
+         "</th><th>objects pooled</th><th>probes median</th><th>single probe</th><th>stable</th>"
+         "<th>lowered onto a neighbour</th><th>never started</th></tr>\n";
+    for (const auto& g : results["scene_grasps"]) {
+      for (auto it = g["controllers"].begin(); it != g["controllers"].end(); ++it) {
+        const bool vision = it.key() == "vision" && !g["vision_test"].is_null();
+        h << "<tr><td>" << json_cell(g["scene_grasp"]) << "</td><td>"
+          << json_cell(g["objects_on_table"]) << "</td><td>" << html_escape(it.key()) << "</td><td>"
+          << json_cell((*it)["trials"]) << "</td><td>"
+          << (vision ? json_cell(g["vision_test"]["correct_rate"]) : std::string()) << "</td><td>"
+          << (vision ? html_escape(g["vision_test"]["objects"].dump()) : std::string()) << "</td>";
+        for (const char* k : {"probes_median", "single_probe_fraction", "stable_fraction",
+                              "lowered_onto_neighbour_fraction", "blocked_start_fraction"}) {
+          h << "<td>" << json_cell((*it)[k]) << "</td>";
+        }
+        h << "</tr>\n";
+      }
+    }
+    h << "</table>\n";
+  }
   if (!have_plots) h << "<p><b>Plots are missing: gnuplot was not available.</b></p>\n";
   for (const Plot& p : figures) {
     if (!have_plots) break;

@@ -55,6 +55,10 @@ bool example_image(const ExperimentConfig& config, const std::vector<TrialRecord
     if (!is_evaluated(config, r) || r.object != object || !r.recommended_orientation_deg ||
         r.feature_id < 0)
       continue;
+    // In a scene with several objects only its last grasp's image (the object alone on the table)
+    // can be re-rendered from the row (docs/physics.md, "Grasping in clutter").
+    const int last_grasp = config.scene.objects_per_scene - 1;
+    if (r.scene_grasp != last_grasp) continue;
     auto mit = models.find(r.fold);
     if (mit == models.end()) continue;
     const nlohmann::json* def = nullptr;
@@ -71,8 +75,12 @@ bool example_image(const ExperimentConfig& config, const std::vector<TrialRecord
       renderer = std::make_unique<render::Renderer>(config.render);
     }
     Pose2D pose{r.object_x_m, r.object_y_m, r.object_yaw_deg};
-    const trial::TrialScene scene{static_cast<uint64_t>(config.seed), r.trial, obj, pose, nullptr};
-    const trial::Observation obs = trial::observe(*renderer, scene, config.servo);
+    trial::TrialScene scene{static_cast<uint64_t>(config.seed), r.trial, obj, pose, nullptr};
+    scene.stage = r.scene_grasp;
+    const trial::Observation obs =
+        last_grasp == 0
+            ? trial::observe(*renderer, scene, config.servo)
+            : trial::observe_stage(*renderer, scene, config.servo, config.scene.grasp_order);
     const vision::ImagePlanes planes = trial::perceive(obs, config.vision);
     const vision::Match m = vision::evaluate(feature, planes, config.vision);
     if (!m.found) continue;
@@ -89,8 +97,9 @@ bool example_image(const ExperimentConfig& config, const std::vector<TrialRecord
     const double hand = deg_to_rad(*r.recommended_orientation_deg);
     line(*out, m.x, m.y, m.x + 30 * std::cos(hand), m.y - 30 * std::sin(hand), {255, 40, 40});
     disc(*out, m.x, m.y, 3.5, {255, 230, 0});
-    *caption = "Test scene " + std::to_string(r.trial) + " (" + object + ", yaw " +
-               fmt(r.object_yaw_deg, 1) + " deg, " + std::to_string(r.fingers) +
+    *caption = "Test scene " + std::to_string(r.trial) +
+               (last_grasp > 0 ? ", its last grasp (the object alone on the table)" : "") + " (" +
+               object + ", yaw " + fmt(r.object_yaw_deg, 1) + " deg, " + std::to_string(r.fingers) +
                " fingers): feature " + std::to_string(r.feature_id) + " of order " +
                std::to_string(feature.order()) + " matched with strength " + fmt(m.strength, 3) +
                " at orientation " + fmt(m.orientation_deg, 1) +

@@ -140,6 +140,66 @@ TrialScene with_objects(const TrialScene& scene, const std::vector<SceneObject>&
 
 }  // namespace
 
+Observation observe_stage(const render::Renderer& renderer, const TrialScene& shot,
+                          const ServoOptions& options, GraspOrder order, bool keep_labels) {
+  std::string error;
+  if (!options.IsValid(&error)) throw BadInput(error);
+  const render::Camera& camera = renderer.camera();
+  const std::vector<SceneObject> objects = scene_objects(shot);
+  Exposures img = expose(renderer, shot, std::nullopt);
+  Observation obs;
+  obs.render_seconds = img.scene.seconds + img.empty.seconds;
+  obs.grey = to_grey(img.scene.rgb);
+  const SegmentedImage regions = segment_regions(obs.grey, to_grey(img.empty.rgb), options.rule());
+  const SegmentedRegion* grasped = nullptr;
+  if (!regions.regions.empty()) {
+    grasped =
+        order == GraspOrder::kLargestFirst ? &regions.regions.front() : &regions.regions.back();
+    servo_on(camera, grasped->stats, grasped->pixels, &obs);
+    obs.window_radius_px = window_radius_px(grasped->stats, grasped->pixels, camera.width);
+  } else {
+    servo_on(camera, regions.none, {}, &obs);
+  }
+  // The object the grasp meets: the hit id most of the region's pixels show (hit id j + 1 is
+  // object j of the shot), else the one nearest to the hand centre.
+  std::vector<int> votes(objects.size() + 1, 0);
+  if (grasped) {
+    for (const int p : grasped->pixels) {
+      const int hit = img.scene.hit_id.data[static_cast<size_t>(p)];
+      if (hit > 0 && hit <= static_cast<int>(objects.size())) ++votes[static_cast<size_t>(hit)];
+    }
+  }
+  int met = 0;
+  int best_votes = 0;
+  for (size_t j = 1; j < votes.size(); ++j) {
+    if (votes[j] > best_votes) {
+      best_votes = votes[j];
+      met = static_cast<int>(j) - 1;
+    }
+  }
+  if (best_votes == 0) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (size_t j = 0; j < objects.size(); ++j) {
+      const Pose2D& p = objects[j].pose;
+      const double d = std::hypot(p.x - obs.hand_center_xy.x(), p.y - obs.hand_center_xy.y());
+      if (d < nearest) {
+        nearest = d;
+        met = static_cast<int>(j);
+      }
+    }
+  }
+  obs.on_table.resize(objects.size());
+  for (size_t j = 0; j < objects.size(); ++j) obs.on_table[j] = static_cast<int>(j);
+  obs.scene_object = met;
+  obs.rgb = std::move(img.scene.rgb);
+  if (keep_labels) {
+    obs.depth_mm = std::move(img.scene.depth_mm);
+    obs.mask = std::move(img.scene.mask);
+    obs.hit_id = std::move(img.scene.hit_id);
+  }
+  return obs;
+}
+
 SceneObservation observe_scene(const render::Renderer& renderer, const TrialScene& scene,
                                const ServoOptions& options, GraspOrder order, bool keep_labels) {
   SceneObservation out;
@@ -147,65 +207,16 @@ SceneObservation observe_scene(const render::Renderer& renderer, const TrialScen
     out.stages.push_back(observe(renderer, scene, options, keep_labels));
     return out;
   }
-  std::string error;
-  if (!options.IsValid(&error)) throw BadInput(error);
   const std::vector<SceneObject> all = scene_objects(scene);
   std::vector<int> left(all.size());
   for (size_t k = 0; k < all.size(); ++k) left[k] = static_cast<int>(k);
-  const render::Camera& camera = renderer.camera();
   for (int stage = 0; !left.empty(); ++stage) {
-    const TrialScene shot = with_objects(scene, all, left, left.front(), stage);
-    Exposures img = expose(renderer, shot, std::nullopt);
-    Observation obs;
-    obs.render_seconds = img.scene.seconds + img.empty.seconds;
-    obs.grey = to_grey(img.scene.rgb);
-    SegmentedImage regions = segment_regions(obs.grey, to_grey(img.empty.rgb), options.rule());
-    if (regions.regions.empty()) {
-      servo_on(camera, regions.none, {}, &obs);
-    } else {
-      const SegmentedRegion& r =
-          order == GraspOrder::kLargestFirst ? regions.regions.front() : regions.regions.back();
-      servo_on(camera, r.stats, r.pixels, &obs);
-      obs.window_radius_px = window_radius_px(r.stats, r.pixels, camera.width);
-    }
-    // The object the grasp meets: the hit id most of the region's pixels show (hit id j + 1 is
-    // shot's object j: `left` in order), else the one nearest to the hand centre.
-    std::vector<int> votes(left.size() + 1, 0);
-    if (!regions.regions.empty()) {
-      const SegmentedRegion& r =
-          order == GraspOrder::kLargestFirst ? regions.regions.front() : regions.regions.back();
-      for (const int p : r.pixels) {
-        const int hit = img.scene.hit_id.data[static_cast<size_t>(p)];
-        if (hit > 0 && hit <= static_cast<int>(left.size())) ++votes[static_cast<size_t>(hit)];
-      }
-    }
-    size_t met = 0;  // into left
-    int best_votes = 0;
-    for (size_t j = 1; j < votes.size(); ++j) {
-      if (votes[j] > best_votes) {
-        best_votes = votes[j];
-        met = j - 1;
-      }
-    }
-    if (best_votes == 0) {
-      double nearest = std::numeric_limits<double>::infinity();
-      for (size_t j = 0; j < left.size(); ++j) {
-        const Pose2D& p = all[static_cast<size_t>(left[j])].pose;
-        const double d = std::hypot(p.x - obs.hand_center_xy.x(), p.y - obs.hand_center_xy.y());
-        if (d < nearest) {
-          nearest = d;
-          met = j;
-        }
-      }
-    }
-    obs.on_table = left;
+    Observation obs = observe_stage(renderer, with_objects(scene, all, left, left.front(), stage),
+                                    options, order, keep_labels);
+    // From the shot's objects (left, in order) to the scene's.
+    const auto met = static_cast<size_t>(obs.scene_object);
     obs.scene_object = left[met];
-    obs.rgb = std::move(img.scene.rgb);
-    if (keep_labels) {
-      obs.depth_mm = std::move(img.scene.depth_mm);
-      obs.mask = std::move(img.scene.mask);
-      obs.hit_id = std::move(img.scene.hit_id);
-    }
+    obs.on_table = left;
     left.erase(left.begin() + static_cast<std::ptrdiff_t>(met));
     out.stages.push_back(std::move(obs));
   }

@@ -150,6 +150,12 @@ SceneObservation observe_scene(const render::Renderer& renderer, const TrialScen
                                const ServoOptions& options, GraspOrder order,
                                bool keep_labels = false);
 
+// One image of observe_scene(): the objects of `shot` (its TrialScene::object and further
+// objects, all still on the table) photographed as image shot.stage, its grasped region chosen,
+// servoed on and windowed; on_table and scene_object index the shot's objects (0 = its object).
+Observation observe_stage(const render::Renderer& renderer, const TrialScene& shot,
+                          const ServoOptions& options, GraspOrder order, bool keep_labels = false);
+
 // The scene as stage `stage` of observe_scene() meets it: the object obs.scene_object at its pose,
 // the other objects of obs.on_table as further objects.
 TrialScene stage_scene(const TrialScene& scene, const Observation& obs, int stage);

@@ -197,6 +197,7 @@ TEST(Experiment, CrossValidationWritesEveryOutputSeparatesFoldsAndLearns) {
   // The report shows an example image with the recommending feature drawn on it.
   EXPECT_TRUE(fs::exists(out / "plots" / "example_box.png"));
   EXPECT_NE(slurp(out / "report.html").find("plots/example_box.png"), std::string::npos);
+  EXPECT_EQ(slurp(out / "report.html").find("several objects"), std::string::npos);
   check_fig6_against_model(out, 15.0);  // t_e: learning.error_threshold_deg's default
   // The manifest's hashes match the files.
   const auto manifest = nlohmann::json::parse(slurp(out / "manifest.json"));
@@ -594,6 +595,12 @@ TEST(Experiment, ScenesWithSeveralObjectsGraspEachObjectOnceLargestFirst) {
     }
   }
   EXPECT_EQ(test_rows, 12 * 2 * 3);
+  const std::string report = slurp(a / "report.html");
+  EXPECT_NE(report.find("<h2>Scenes with several objects</h2>"), std::string::npos);
+  // Example images come only from a scene's last grasp (the object alone on the table).
+  if (report.find("Test scene") != std::string::npos) {
+    EXPECT_NE(report.find("its last grasp"), std::string::npos);
+  }
   const auto results = nlohmann::json::parse(slurp(a / "results.json"));
   ASSERT_EQ(results["scene_grasps"].size(), 2u);
   for (int k = 0; k < 2; ++k) {

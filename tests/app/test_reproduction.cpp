@@ -229,4 +229,44 @@ TEST(Reproduction, StrongImageNoiseWorsensPredictionsButNotCentring) {
   EXPECT_GT(error[1], error[0]);
 }
 
+// Scenes of three objects (docs/reproduction.md, "Scenes with several objects"; the run of
+// scripts/clutter.sh, without the hold test): the box is predicted as well as alone and the
+// recommendation still saves probes; the hand's centring error grows with the distance from the
+// image centre at about the top face's parallax (4 cm / 96 cm); the triangle, always the last
+// grasp of its scene here, never meets a neighbour; almost every grasp starts.
+TEST(Reproduction, InClutterTheBoxIsStillPredictedAndCentringFollowsTheParallax) {
+  const RunOutput r =
+      run_with_rows("clutter", {"scene.objects_per_scene=3", "scene.trials_per_object=8"});
+  const auto& per_object = r.results["summary"]["per_object"];
+  EXPECT_GE(per_object["box"]["correct_rate"].get<double>(), 0.9);
+  EXPECT_FALSE(per_object["cylinder"].is_null()) << "off its axis the cylinder is scored";
+  std::map<std::string, std::vector<int>> box_probes;  // controller -> probes
+  std::vector<double> ratio;
+  int grasps = 0, never_started = 0;
+  for (const auto& row : r.rows) {
+    if (row.at("phase") != "test") continue;
+    ++grasps;
+    const int probes = std::stoi(row.at("probes")), blocked = std::stoi(row.at("blocked_descents"));
+    never_started += blocked > 0 && probes == blocked;
+    if (row.at("object") == "box") box_probes[row.at("controller")].push_back(probes);
+    if (row.at("object") == "triangle") {
+      EXPECT_EQ(blocked, 0) << "trial " << row.at("trial");
+    }
+    const double from_centre =
+        std::hypot(std::stod(row.at("object_x_m")), std::stod(row.at("object_y_m")));
+    if (from_centre > 0.03) ratio.push_back(std::stod(row.at("hand_center_error_m")) / from_centre);
+  }
+  auto single_share = [](const std::vector<int>& v) {
+    return static_cast<double>(std::count(v.begin(), v.end(), 1)) / static_cast<double>(v.size());
+  };
+  ASSERT_FALSE(box_probes["vision"].empty());
+  ASSERT_FALSE(box_probes["native2"].empty());
+  EXPECT_GT(single_share(box_probes["vision"]), single_share(box_probes["native2"]) + 0.3);
+  ASSERT_FALSE(ratio.empty());
+  std::nth_element(ratio.begin(), ratio.begin() + ratio.size() / 2, ratio.end());
+  EXPECT_GT(ratio[ratio.size() / 2], 0.03);
+  EXPECT_LT(ratio[ratio.size() / 2], 0.05);
+  EXPECT_LE(never_started, grasps / 50);
+}
+
 }  // namespace

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "app/trial/trial.h"
+#include "core/angles.h"
 #include "core/object.h"
 #include "core/rng.h"
 #include "render/renderer.h"
@@ -263,6 +264,15 @@ TEST(ObserveScene, GraspsTheLargestRegionFirstAndReimagesWhatIsLeft) {
   ASSERT_EQ(first_scene.further_objects.size(), 1u);
   EXPECT_EQ(first_scene.further_objects[0].object->name, "cylinder");
   EXPECT_EQ(first_scene.key(), scene.key());  // the first image keeps the scene's keys
+  // The last image alone, as the report re-renders it from a trials.csv row: the same bytes,
+  // servoing and window.
+  TrialScene last{3, 7, make_builtin_object("cylinder"), Pose2D{0.06, 0.02, 0.0}, nullptr};
+  last.stage = 1;
+  const Observation again =
+      observe_stage(renderer, last, ServoOptions{}, GraspOrder::kLargestFirst);
+  EXPECT_EQ(again.rgb.data, second.rgb.data);
+  EXPECT_EQ(again.hand_center_xy, second.hand_center_xy);
+  EXPECT_EQ(again.window_radius_px, second.window_radius_px);
 
   const SceneObservation reversed =
       observe_scene(renderer, scene, ServoOptions{}, GraspOrder::kSmallestFirst);
@@ -270,6 +280,31 @@ TEST(ObserveScene, GraspsTheLargestRegionFirstAndReimagesWhatIsLeft) {
   EXPECT_EQ(reversed.stages[0].scene_object, 1);
   EXPECT_EQ(reversed.stages[1].scene_object, 0);
   EXPECT_NEAR(reversed.stages[1].hand_center_xy.x(), -0.06, 0.005);
+}
+
+// Off the image centre the segmented centroid moves outward (docs/physics.md, "Grasping in
+// clutter"): the cylinder's top face, 4 cm up under a camera 1 m up, is seen 4 cm / 96 cm = 4.2 %
+// further out, its visible side between 0 and that, so at 10 cm from the centre the hand stands
+// 1.5 to 6 mm outward and hardly sideways; at the centre within 1 mm.
+TEST(Observe, TheCentroidMovesOutwardWithTheDistanceFromTheImageCentre) {
+  const render::Renderer renderer(cheap_render());
+  for (const double angle_deg : {0.0, 150.0, 250.0}) {
+    const double a = angle_deg * kPi / 180.0;
+    const Eigen::Vector2d at(0.10 * std::cos(a), 0.10 * std::sin(a));
+    const TrialScene scene{3, 9, make_builtin_object("cylinder"), Pose2D{at.x(), at.y(), 0.0},
+                           nullptr};
+    const Observation obs = observe(renderer, scene, ServoOptions{});
+    ASSERT_TRUE(obs.segmentation.found);
+    const Eigen::Vector2d off = obs.hand_center_xy - at;
+    const Eigen::Vector2d outward = at.normalized();
+    const double along = off.dot(outward);
+    const double across = std::fabs(off.x() * outward.y() - off.y() * outward.x());
+    EXPECT_GT(along, 0.0015) << angle_deg;
+    EXPECT_LT(along, 0.006) << angle_deg;
+    EXPECT_LT(across, 0.0015) << angle_deg;
+  }
+  const TrialScene centred{3, 9, make_builtin_object("cylinder"), Pose2D{0.0, 0.0, 0.0}, nullptr};
+  EXPECT_LT(observe(renderer, centred, ServoOptions{}).hand_center_xy.norm(), 0.001);
 }
 
 TEST(ObserveScene, OneObjectIsOneObservation) {
