@@ -279,8 +279,9 @@ GraspResult Controller::run() {
   const double period_deg = req_.fingers == 2 ? 180.0 : 120.0;
   double start_deg = req_.initial_orientation_deg;
   for (int k = 0;; ++k) {
+    const int step = (k + 1) / 2;  // 0, 1, 1, 2, 2, ...: the turn's size in steps
     const double turn =
-        opt_.descent_turn_deg * static_cast<double>((k + 1) / 2) * (k % 2 == 1 ? 1.0 : -1.0);
+        opt_.descent_turn_deg * static_cast<double>(step) * (k % 2 == 1 ? 1.0 : -1.0);
     if (std::fabs(turn) > period_deg / 2 + 1e-9) {
       result.start_blocked = true;
       break;

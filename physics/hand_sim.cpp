@@ -21,6 +21,7 @@
 
 #include "core/angles.h"
 #include "physics/grasp.h"
+#include "physics/settle.h"
 
 namespace graspcue::physics {
 namespace {
@@ -95,7 +96,10 @@ struct JointCommand {
 
 }  // namespace
 
-struct HandSim::Impl {
+// A Bullet world of the table and rigid objects: what a grasp's world and a scene's settling drop
+// (settle_on_table) share. Members hold the world and its shapes; bodies added to `world` must be
+// removed by their owner before it goes.
+struct BulletWorld {
   GraspOptions options;
   std::unique_ptr<btDefaultCollisionConfiguration> config;
   std::unique_ptr<btCollisionDispatcher> dispatcher;
@@ -104,41 +108,18 @@ struct HandSim::Impl {
   std::unique_ptr<btMultiBodyDynamicsWorld> world;
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
   std::unique_ptr<btRigidBody> table;
-  std::unique_ptr<btRigidBody> object;
-  std::vector<std::unique_ptr<btRigidBody>> obstacles;
-  std::unique_ptr<btMultiBody> hand;
-  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
-  std::vector<std::unique_ptr<btMultiBodyJointMotor>> motors;
-  std::array<JointCommand, kLinks> commands;
-  std::array<bool, kLinks> prismatic = {true, true,  true, false, false,
-                                        true, false, true, false, true};
-  std::array<const btCollisionObject*, 3> fingertips = {nullptr, nullptr, nullptr};
-  const btCollisionObject* palm = nullptr;
-  Eigen::Vector3d com_in_object = Eigen::Vector3d::Zero();  // body frame origin, object frame
-  // Extruded polygons: the body frame's axes in the object frame, the principal axes of inertia
-  // (a turn about z); empty for the other kinds, whose body axes are the object's.
-  std::optional<Eigen::Matrix3d> body_axes;
 
-  ~Impl() {
-    if (!world) return;
-    for (auto& m : motors) world->removeMultiBodyConstraint(m.get());
-    for (auto& c : colliders) world->removeCollisionObject(c.get());
-    if (hand) world->removeMultiBody(hand.get());
-    if (object) world->removeRigidBody(object.get());
-    for (auto& o : obstacles) world->removeRigidBody(o.get());
-    if (table) world->removeRigidBody(table.get());
+  explicit BulletWorld(const GraspOptions& options_in);
+  BulletWorld(const BulletWorld&) = delete;
+  BulletWorld& operator=(const BulletWorld&) = delete;
+  ~BulletWorld() {
+    if (world && table) world->removeRigidBody(table.get());
   }
 
   btCollisionShape* keep(btCollisionShape* s) {
     shapes.emplace_back(s);
     return s;
   }
-
-  // Joint position / velocity in SI units.
-  double q(int j) const { return hand->getJointPos(j) / (prismatic[j] ? kS : 1.0); }
-  double qd(int j) const { return hand->getJointVel(j) / (prismatic[j] ? kS : 1.0); }
-  // Scale of a joint's generalised force (N -> Bullet for prismatic, N m for revolute).
-  double force_scale(int j) const { return prismatic[j] ? kS : kS * kS; }
 
   // The object's shape in its body frame: the object frame moved to `origin` (the centre of mass)
   // and turned to `axes` when given.
@@ -201,15 +182,51 @@ struct HandSim::Impl {
     s->initializePolyhedralFeatures();
     return s;
   }
+
+  // A dynamic rigid body of `obj` framed at its centre of mass (`*com_in_object`, object frame),
+  // its axes turned onto the principal axes of an extruded object's inertia (`*body_axes`), at
+  // `pose` raised by `lift_m`. Not yet in the world.
+  std::unique_ptr<btRigidBody> object_body(const ObjectModel& obj, const ObjectSurface& surface,
+                                           const Pose2D& pose, double lift_m,
+                                           Eigen::Vector3d* com_in_object,
+                                           std::optional<Eigen::Matrix3d>* body_axes);
 };
 
-HandSim::HandSim(const HandSimSetup& setup, const GraspOptions& options)
-    : impl_(std::make_unique<Impl>()), dt_(options.time_step_s) {
-  if (!setup.world.object || !setup.world.surface) {
-    throw std::invalid_argument("HandSim: no object");
+struct HandSim::Impl : BulletWorld {
+  using BulletWorld::BulletWorld;
+  std::unique_ptr<btRigidBody> object;
+  std::vector<std::unique_ptr<btRigidBody>> obstacles;
+  std::unique_ptr<btMultiBody> hand;
+  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
+  std::vector<std::unique_ptr<btMultiBodyJointMotor>> motors;
+  std::array<JointCommand, kLinks> commands;
+  std::array<bool, kLinks> prismatic = {true, true,  true, false, false,
+                                        true, false, true, false, true};
+  std::array<const btCollisionObject*, 3> fingertips = {nullptr, nullptr, nullptr};
+  const btCollisionObject* palm = nullptr;
+  Eigen::Vector3d com_in_object = Eigen::Vector3d::Zero();  // body frame origin, object frame
+  // Extruded polygons: the body frame's axes in the object frame, the principal axes of inertia
+  // (a turn about z); empty for the other kinds, whose body axes are the object's.
+  std::optional<Eigen::Matrix3d> body_axes;
+
+  ~Impl() {
+    if (!world) return;
+    for (auto& m : motors) world->removeMultiBodyConstraint(m.get());
+    for (auto& c : colliders) world->removeCollisionObject(c.get());
+    if (hand) world->removeMultiBody(hand.get());
+    if (object) world->removeRigidBody(object.get());
+    for (auto& o : obstacles) world->removeRigidBody(o.get());
   }
-  Impl& s = *impl_;
-  s.options = options;
+
+  // Joint position / velocity in SI units.
+  double q(int j) const { return hand->getJointPos(j) / (prismatic[j] ? kS : 1.0); }
+  double qd(int j) const { return hand->getJointVel(j) / (prismatic[j] ? kS : 1.0); }
+  // Scale of a joint's generalised force (N -> Bullet for prismatic, N m for revolute).
+  double force_scale(int j) const { return prismatic[j] ? kS : kS * kS; }
+};
+
+BulletWorld::BulletWorld(const GraspOptions& options_in) : options(options_in) {
+  BulletWorld& s = *this;
   s.config = std::make_unique<btDefaultCollisionConfiguration>();
   // Several manifold points per convex pair from the first touch: a fingertip's line contact and
   // the object's face on the table are held by more than one point at once.
@@ -244,46 +261,60 @@ HandSim::HandSim(const HandSimSetup& setup, const GraspOptions& options)
     s.table = std::make_unique<btRigidBody>(ci);
     world.addRigidBody(s.table.get(), kTableGroup, kObjectGroup);
   }
+}
+
+std::unique_ptr<btRigidBody> BulletWorld::object_body(const ObjectModel& obj,
+                                                      const ObjectSurface& surface,
+                                                      const Pose2D& pose, double lift_m,
+                                                      Eigen::Vector3d* com_in_object,
+                                                      std::optional<Eigen::Matrix3d>* body_axes) {
+  *com_in_object = surface.centre_of_mass();
+  btVector3 inertia(0, 0, 0);
+  double principal_turn = 0;  // rad about z, object frame to body frame
+  if (surface.inertia()) {
+    // The exact inertia of the parts and their densities. An extruded solid of uniform height
+    // has no xz or yz products about its centre of mass, so z is a principal axis and a turn
+    // about it by phi, tan(2 phi) = 2 I_xy / (I_xx - I_yy), diagonalises the rest.
+    const Eigen::Matrix3d& I = *surface.inertia();
+    principal_turn = 0.5 * std::atan2(2 * I(0, 1), I(0, 0) - I(1, 1));
+    const Eigen::Matrix3d axes =
+        Eigen::AngleAxisd(principal_turn, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    *body_axes = axes;
+    const Eigen::Vector3d diag = (axes.transpose() * I * axes).diagonal();
+    inertia = btVector3(diag.x(), diag.y(), diag.z()) * (kS * kS);
+  }
+  btCollisionShape* shape = object_shape(obj, surface, *com_in_object, *body_axes);
+  if (!surface.inertia()) shape->calculateLocalInertia(obj.mass_kg, inertia);
+  Eigen::Vector3d com_world = pose_point(pose, *com_in_object);
+  com_world.z() += lift_m;
+  btTransform t;
+  t.setIdentity();
+  t.setOrigin(to_bt(com_world));
+  t.setRotation(btQuaternion(btVector3(0, 0, 1), deg_to_rad(pose.yaw_deg) + principal_turn));
+  btRigidBody::btRigidBodyConstructionInfo ci(obj.mass_kg, nullptr, shape, inertia);
+  ci.m_startWorldTransform = t;
+  ci.m_friction = obj.friction;
+  ci.m_restitution = 0;
+  auto body = std::make_unique<btRigidBody>(ci);
+  body->setActivationState(DISABLE_DEACTIVATION);
+  if (options.friction_anchors) {
+    body->setCollisionFlags(body->getCollisionFlags() | btCollisionObject::CF_HAS_FRICTION_ANCHOR);
+  }
+  return body;
+}
+
+HandSim::HandSim(const HandSimSetup& setup, const GraspOptions& options)
+    : impl_(std::make_unique<Impl>(options)), dt_(options.time_step_s) {
+  if (!setup.world.object || !setup.world.surface) {
+    throw std::invalid_argument("HandSim: no object");
+  }
+  Impl& s = *impl_;
+  btMultiBodyDynamicsWorld& world = *s.world;
 
   // Object: a rigid body whose frame is its centre of mass, resting on the table.
-  {
-    const WorldSetup& w = setup.world;
-    const ObjectModel& obj = *w.object;
-    s.com_in_object = w.surface->centre_of_mass();
-    btVector3 inertia(0, 0, 0);
-    double principal_turn = 0;  // rad about z, object frame to body frame
-    if (w.surface->inertia()) {
-      // The exact inertia of the parts and their densities. An extruded solid of uniform height
-      // has no xz or yz products about its centre of mass, so z is a principal axis and a turn
-      // about it by phi, tan(2 phi) = 2 I_xy / (I_xx - I_yy), diagonalises the rest.
-      const Eigen::Matrix3d& I = *w.surface->inertia();
-      principal_turn = 0.5 * std::atan2(2 * I(0, 1), I(0, 0) - I(1, 1));
-      const Eigen::Matrix3d axes =
-          Eigen::AngleAxisd(principal_turn, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-      s.body_axes = axes;
-      const Eigen::Vector3d diag = (axes.transpose() * I * axes).diagonal();
-      inertia = btVector3(diag.x(), diag.y(), diag.z()) * (kS * kS);
-    }
-    btCollisionShape* shape = s.object_shape(obj, *w.surface, s.com_in_object, s.body_axes);
-    if (!w.surface->inertia()) shape->calculateLocalInertia(obj.mass_kg, inertia);
-    const Eigen::Vector3d com_world = pose_point(w.object_pose, s.com_in_object);
-    btTransform t;
-    t.setIdentity();
-    t.setOrigin(to_bt(com_world));
-    t.setRotation(
-        btQuaternion(btVector3(0, 0, 1), deg_to_rad(w.object_pose.yaw_deg) + principal_turn));
-    btRigidBody::btRigidBodyConstructionInfo ci(obj.mass_kg, nullptr, shape, inertia);
-    ci.m_startWorldTransform = t;
-    ci.m_friction = obj.friction;
-    ci.m_restitution = 0;
-    s.object = std::make_unique<btRigidBody>(ci);
-    s.object->setActivationState(DISABLE_DEACTIVATION);
-    if (options.friction_anchors) {
-      s.object->setCollisionFlags(s.object->getCollisionFlags() |
-                                  btCollisionObject::CF_HAS_FRICTION_ANCHOR);
-    }
-    world.addRigidBody(s.object.get(), kObjectGroup, kTableGroup | kHandGroup | kObstacleGroup);
-  }
+  s.object = s.object_body(*setup.world.object, *setup.world.surface, setup.world.object_pose, 0.0,
+                           &s.com_in_object, &s.body_axes);
+  world.addRigidBody(s.object.get(), kObjectGroup, kTableGroup | kHandGroup | kObstacleGroup);
 
   // Further objects: fixed where they stand (their shapes as the object's, body frame = object
   // frame; a static body needs no centre of mass).
@@ -660,13 +691,64 @@ Eigen::Vector3d HandSim::fingertip_centre_world(int f) const {
   return from_bt(impl_->fingertips[f]->getWorldTransform().getOrigin());
 }
 
-Eigen::Isometry3d HandSim::world_from_object() const {
-  Eigen::Isometry3d t = to_eigen(impl_->object->getWorldTransform());
-  if (impl_->body_axes) {
-    return t * Eigen::Isometry3d(impl_->body_axes->transpose()) *
-           Eigen::Translation3d(-impl_->com_in_object);
+namespace {
+// The object frame in the world of a body framed at the object's centre of mass (and turned to
+// its principal axes when `body_axes` is set).
+Eigen::Isometry3d object_in_world(const btRigidBody& body, const Eigen::Vector3d& com_in_object,
+                                  const std::optional<Eigen::Matrix3d>& body_axes) {
+  Eigen::Isometry3d t = to_eigen(body.getWorldTransform());
+  if (body_axes) {
+    return t * Eigen::Isometry3d(body_axes->transpose()) * Eigen::Translation3d(-com_in_object);
   }
-  return t * Eigen::Translation3d(-impl_->com_in_object);
+  return t * Eigen::Translation3d(-com_in_object);
+}
+}  // namespace
+
+Eigen::Isometry3d HandSim::world_from_object() const {
+  return object_in_world(*impl_->object, impl_->com_in_object, impl_->body_axes);
+}
+
+SettleOutcome settle_on_table(const std::vector<SettleObject>& objects, const GraspOptions& options,
+                              double drop_m, double seconds) {
+  BulletWorld w(options);
+  struct Settling {
+    std::unique_ptr<btRigidBody> body;
+    Eigen::Vector3d com = Eigen::Vector3d::Zero();
+    std::optional<Eigen::Matrix3d> axes;
+  };
+  std::vector<Settling> bodies(objects.size());
+  for (size_t k = 0; k < objects.size(); ++k) {
+    if (!objects[k].object || !objects[k].surface) {
+      throw std::invalid_argument("settle_on_table: an object without its surface");
+    }
+    Settling& b = bodies[k];
+    b.body = w.object_body(*objects[k].object, *objects[k].surface, objects[k].pose, drop_m, &b.com,
+                           &b.axes);
+    w.world->addRigidBody(b.body.get(), kObjectGroup, kTableGroup | kObjectGroup);
+  }
+  const double dt = options.time_step_s;
+  const auto steps = static_cast<int64_t>(std::ceil(seconds / dt));
+  for (int64_t i = 0; i < steps; ++i) w.world->stepSimulation(dt, 0, dt);
+  SettleOutcome out;
+  for (size_t k = 0; k < objects.size(); ++k) {
+    const Settling& b = bodies[k];
+    const Eigen::Isometry3d T_world_object = object_in_world(*b.body, b.com, b.axes);
+    const Eigen::Vector3d x_axis = T_world_object.linear().col(0);
+    const Eigen::Vector3d z_axis = T_world_object.linear().col(2);
+    Pose2D p;
+    p.x = T_world_object.translation().x();
+    p.y = T_world_object.translation().y();
+    p.yaw_deg = wrap_deg(rad_to_deg(std::atan2(x_axis.y(), x_axis.x())));
+    out.poses.push_back(p);
+    out.max_tilt_deg =
+        std::max(out.max_tilt_deg, rad_to_deg(std::acos(std::clamp(z_axis.z(), -1.0, 1.0))));
+    out.max_height_m = std::max(out.max_height_m, std::fabs(T_world_object.translation().z()));
+    out.max_speed_mps = std::max(out.max_speed_mps, from_bt(b.body->getLinearVelocity()).norm());
+    out.max_shift_m =
+        std::max(out.max_shift_m, std::hypot(p.x - objects[k].pose.x, p.y - objects[k].pose.y));
+  }
+  for (auto& b : bodies) w.world->removeRigidBody(b.body.get());
+  return out;
 }
 
 Eigen::Isometry3d HandSim::world_from_palm() const {

@@ -36,6 +36,9 @@ struct SceneOptions {
   // experiment grasps them one after another (docs/physics.md, "Grasping in clutter").
   int objects_per_scene = 1;
   trial::GraspOrder grasp_order = trial::GraspOrder::kLargestFirst;
+  // Objects of a scene may touch: each is placed against a neighbour and the scene is settled by a
+  // short Bullet drop, whose poses are the labels (docs/datasets.md, "Several objects per scene").
+  bool allow_contact = false;
   double mesh_scale = 1.0;
   std::string mesh_up = "z";
 
@@ -56,6 +59,9 @@ struct SceneOptions {
     v.field("grasp_order", grasp_order,
             "which segmented region of a scene with several objects is grasped next",
             grasp_order_names());
+    v.field("allow_contact", allow_contact,
+            "objects of a scene may touch: placed against a neighbour, then settled by a short "
+            "drop");
     v.field("mesh_scale", mesh_scale, "scale applied to mesh objects (like --scale)", 1e-4, 1e4);
     v.field("mesh_up", mesh_up, "up axis of mesh objects (like --up)", {"z", "y"});
   }

@@ -19,6 +19,23 @@ std::string scene_id(const ExperimentConfig& c, const Scene& s, int stage) {
   return id;
 }
 
+// The single-grasp units of scene `s`, one per object of the scene (its stages).
+void add_grasp_units(const ExperimentConfig& c, const Scene& s, UnitKind kind, int fingers,
+                     const std::string& controller, int group, std::vector<Unit>* units) {
+  for (int stage = 0; stage < c.scene.objects_per_scene; ++stage) {
+    Unit u;
+    u.kind = kind;
+    u.fold = s.fold;
+    u.scene = s.index;
+    u.stage = stage;
+    u.fingers = fingers;
+    u.controller = controller;
+    u.id = "test-fold" + std::to_string(s.fold) + "-" + controller + "-" + scene_id(c, s, stage);
+    u.group = group;
+    units->push_back(u);
+  }
+}
+
 int shard_of(const Unit& u, int group_count, int native_ordinal, int shards) {
   if (u.group >= 0) return u.group % shards;
   return (group_count + native_ordinal) % shards;
@@ -52,18 +69,7 @@ std::vector<Unit> plan_units(const ExperimentConfig& c, const std::vector<Scene>
     // fold k with the model trained without it.
     if (c.kind == ExperimentKind::kCrossval) {
       for (const Scene& s : scenes) {
-        for (int stage = 0; stage < c.scene.objects_per_scene; ++stage) {
-          Unit u;
-          u.kind = UnitKind::kVisionTest;
-          u.fold = s.fold;
-          u.scene = s.index;
-          u.stage = stage;
-          u.fingers = c.fingers.value;
-          u.controller = "vision";
-          u.id = "test-fold" + std::to_string(s.fold) + "-vision-" + scene_id(c, s, stage);
-          u.group = s.fold;
-          units.push_back(u);
-        }
+        add_grasp_units(c, s, UnitKind::kVisionTest, c.fingers.value, "vision", s.fold, &units);
       }
     }
   }
@@ -71,19 +77,8 @@ std::vector<Unit> plan_units(const ExperimentConfig& c, const std::vector<Scene>
     if (controller == Controller::kVision) continue;
     const int fingers = controller == Controller::kNative2 ? 2 : 3;
     const std::string ctrl = to_string(controller);
-    for (const Scene& s : scenes) {
-      for (int stage = 0; stage < c.scene.objects_per_scene; ++stage) {
-        Unit u;
-        u.kind = UnitKind::kNative;
-        u.fold = s.fold;
-        u.scene = s.index;
-        u.stage = stage;
-        u.fingers = fingers;
-        u.controller = ctrl;
-        u.id = "test-fold" + std::to_string(s.fold) + "-" + ctrl + "-" + scene_id(c, s, stage);
-        units.push_back(u);
-      }
-    }
+    for (const Scene& s : scenes)
+      add_grasp_units(c, s, UnitKind::kNative, fingers, ctrl, -1, &units);
   }
   return units;
 }

@@ -171,13 +171,23 @@ std::vector<PlacementObject> placement_objects(const std::vector<ObjectPtr>& obj
   return out;
 }
 
-std::vector<PlacedSlot> place_objects(const std::vector<PlacementObject>& objects,
-                                      const VisibleTable& table, int first, int count,
-                                      uint64_t seed, int image) {
+namespace {
+
+// The placement of one image's slots (place_objects, place_touching): each slot draws poses until
+// one is in view and 2 mm clear of the slots before it; with `touching` it then slides towards the
+// nearest of them until their footprints touch. nullopt, with *failed the slot (0-based), when a
+// slot finds no pose in kPlacementDraws draws.
+std::optional<std::vector<PlacedSlot>> place_slots(const std::vector<PlacementObject>& objects,
+                                                   const VisibleTable& table, int first, int count,
+                                                   Rng& rng, bool touching, int* failed) {
   const int n = static_cast<int>(objects.size());
-  Rng rng(seed, static_cast<uint64_t>(image), Purpose::kScenePlacement);
   std::vector<PlacedSlot> slots;
   std::vector<Polygon2> placed;
+  const auto apart_from_all = [&](const Polygon2& footprint, double gap) {
+    return std::all_of(placed.begin(), placed.end(), [&](const Polygon2& other) {
+      return convex_polygons_apart(footprint, other, gap);
+    });
+  };
   for (int k = 0; k < count; ++k) {
     const int index = (first + k) % n;
     const PlacementObject& obj = objects[static_cast<size_t>(index)];
@@ -187,24 +197,66 @@ std::vector<PlacedSlot> place_objects(const std::vector<PlacementObject>& object
       pose.x = rng.uniform(table.x_min, table.x_max);
       pose.y = rng.uniform(table.y_min, table.y_max);
       pose.yaw_deg = 360.0 * rng.uniform();
-      Polygon2 footprint = posed_polygon(obj.footprint, pose);
-      if (!table.holds(footprint, obj.top_m)) continue;
-      ok = std::all_of(placed.begin(), placed.end(), [&](const Polygon2& other) {
-        return convex_polygons_apart(footprint, other, kPlacementGapM);
-      });
-      if (ok) {
-        slots.push_back({index, pose});
-        placed.push_back(std::move(footprint));
+      if (!table.holds(posed_polygon(obj.footprint, pose), obj.top_m)) continue;
+      if (!apart_from_all(posed_polygon(obj.footprint, pose), kPlacementGapM)) continue;
+      if (touching && !placed.empty()) {
+        // Towards the centre of the nearest slot before it, up to the last position still clear
+        // of every footprint (bisection to 1e-6 of the way): the two then touch.
+        size_t nearest = 0;
+        for (size_t j = 1; j < slots.size(); ++j) {
+          if (std::hypot(slots[j].pose.x - pose.x, slots[j].pose.y - pose.y) <
+              std::hypot(slots[nearest].pose.x - pose.x, slots[nearest].pose.y - pose.y)) {
+            nearest = j;
+          }
+        }
+        const Pose2D from = pose;
+        const Pose2D to = slots[nearest].pose;
+        double clear = 0.0, blocked = 1.0;
+        while (blocked - clear > 1e-6) {
+          const double mid = 0.5 * (clear + blocked);
+          const Pose2D at{from.x + mid * (to.x - from.x), from.y + mid * (to.y - from.y),
+                          from.yaw_deg};
+          (apart_from_all(posed_polygon(obj.footprint, at), 0.0) ? clear : blocked) = mid;
+        }
+        pose.x = from.x + clear * (to.x - from.x);
+        pose.y = from.y + clear * (to.y - from.y);
+        if (!table.holds(posed_polygon(obj.footprint, pose), obj.top_m)) continue;
       }
+      ok = true;
+      slots.push_back({index, pose});
+      placed.push_back(posed_polygon(obj.footprint, pose));
     }
     if (!ok) {
-      throw BadInput("scene.objects_per_scene: " + std::to_string(count) +
-                     " objects do not fit on the visible table (image " + std::to_string(image) +
-                     ": object " + std::to_string(k + 1) + " found no place 2 mm clear of the " +
-                     "others in " + std::to_string(kPlacementDraws) + " draws)");
+      *failed = k;
+      return std::nullopt;
     }
   }
   return slots;
+}
+
+}  // namespace
+
+std::vector<PlacedSlot> place_objects(const std::vector<PlacementObject>& objects,
+                                      const VisibleTable& table, int first, int count,
+                                      uint64_t seed, int image) {
+  Rng rng(seed, static_cast<uint64_t>(image), Purpose::kScenePlacement);
+  int failed = 0;
+  std::optional<std::vector<PlacedSlot>> slots =
+      place_slots(objects, table, first, count, rng, false, &failed);
+  if (!slots) {
+    throw BadInput("scene.objects_per_scene: " + std::to_string(count) +
+                   " objects do not fit on the visible table (image " + std::to_string(image) +
+                   ": object " + std::to_string(failed + 1) + " found no place 2 mm clear of the " +
+                   "others in " + std::to_string(kPlacementDraws) + " draws)");
+  }
+  return std::move(*slots);
+}
+
+std::optional<std::vector<PlacedSlot>> place_touching(const std::vector<PlacementObject>& objects,
+                                                      const VisibleTable& table, int first,
+                                                      int count, Rng& rng) {
+  int failed = 0;
+  return place_slots(objects, table, first, count, rng, true, &failed);
 }
 
 std::vector<std::vector<PlacedSlot>> place_scenes(const ExperimentConfig& config,
@@ -218,12 +270,53 @@ std::vector<std::vector<PlacedSlot>> place_scenes(const ExperimentConfig& config
     return out;
   }
   const std::vector<PlacementObject> placement = placement_objects(objects);
+  if (!config.scene.allow_contact) {
+    for (const Scene& s : scenes) {
+      const VisibleTable table(config.render, dataset_parts::dataset_camera(config, s.index));
+      out.push_back(place_objects(placement, table, s.object_index, count,
+                                  static_cast<uint64_t>(config.seed), s.index));
+    }
+    return out;
+  }
+  std::vector<std::shared_ptr<const physics::ObjectSurface>> surfaces;
+  surfaces.reserve(objects.size());
+  for (const ObjectPtr& o : objects) surfaces.push_back(physics::build_object_surface(*o));
   for (const Scene& s : scenes) {
     const VisibleTable table(config.render, dataset_parts::dataset_camera(config, s.index));
-    out.push_back(place_objects(placement, table, s.object_index, count,
-                                static_cast<uint64_t>(config.seed), s.index));
+    Rng rng(static_cast<uint64_t>(config.seed), static_cast<uint64_t>(s.index),
+            Purpose::kScenePlacement, 1);
+    std::optional<std::vector<PlacedSlot>> settled;
+    for (int attempt = 0; attempt < kPlacementDraws && !settled; ++attempt) {
+      std::optional<std::vector<PlacedSlot>> slots =
+          place_touching(placement, table, s.object_index, count, rng);
+      if (!slots) break;  // an object found no place at all: more attempts would not help
+      std::vector<physics::SettleObject> drop;
+      for (const PlacedSlot& slot : *slots) {
+        const auto k = static_cast<size_t>(slot.object_index);
+        drop.push_back({objects[k].get(), surfaces[k].get(), slot.pose});
+      }
+      const physics::SettleOutcome rest = physics::settle_on_table(drop, config.grasp);
+      if (!settle_kept(rest)) continue;
+      for (size_t k = 0; k < slots->size(); ++k) (*slots)[k].pose = rest.poses[k];
+      const bool in_view = std::all_of(slots->begin(), slots->end(), [&](const PlacedSlot& slot) {
+        const PlacementObject& obj = placement[static_cast<size_t>(slot.object_index)];
+        return table.holds(posed_polygon(obj.footprint, slot.pose), obj.top_m);
+      });
+      if (in_view) settled = std::move(slots);
+    }
+    if (!settled) {
+      throw BadInput("scene.objects_per_scene: " + std::to_string(count) +
+                     " objects do not fit on the visible table touching each other (image " +
+                     std::to_string(s.index) + ": no placement settled upright in view)");
+    }
+    out.push_back(std::move(*settled));
   }
   return out;
+}
+
+bool settle_kept(const physics::SettleOutcome& rest) {
+  return rest.max_tilt_deg < kSettledTiltDeg && rest.max_height_m < kSettledHeightM &&
+         rest.max_speed_mps < kSettledSpeedMps;
 }
 
 }  // namespace graspcue::app

@@ -14,6 +14,8 @@
 #include "app/lib/scene_plan.h"
 #include "core/object.h"
 #include "core/polygon.h"
+#include "core/rng.h"
+#include "physics/settle.h"
 #include "render/renderer.h"
 
 namespace graspcue::app {
@@ -76,8 +78,26 @@ std::vector<PlacedSlot> place_objects(const std::vector<PlacementObject>& object
                                       const VisibleTable& table, int first, int count,
                                       uint64_t seed, int image);
 
+// scene.allow_contact: slot 0 as in place_objects(); every later slot draws a pose as there (2 mm
+// clear of the others, in view), then slides straight towards the centre of the nearest object
+// placed before it until their footprints touch. Draws from `rng`; nullopt when an object finds
+// no pose in kPlacementDraws draws.
+std::optional<std::vector<PlacedSlot>> place_touching(const std::vector<PlacementObject>& objects,
+                                                      const VisibleTable& table, int first,
+                                                      int count, Rng& rng);
+
+// What a settled scene must be to be kept: every object upright on its base and at rest
+// (physics::SettleOutcome's largest tilt, height and speed below these).
+inline constexpr double kSettledTiltDeg = 0.5;
+inline constexpr double kSettledHeightM = 0.001;
+inline constexpr double kSettledSpeedMps = 0.005;
+bool settle_kept(const physics::SettleOutcome& rest);
+
 // Every scene's objects (by scene index): with objects_per_scene = 1 the scene's planned object
-// at its planned pose, else place_objects(). Done before a dataset writes anything, so an image
+// at its planned pose, else place_objects(); with scene.allow_contact, place_touching() dropped
+// onto the table by physics::settle_on_table and kept when it settles upright in view (else
+// placed anew from the same stream, Rng(seed, image, kScenePlacement, 1), up to kPlacementDraws
+// times): the settled poses are the labels. Done before a dataset writes anything, so an image
 // whose objects do not fit is bad input with nothing written.
 std::vector<std::vector<PlacedSlot>> place_scenes(const ExperimentConfig& config,
                                                   const std::vector<Scene>& scenes,

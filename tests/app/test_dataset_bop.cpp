@@ -394,6 +394,16 @@ const std::string kSeveral =
     "--set kind='\"native\"' --set grasp.fingers=2 --set render.spp=1 --set render.width=240 "
     "--set render.height=180 --set render.view_width_m=0.24 --set scene.objects_per_scene=3";
 
+// The images of kSeveral: 240 x 180 pixels over 0.24 m, three instances each.
+Expected several_expected() {
+  Expected several;
+  several.width = 240;
+  several.height = 180;
+  several.view_width_m = 0.24;
+  several.instances = 3;
+  return several;
+}
+
 TEST(DatasetBop, SeveralObjectsPerSceneProjectOntoTheirMasks) {
   TempDir tmp;
   const fs::path a = tmp.path / "a", b = tmp.path / "b";
@@ -401,14 +411,9 @@ TEST(DatasetBop, SeveralObjectsPerSceneProjectOntoTheirMasks) {
   ASSERT_EQ(r.code, 0) << r.err;
   const json summary = json::parse(r.out);
   EXPECT_EQ(summary["images"], 3);
-  EXPECT_EQ(summary["grasps"], 0) << "grasping in clutter is not built: no grasp";
+  EXPECT_EQ(summary["grasps"], 0) << "a dataset simulates no grasp with several objects";
   EXPECT_EQ(summary["annotations"], 9);
-  Expected several;
-  several.width = 240;
-  several.height = 180;
-  several.view_width_m = 0.24;
-  several.instances = 3;
-  check_bop_geometry(a, several);
+  check_bop_geometry(a, several_expected());
 
   // labels.csv: one row per instance; the objects of an image follow scene.objects from slot 0's;
   // the grasp columns are empty; the poses keep the objects apart (their centres at least the
@@ -453,6 +458,21 @@ TEST(DatasetBop, SeveralObjectsPerSceneProjectOntoTheirMasks) {
   }
 
   ASSERT_EQ(run("dataset " + kSeveral + " --out " + b.string() + " --jobs 1").code, 0);
+  EXPECT_EQ(dataset_files(b), dataset_files(a));
+}
+
+// Touching objects (scene.allow_contact), settled by the drop: the labels are the settled poses,
+// so the same geometry checks hold (every instance's projected surface in its full mask, depth
+// within 1 mm, visible masks inside the full ones and their union the id mask), and any --jobs
+// gives the same bytes.
+TEST(DatasetBop, TouchingObjectsSettledByADropProjectOntoTheirMasks) {
+  TempDir tmp;
+  const fs::path a = tmp.path / "a", b = tmp.path / "b";
+  const std::string config = kSeveral + " --set scene.allow_contact=true";
+  const Proc r = run("dataset " + config + " --out " + a.string() + " --jobs 2 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  check_bop_geometry(a, several_expected());
+  ASSERT_EQ(run("dataset " + config + " --out " + b.string() + " --jobs 1").code, 0);
   EXPECT_EQ(dataset_files(b), dataset_files(a));
 }
 

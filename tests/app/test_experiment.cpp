@@ -629,6 +629,23 @@ TEST(Experiment, ScenesWithSeveralObjectsGraspEachObjectOnceLargestFirst) {
   }
   for (const auto& p : parts) fs::remove_all(p);
   fs::remove_all(merge[2]);
+  // Touching objects (scene.allow_contact) are grasped the same way: every object once, and no
+  // simulation starts in a neighbour.
+  const fs::path touching = fresh_dir("clutter_touching");
+  ASSERT_EQ(
+      run_binary(with(with({"experiment", "--out", touching.string()}, kClutter),
+                      {"--set", "scene.allow_contact=true", "--set", "scene.trials_per_object=1"}))
+          .code,
+      0);
+  std::map<std::pair<std::string, std::string>, std::set<std::string>> objects_met;
+  for (const auto& row : read_csv(touching / "trials.csv")) {
+    EXPECT_EQ(row.at("sim_warning"), "") << row.at("trial");
+    objects_met[{row.at("controller") + row.at("phase"), row.at("trial")}].insert(
+        row.at("scene_object"));
+  }
+  ASSERT_FALSE(objects_met.empty());
+  for (const auto& [key, met] : objects_met) EXPECT_EQ(met.size(), 2u) << key.second;
+  fs::remove_all(touching);
   fs::remove_all(a);
   fs::remove_all(b);
 }

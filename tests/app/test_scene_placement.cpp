@@ -235,5 +235,74 @@ TEST(ScenePlacement, TooManyLargeObjectsIsTheError) {
   }
 }
 
+// scene.allow_contact (docs/datasets.md, "Several objects per scene"): every object after the
+// first is placed against a neighbour and the drop settles the scene, so in every image each object
+// touches another (footprints within 0.5 mm: Bullet's contact margins keep touching bodies a
+// fraction of a millimetre apart) and none sinks into one (their centres stay further apart than
+// the sum of the objects' inscribed radii, 2.5 cm for any two of these); all stay upright in view;
+// the same seed gives the same poses.
+TEST(ScenePlacement, TouchingObjectsSettleAgainstEachOtherUprightInView) {
+  ExperimentConfig config;
+  config.scene.trials_per_object = 4;
+  config.scene.objects_per_scene = 3;
+  config.scene.allow_contact = true;
+  const std::vector<ObjectPtr> models = builtins({"box", "triangle", "cylinder"});
+  const std::vector<Scene> scenes = plan_scenes(config);
+  const auto placed = place_scenes(config, scenes, models);
+  const VisibleTable table(config.render);
+  std::vector<Polygon2> footprints;
+  for (const ObjectPtr& m : models) footprints.push_back(object_footprint(*m));
+  for (size_t i = 0; i < placed.size(); ++i) {
+    ASSERT_EQ(placed[i].size(), 3u);
+    for (size_t a = 0; a < placed[i].size(); ++a) {
+      const PlacedSlot& sa = placed[i][a];
+      const Polygon2 fa = posed_polygon(footprints[static_cast<size_t>(sa.object_index)], sa.pose);
+      EXPECT_TRUE(table.holds(fa, 0.04)) << "image " << i;
+      double nearest = 1.0;
+      for (size_t b = 0; b < placed[i].size(); ++b) {
+        if (b == a) continue;
+        const PlacedSlot& sb = placed[i][b];
+        const Polygon2 fb =
+            posed_polygon(footprints[static_cast<size_t>(sb.object_index)], sb.pose);
+        nearest = std::min(nearest, convex_polygon_distance(fa, fb));
+        EXPECT_GT(std::hypot(sa.pose.x - sb.pose.x, sa.pose.y - sb.pose.y), 0.025) << "image " << i;
+      }
+      EXPECT_LT(nearest, 5e-4) << "image " << i << " object " << a;
+    }
+  }
+  const auto again = place_scenes(config, scenes, models);
+  EXPECT_EQ(again[3][2].pose.x, placed[3][2].pose.x);
+  EXPECT_EQ(again[3][2].pose.yaw_deg, placed[3][2].pose.yaw_deg);
+  // Without contact the same scenes keep their 2 mm gaps (the default placement is unchanged).
+  config.scene.allow_contact = false;
+  const auto apart = place_scenes(config, scenes, models);
+  for (const auto& image : apart) {
+    for (size_t a = 0; a < image.size(); ++a) {
+      for (size_t b = a + 1; b < image.size(); ++b) {
+        EXPECT_GE(convex_polygon_distance(
+                      posed_polygon(footprints[static_cast<size_t>(image[a].object_index)],
+                                    image[a].pose),
+                      posed_polygon(footprints[static_cast<size_t>(image[b].object_index)],
+                                    image[b].pose)),
+                  kPlacementGapM);
+      }
+    }
+  }
+}
+
+// The settled scene is kept only upright and at rest (the thresholds of settle_kept).
+TEST(ScenePlacement, ASettledSceneIsKeptOnlyUprightAndAtRest) {
+  physics::SettleOutcome rest;
+  EXPECT_TRUE(settle_kept(rest));
+  rest.max_tilt_deg = kSettledTiltDeg;
+  EXPECT_FALSE(settle_kept(rest));
+  rest.max_tilt_deg = 0;
+  rest.max_height_m = kSettledHeightM;
+  EXPECT_FALSE(settle_kept(rest));
+  rest.max_height_m = 0;
+  rest.max_speed_mps = kSettledSpeedMps;
+  EXPECT_FALSE(settle_kept(rest));
+}
+
 }  // namespace
 }  // namespace graspcue::app

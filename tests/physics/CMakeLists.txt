@@ -5,6 +5,7 @@ add_dependencies(test_physics_mu0_cli graspcue)
 # Grasp controller and scene (Bullet): the core grasp tests run in the default suite.
 graspcue_add_test(test_physics_grasp SOURCES test_grasp.cpp LIBS graspcue_physics LABELS unit
                   TIMEOUT 600)
+graspcue_add_test(test_physics_settle SOURCES test_settle.cpp LIBS graspcue_physics LABELS unit)
 graspcue_add_test(test_physics_sim_health SOURCES test_sim_health.cpp LIBS graspcue_physics
                   LABELS unit)
 graspcue_add_test(test_physics_grasp_health SOURCES test_grasp_health.cpp LIBS graspcue_physics
