@@ -255,9 +255,10 @@ DatasetSummary write_dataset(const DatasetRequest& request) {
   const auto t_start = std::chrono::steady_clock::now();
   const ExperimentConfig& config = request.config;
   const fs::path& out = request.out;
-  if (!config.grasp.hold_test) {
+  if (!config.grasp.hold_test && config.dataset.grasps) {
     throw BadInput(
-        "grasp.hold_test: a dataset labels every grasp's stability, so it must be true here");
+        "grasp.hold_test: a dataset labels every grasp's stability, so it must be true here "
+        "(or set dataset.grasps = false)");
   }
 
   Context ctx;

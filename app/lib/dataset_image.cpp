@@ -266,11 +266,11 @@ ImageRecord make_image(const Context& ctx, const Scene& scene) {
   rec.render_seconds = seconds_since(t0);
 
   t0 = std::chrono::steady_clock::now();
-  // Grasping in clutter is not built yet: with several objects no grasp is simulated (the grasp
-  // columns stay empty).
+  // A dataset grasps one-object images only, and only with dataset.grasps (an experiment grasps
+  // in clutter: docs/physics.md); otherwise the grasp columns stay empty.
   std::vector<Done> grasps;
   for (int fingers : ctx.finger_counts) {
-    if (slots.size() > 1) break;
+    if (slots.size() > 1 || !config.dataset.grasps) break;
     grasps.push_back({fingers, trial::run_native_trial(ctx.setup, ts, obs, fingers).grasp});
   }
   rec.grasp_seconds = seconds_since(t0);

@@ -20,6 +20,9 @@ struct DatasetOptions {
   double camera_tilt_max_deg = 0.0;
   double camera_yaw_min_deg = 0.0;
   double camera_yaw_max_deg = 0.0;
+  // The native grasps of every one-object image (their columns in labels.csv); false: images and
+  // labels only, the grasp columns empty (an image with several objects is never grasped).
+  bool grasps = true;
 
   // The supported tilt: up to 45 degrees the whole image still sees the table at the default
   // field of view, and the light still shines on what the camera sees.
@@ -41,6 +44,8 @@ struct DatasetOptions {
     v.field("camera_yaw_max_deg", camera_yaw_max_deg,
             "dataset camera yaw about the vertical, upper end of the per-image range (degrees)",
             -360.0, 360.0);
+    v.field("grasps", grasps,
+            "simulate the native grasps of every one-object image (false: images and labels only)");
   }
 
   bool wants(const std::string& name) const {

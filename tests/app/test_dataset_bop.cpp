@@ -476,6 +476,40 @@ TEST(DatasetBop, TouchingObjectsSettledByADropProjectOntoTheirMasks) {
   EXPECT_EQ(dataset_files(b), dataset_files(a));
 }
 
+// dataset.grasps = false: the same images, masks, depth and poses, no grasp simulated (the
+// grasp columns of labels.csv empty), and grasp.hold_test may then be false.
+TEST(DatasetBop, WithoutGraspsTheImagesAndPosesAreTheSame) {
+  TempDir tmp;
+  const fs::path with = tmp.path / "with", without = tmp.path / "without";
+  ASSERT_EQ(run("dataset " + kSets + " --out " + with.string()).code, 0);
+  const Proc r = run("dataset " + kSets +
+                     " --set dataset.grasps=false --set grasp.hold_test=false --json --out " +
+                     without.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(json::parse(r.out)["grasps"], 0);
+  const auto a = dataset_files(with), b = dataset_files(without);
+  ASSERT_EQ(a.size(), b.size());
+  for (const auto& [name, bytes] : a) {
+    if (name == "labels.csv" || name == "coco.json") continue;  // they carry the grasp labels
+    EXPECT_EQ(b.at(name), bytes) << name;
+  }
+  std::istringstream labels(b.at("labels.csv"));
+  std::string header, line;
+  std::getline(labels, header);
+  const size_t probes_col = static_cast<size_t>(
+      std::count(header.begin(),
+                 header.begin() + static_cast<std::ptrdiff_t>(header.find(",probes,") + 1), ','));
+  int rows = 0;
+  while (std::getline(labels, line)) {
+    std::vector<std::string> f;
+    for (std::stringstream ss(line + ","); std::getline(ss, line, ',');) f.push_back(line);
+    ASSERT_GT(f.size(), probes_col);
+    EXPECT_TRUE(f[probes_col].empty());
+    ++rows;
+  }
+  EXPECT_EQ(rows, 3);  // one image of each of the three objects (native: one fold)
+}
+
 // Kills `dataset` with `config` at growing delays and resumes it until it finishes: the folder
 // must hold the bytes of an uninterrupted run.
 void expect_sigkill_and_resume_byte_identical(const std::vector<std::string>& config) {
