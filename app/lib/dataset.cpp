@@ -266,7 +266,7 @@ DatasetSummary write_dataset(const DatasetRequest& request) {
   make_context(request, ctx, category_names);
   const std::vector<Scene> scenes = plan_scenes(config);
   // Every image's objects, before anything is written: objects that do not fit are bad input.
-  ctx.placements = place_scenes(config, scenes, ctx.objects);
+  ctx.placements = place_scenes(config, scenes, ctx.objects, ctx.surfaces);
 
   prepare_out_dir(out);
   make_dirs(out / kStateDir / "done");

@@ -269,9 +269,10 @@ ImageRecord make_image(const Context& ctx, const Scene& scene) {
   // A dataset grasps one-object images only, and only with dataset.grasps (an experiment grasps
   // in clutter: docs/physics.md); otherwise the grasp columns stay empty.
   std::vector<Done> grasps;
-  for (int fingers : ctx.finger_counts) {
-    if (slots.size() > 1 || !config.dataset.grasps) break;
-    grasps.push_back({fingers, trial::run_native_trial(ctx.setup, ts, obs, fingers).grasp});
+  if (slots.size() == 1 && config.dataset.grasps) {
+    for (int fingers : ctx.finger_counts) {
+      grasps.push_back({fingers, trial::run_native_trial(ctx.setup, ts, obs, fingers).grasp});
+    }
   }
   rec.grasp_seconds = seconds_since(t0);
   rec.grasps = static_cast<int>(grasps.size());

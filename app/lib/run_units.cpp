@@ -128,18 +128,16 @@ class TrainLoop {
 }  // namespace
 
 trial::TrialScene RunModel::trial_scene_at(const Scene& s, const Pose2D& pose) const {
-  trial::TrialScene scene{static_cast<uint64_t>(config_.seed), s.index, object(s), pose,
-                          surfaces_[static_cast<size_t>(s.object_index)]};
+  // Slot 0 stands at `pose` (the scene's own, or a test outlier's turned pose) when it is the
+  // only object; several objects stand where they were placed (never test outliers:
+  // run_experiment refuses the two together).
   const std::vector<PlacedSlot>& slots = placements_[static_cast<size_t>(s.index)];
-  if (slots.size() > 1) {
-    // Several objects (never a test outlier: run_experiment refuses the two together).
-    scene.object = objects_[static_cast<size_t>(slots[0].object_index)];
-    scene.pose = slots[0].pose;
-    scene.surface = surfaces_[static_cast<size_t>(slots[0].object_index)];
-    for (size_t k = 1; k < slots.size(); ++k) {
-      const auto index = static_cast<size_t>(slots[k].object_index);
-      scene.further_objects.push_back({objects_[index], slots[k].pose, surfaces_[index]});
-    }
+  const auto first = static_cast<size_t>(slots[0].object_index);
+  trial::TrialScene scene{static_cast<uint64_t>(config_.seed), s.index, objects_[first],
+                          slots.size() > 1 ? slots[0].pose : pose, surfaces_[first]};
+  for (size_t k = 1; k < slots.size(); ++k) {
+    const auto index = static_cast<size_t>(slots[k].object_index);
+    scene.further_objects.push_back({objects_[index], slots[k].pose, surfaces_[index]});
   }
   return scene;
 }
@@ -155,7 +153,7 @@ RunModel::RunModel(const ExperimentConfig& config, size_t observation_budget_byt
     trial::check_tip_height(*objects_.back(), config.grasp);
     surfaces_.push_back(physics::build_object_surface(*objects_.back()));
   }
-  placements_ = place_scenes(config, scenes_, objects_);
+  placements_ = place_scenes(config, scenes_, objects_, surfaces_);
   setup_ = trial_setup(config);
 }
 

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <utility>
 
@@ -261,7 +262,8 @@ std::optional<std::vector<PlacedSlot>> place_touching(const std::vector<Placemen
 
 std::vector<std::vector<PlacedSlot>> place_scenes(const ExperimentConfig& config,
                                                   const std::vector<Scene>& scenes,
-                                                  const std::vector<ObjectPtr>& objects) {
+                                                  const std::vector<ObjectPtr>& objects,
+                                                  const std::vector<SurfacePtr>& surfaces) {
   std::vector<std::vector<PlacedSlot>> out;
   out.reserve(scenes.size());
   const int count = config.scene.objects_per_scene;
@@ -278,9 +280,9 @@ std::vector<std::vector<PlacedSlot>> place_scenes(const ExperimentConfig& config
     }
     return out;
   }
-  std::vector<std::shared_ptr<const physics::ObjectSurface>> surfaces;
-  surfaces.reserve(objects.size());
-  for (const ObjectPtr& o : objects) surfaces.push_back(physics::build_object_surface(*o));
+  if (surfaces.size() != objects.size()) {
+    throw std::invalid_argument("place_scenes: one simulated surface per object");
+  }
   for (const Scene& s : scenes) {
     const VisibleTable table(config.render, dataset_parts::dataset_camera(config, s.index));
     Rng rng(static_cast<uint64_t>(config.seed), static_cast<uint64_t>(s.index),

@@ -7,6 +7,7 @@
 // footprint is at least kPlacementGapM from every footprint placed before it. An object that
 // finds no such pose in kPlacementDraws draws is bad input (the objects do not fit).
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -15,6 +16,7 @@
 #include "core/object.h"
 #include "core/polygon.h"
 #include "core/rng.h"
+#include "physics/object_surface.h"
 #include "physics/settle.h"
 #include "render/renderer.h"
 
@@ -98,9 +100,12 @@ bool settle_kept(const physics::SettleOutcome& rest);
 // onto the table by physics::settle_on_table and kept when it settles upright in view (else
 // placed anew from the same stream, Rng(seed, image, kScenePlacement, 1), up to kPlacementDraws
 // times): the settled poses are the labels. Done before a dataset writes anything, so an image
-// whose objects do not fit is bad input with nothing written.
+// whose objects do not fit is bad input with nothing written. `surfaces[i]` is the simulated
+// surface of objects[i] (the caller's, built once; the drop uses it).
+using SurfacePtr = std::shared_ptr<const physics::ObjectSurface>;
 std::vector<std::vector<PlacedSlot>> place_scenes(const ExperimentConfig& config,
                                                   const std::vector<Scene>& scenes,
-                                                  const std::vector<ObjectPtr>& objects);
+                                                  const std::vector<ObjectPtr>& objects,
+                                                  const std::vector<SurfacePtr>& surfaces);
 
 }  // namespace graspcue::app

@@ -82,6 +82,18 @@ double window_radius_px(const Segmentation& segmentation, const std::vector<int>
   return farthest + kWindowMarginPx;
 }
 
+// What an observation keeps of its two exposures (after the grey image was taken from the
+// scene's): the render time, the colour image and, with keep_labels, the renderer's labels.
+void take_exposures(Exposures* img, bool keep_labels, Observation* obs) {
+  obs->render_seconds = img->scene.seconds + img->empty.seconds;
+  obs->rgb = std::move(img->scene.rgb);
+  if (keep_labels) {
+    obs->depth_mm = std::move(img->scene.depth_mm);
+    obs->mask = std::move(img->scene.mask);
+    obs->hit_id = std::move(img->scene.hit_id);
+  }
+}
+
 }  // namespace
 
 Observation observe(const render::Renderer& renderer, const TrialScene& scene,
@@ -91,17 +103,11 @@ Observation observe(const render::Renderer& renderer, const TrialScene& scene,
   if (!options.IsValid(&error)) throw BadInput(error);
   Observation obs;
   Exposures img = expose(renderer, scene, image_camera);
-  obs.render_seconds = img.scene.seconds + img.empty.seconds;
   obs.grey = to_grey(img.scene.rgb);
   std::vector<int> region;
   const Segmentation segmentation =
       segment_by_difference(obs.grey, to_grey(img.empty.rgb), options.rule(), &region);
-  obs.rgb = std::move(img.scene.rgb);
-  if (keep_labels) {
-    obs.depth_mm = std::move(img.scene.depth_mm);
-    obs.mask = std::move(img.scene.mask);
-    obs.hit_id = std::move(img.scene.hit_id);
-  }
+  take_exposures(&img, keep_labels, &obs);
   servo_on(image_camera ? *image_camera : renderer.camera(), segmentation, region, &obs);
   return obs;
 }
@@ -148,7 +154,6 @@ Observation observe_stage(const render::Renderer& renderer, const TrialScene& sh
   const std::vector<SceneObject> objects = scene_objects(shot);
   Exposures img = expose(renderer, shot, std::nullopt);
   Observation obs;
-  obs.render_seconds = img.scene.seconds + img.empty.seconds;
   obs.grey = to_grey(img.scene.rgb);
   const SegmentedImage regions = segment_regions(obs.grey, to_grey(img.empty.rgb), options.rule());
   const SegmentedRegion* grasped = nullptr;
@@ -191,12 +196,7 @@ Observation observe_stage(const render::Renderer& renderer, const TrialScene& sh
   obs.on_table.resize(objects.size());
   for (size_t j = 0; j < objects.size(); ++j) obs.on_table[j] = static_cast<int>(j);
   obs.scene_object = met;
-  obs.rgb = std::move(img.scene.rgb);
-  if (keep_labels) {
-    obs.depth_mm = std::move(img.scene.depth_mm);
-    obs.mask = std::move(img.scene.mask);
-    obs.hit_id = std::move(img.scene.hit_id);
-  }
+  take_exposures(&img, keep_labels, &obs);
   return obs;
 }
 

@@ -528,6 +528,36 @@ TEST(Experiment, ShardsMergeToTheUnshardedRun) {
   fs::remove_all(merge[2]);
 }
 
+// With several training passes the same scene is trained on once per pass: the shards' rows
+// differ by their pass, so merging them is no overlap and gives the unsharded run's bytes.
+TEST(Experiment, ShardsOfSeveralTrainingPassesMergeToTheUnshardedRun) {
+  const std::vector<std::string> two_passes = with(kSmall, {"--set", "crossval.train_passes=2"});
+  const fs::path whole = fresh_dir("passes_whole"), merged = fresh_dir("passes_merged");
+  ASSERT_EQ(run_binary(with({"experiment", "--out", whole.string()}, two_passes)).code, 0);
+  std::vector<std::string> merge = {"merge", "--out", merged.string()};
+  for (int i = 1; i <= 2; ++i) {
+    const fs::path p = fresh_dir("passes_part" + std::to_string(i));
+    ProcessResult r = run_binary(
+        with({"experiment", "--out", p.string(), "--shard", std::to_string(i) + "/2"}, two_passes));
+    ASSERT_EQ(r.code, 0) << r.err;
+    merge.push_back(p.string());
+  }
+  ProcessResult m = run_binary(merge);
+  ASSERT_EQ(m.code, 0) << m.err;
+  // The run did train twice on each training scene (rows of passes 1 and 2).
+  std::set<std::string> passes;
+  for (const auto& row : read_csv(whole / "trials.csv")) {
+    if (row.at("phase") == "train") passes.insert(row.at("train_pass"));
+  }
+  EXPECT_EQ(passes, (std::set<std::string>{"1", "2"}));
+  for (const char* f : {"trials.csv", "results.json", "config.toml"}) {
+    EXPECT_EQ(slurp(merged / f), slurp(whole / f)) << f;
+  }
+  for (size_t k = 3; k < merge.size(); ++k) fs::remove_all(merge[k]);
+  fs::remove_all(whole);
+  fs::remove_all(merged);
+}
+
 // Scenes with several objects (docs/physics.md, "Grasping in clutter"): every object of every
 // scene is grasped once, largest first, with the hand centred on it; every controller meets the
 // same object at the same place in the sequence; --jobs and shards change no byte.

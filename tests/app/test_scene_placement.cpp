@@ -13,6 +13,7 @@
 #include "core/errors.h"
 #include "core/object.h"
 #include "core/rng.h"
+#include "physics/object_surface.h"
 
 namespace graspcue::app {
 namespace {
@@ -60,6 +61,18 @@ std::vector<ObjectPtr> builtins(const std::vector<std::string>& names) {
   std::vector<ObjectPtr> out;
   for (const std::string& n : names) out.push_back(make_builtin_object(n));
   return out;
+}
+
+std::vector<SurfacePtr> surfaces_of(const std::vector<ObjectPtr>& objects) {
+  std::vector<SurfacePtr> out;
+  for (const ObjectPtr& o : objects) out.push_back(physics::build_object_surface(*o));
+  return out;
+}
+
+std::vector<std::vector<PlacedSlot>> place_all(const ExperimentConfig& config,
+                                               const std::vector<Scene>& scenes,
+                                               const std::vector<ObjectPtr>& objects) {
+  return place_scenes(config, scenes, objects, surfaces_of(objects));
 }
 
 TEST(ScenePlacement, FootprintIsTheConvexHullOfTheVertices) {
@@ -207,7 +220,7 @@ TEST(ScenePlacement, OneObjectPerSceneIsThePlannedScene) {
   ExperimentConfig config;
   config.scene.trials_per_object = 2;
   const std::vector<Scene> scenes = plan_scenes(config);
-  const auto placed = place_scenes(config, scenes, builtins({"box", "triangle", "cylinder"}));
+  const auto placed = place_all(config, scenes, builtins({"box", "triangle", "cylinder"}));
   ASSERT_EQ(placed.size(), scenes.size());
   for (size_t i = 0; i < scenes.size(); ++i) {
     ASSERT_EQ(placed[i].size(), 1u);
@@ -224,7 +237,7 @@ TEST(ScenePlacement, TooManyLargeObjectsIsTheError) {
   config.scene.objects_per_scene = 8;
   const std::vector<Scene> scenes = plan_scenes(config);
   try {
-    place_scenes(config, scenes, builtins({"hammer"}));
+    place_all(config, scenes, builtins({"hammer"}));
     FAIL() << "eight hammers fit";
   } catch (const BadInput& e) {
     const std::string what = e.what();
@@ -248,7 +261,7 @@ TEST(ScenePlacement, TouchingObjectsSettleAgainstEachOtherUprightInView) {
   config.scene.allow_contact = true;
   const std::vector<ObjectPtr> models = builtins({"box", "triangle", "cylinder"});
   const std::vector<Scene> scenes = plan_scenes(config);
-  const auto placed = place_scenes(config, scenes, models);
+  const auto placed = place_all(config, scenes, models);
   const VisibleTable table(config.render);
   std::vector<Polygon2> footprints;
   for (const ObjectPtr& m : models) footprints.push_back(object_footprint(*m));
@@ -270,12 +283,12 @@ TEST(ScenePlacement, TouchingObjectsSettleAgainstEachOtherUprightInView) {
       EXPECT_LT(nearest, 5e-4) << "image " << i << " object " << a;
     }
   }
-  const auto again = place_scenes(config, scenes, models);
+  const auto again = place_all(config, scenes, models);
   EXPECT_EQ(again[3][2].pose.x, placed[3][2].pose.x);
   EXPECT_EQ(again[3][2].pose.yaw_deg, placed[3][2].pose.yaw_deg);
   // Without contact the same scenes keep their 2 mm gaps (the default placement is unchanged).
   config.scene.allow_contact = false;
-  const auto apart = place_scenes(config, scenes, models);
+  const auto apart = place_all(config, scenes, models);
   for (const auto& image : apart) {
     for (size_t a = 0; a < image.size(); ++a) {
       for (size_t b = a + 1; b < image.size(); ++b) {
