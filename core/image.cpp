@@ -27,8 +27,12 @@ ImageF to_grey(const Image8& img) {
 namespace {
 std::string encode(const cv::Mat& m) {
   std::vector<uchar> buf;
-  // Fixed compression level so the same pixels always give the same bytes.
-  if (!cv::imencode(".png", m, buf, {cv::IMWRITE_PNG_COMPRESSION, 6})) {
+  // Fixed settings, so the same pixels always give the same bytes: zlib's run-length strategy at
+  // level 1. The sensor noise leaves a camera image almost no longer repeats to find, so this is
+  // about 2.7x faster than the default search and no larger (docs/performance.md, "PNG").
+  if (!cv::imencode(".png", m, buf,
+                    {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY,
+                     cv::IMWRITE_PNG_STRATEGY_RLE})) {
     throw RunFailure("PNG encoding failed");
   }
   return std::string(buf.begin(), buf.end());

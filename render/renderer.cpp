@@ -560,8 +560,52 @@ LabelRender Renderer::render_labels(const SceneDesc& desc) const {
   return {std::move(lin.depth_mm), std::move(lin.mask), std::move(lin.hit_id)};
 }
 
+Image8 Renderer::render_mask(const SceneDesc& desc) const {
+  const Camera& camera = desc.camera ? *desc.camera : camera_;
+  std::vector<PlacedObject> placed;
+  if (desc.object) {
+    placed.push_back({desc.object, desc.pose});
+    placed.insert(placed.end(), desc.further_objects.begin(), desc.further_objects.end());
+  }
+  double u_min = std::numeric_limits<double>::infinity(), v_min = u_min;
+  double u_max = -u_min, v_max = -u_min;
+  bool in_front = true;
+  for (const PlacedObject& po : placed) {
+    if (!po.object) throw BadInput("render: a further object of the scene is missing");
+    const double yaw = deg_to_rad(po.pose.yaw_deg);
+    const double c = std::cos(yaw), s = std::sin(yaw);
+    for (const auto& v : po.object->mesh.vertices) {
+      const double x = po.pose.x + c * v.x() - s * v.y(), y = po.pose.y + s * v.x() + c * v.y();
+      double cam[3];
+      camera.to_camera(x, y, v.z(), cam);
+      if (!(cam[2] > 1e-6)) in_front = false;
+      double u = 0, w = 0;
+      camera.project(x, y, v.z(), &u, &w);
+      u_min = std::min(u_min, u);
+      u_max = std::max(u_max, u);
+      v_min = std::min(v_min, w);
+      v_max = std::max(v_max, w);
+    }
+  }
+  const int w = options_.width, h = options_.height;
+  PixelWindow window{0, 0, w, h};
+  if (in_front && !placed.empty()) {
+    // Pixel x is traced when its centre x + 0.5 is within a pixel of [u_min, u_max] (the
+    // tracer's float rays against the double projection).
+    auto lo = [](double a, int n) {
+      return static_cast<int>(std::clamp(std::floor(a - 1.5), 0.0, static_cast<double>(n)));
+    };
+    auto hi = [](double a, int n) {
+      return static_cast<int>(std::clamp(std::floor(a + 0.5) + 1.0, 0.0, static_cast<double>(n)));
+    };
+    window = {lo(u_min, w), lo(v_min, h), hi(u_max, w), hi(v_max, h)};
+  }
+  LinearRender lin = trace_image(desc, 0, kSceneExposure, true, &window);
+  return std::move(lin.mask);
+}
+
 LinearRender Renderer::trace_image(const SceneDesc& desc, uint64_t seed, uint32_t exposure_index,
-                                   bool labels_only) const {
+                                   bool labels_only, const PixelWindow* window) const {
   const RenderOptions& o = options_;
   const Camera& camera = desc.camera ? *desc.camera : camera_;
   // The scene's objects in hit-id order: the object, then the further ones.
@@ -622,7 +666,7 @@ LinearRender Renderer::trace_image(const SceneDesc& desc, uint64_t seed, uint32_
 
   const int w = o.width, h = o.height, spp = o.spp;
   LinearRender out;
-  out.rgb = ImageF(w, h, 3);
+  if (!labels_only) out.rgb = ImageF(w, h, 3);
   out.depth_mm = Image16(w, h, 1);
   out.mask = Image8(w, h, 1);
   out.hit_id = Image16(w, h, 1);
@@ -640,8 +684,10 @@ LinearRender Renderer::trace_image(const SceneDesc& desc, uint64_t seed, uint32_
     std::vector<int> perm(3 * static_cast<size_t>(strata.n));
     const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
     const V3 cam = sc.general_camera ? sc.cam_pos : V3{0.0f, 0.0f, sc.camera_z};
-    for (int y = y0; y < std::min(y0 + kTile, h); ++y) {
-      for (int x = x0; x < std::min(x0 + kTile, w); ++x) {
+    const PixelWindow all{0, 0, w, h};
+    const PixelWindow& win = window ? *window : all;
+    for (int y = std::max(y0, win.y0); y < std::min({y0 + kTile, h, win.y1}); ++y) {
+      for (int x = std::max(x0, win.x0); x < std::min({x0 + kTile, w, win.x1}); ++x) {
         if (labels_only) {
           label_pixel(sc, cam, x, y, out, &rays);
           continue;

@@ -236,14 +236,23 @@ class Renderer {
   // Depth, mask and hit id of the pixel-centre rays only (exactly those of render()), without
   // the path tracer: about one ray per pixel.
   LabelRender render_labels(const SceneDesc& scene) const;
+  // render_labels(scene).mask, tracing only the pixels whose centres can see an object: those
+  // within a pixel of the box around the objects' projected vertices (a triangle in front of the
+  // camera projects inside its vertices' hull). The dataset's full masks, one instance at a time.
+  Image8 render_mask(const SceneDesc& scene) const;
 
   const RenderOptions& options() const { return options_; }
   const Camera& camera() const { return camera_; }
 
  private:
-  // render_linear, or only the pixel-centre labels (render_labels).
+  // Pixels [x0, x1) x [y0, y1).
+  struct PixelWindow {
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  };
+  // render_linear, or only the pixel-centre labels (render_labels) of the pixels in `window`
+  // (nullptr: all; the others stay zero, and no colour image is made).
   LinearRender trace_image(const SceneDesc& scene, uint64_t seed, uint32_t exposure_index,
-                           bool labels_only) const;
+                           bool labels_only, const PixelWindow* window = nullptr) const;
   struct Impl;
   RenderOptions options_;
   Camera camera_;

@@ -259,9 +259,7 @@ ImageRecord make_image(const Context& ctx, const Scene& scene) {
   }
   for (Instance& in : instances) {
     in.visib = mask_of_id(obs.hit_id, static_cast<uint16_t>(in.index + 1));
-    const render::LabelRender alone =
-        ctx.renderer->render_labels({ctx.objects[in.object_index], in.pose, camera});
-    in.full = alone.mask;
+    in.full = ctx.renderer->render_mask({ctx.objects[in.object_index], in.pose, camera});
   }
   rec.render_seconds = seconds_since(t0);
 

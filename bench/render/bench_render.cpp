@@ -5,6 +5,8 @@
 // rays that miss the object's bounding box).
 #include <benchmark/benchmark.h>
 
+#include <string>
+
 #include "core/image.h"
 #include "core/object.h"
 #include "render/renderer.h"
@@ -93,6 +95,33 @@ void BM_RenderLabels(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_RenderLabels)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The same mask from the window around the box's projected vertices (Renderer::render_mask).
+void BM_RenderMask(benchmark::State& state) {
+  const Renderer r(options(1));
+  const SceneDesc scene = box_scene();
+  for (auto _ : state) {
+    const auto mask = r.render_mask(scene);
+    benchmark::DoNotOptimize(mask.data.data());
+  }
+}
+BENCHMARK(BM_RenderMask)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// PNG encoding (graspcue::encode_png) of what a dataset writes per image: the 320 x 240 camera
+// image with sensor noise (arg 0) and the box's 8-bit mask (arg 1).
+void BM_EncodePng(benchmark::State& state) {
+  const Renderer r(options(1));
+  const auto out = r.render(box_scene(), 1, 0);
+  const graspcue::Image8& img = state.range(0) == 0 ? out.rgb : out.mask;
+  size_t bytes = 0;
+  for (auto _ : state) {
+    const std::string png = graspcue::encode_png(img);
+    bytes = png.size();
+    benchmark::DoNotOptimize(png.data());
+  }
+  state.counters["bytes"] = static_cast<double>(bytes);
+}
+BENCHMARK(BM_EncodePng)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Sensor model alone on a 320 x 240 linear image, one thread.
 void BM_Sensor(benchmark::State& state) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 
 #include "core/angles.h"
 #include "core/object.h"
@@ -235,6 +236,44 @@ TEST(CameraPose, TiltedRenderIsDeterministic) {
   const auto empty = r1.render({nullptr, {}, c}, 3, 7, kEmptyTableExposure);
   const auto empty_down = r1.render({nullptr, {}}, 3, 7, kEmptyTableExposure);
   EXPECT_NE(empty.depth_mm.data, empty_down.depth_mm.data);
+}
+
+// Renderer::render_mask traces only the window around the objects' projected vertices, and is
+// exactly render_labels' mask: for straight-down and tilted, turned cameras, convex and concave
+// objects, objects cut by the image's edge, two objects together and the empty table.
+TEST(CameraPose, MaskOfTheProjectedWindowIsTheFullImagesMask) {
+  RenderOptions o;
+  o.width = 160;
+  o.height = 120;
+  o.spp = 1;
+  o.view_width_m = 0.32;
+  const Renderer r(o);
+  const ObjectPtr box = make_builtin_object("box"), arc = make_builtin_object("arc"),
+                  hammer = make_builtin_object("hammer");
+  int compared = 0;
+  for (const auto& [tilt, yaw] :
+       {std::pair<double, double>{0.0, 0.0}, {30.0, 0.0}, {45.0, 130.0}}) {
+    const Camera c = Camera::looking_at_table(o, tilt, yaw);
+    for (const ObjectPtr& object : {box, arc, hammer}) {
+      // In the middle, and half out of view at the image's right edge.
+      for (const Pose2D& pose : {Pose2D{0.01, -0.02, 25.0}, Pose2D{0.16, 0.0, 70.0}}) {
+        const SceneDesc scene{object, pose, c};
+        const Image8 full = r.render_labels(scene).mask;
+        const Image8 windowed = r.render_mask(scene);
+        int object_px = 0;
+        for (uint8_t m : full.data) object_px += m != 0;
+        EXPECT_GT(object_px, 50) << object->name << " tilt " << tilt;
+        EXPECT_EQ(windowed.data, full.data) << object->name << " tilt " << tilt << " x " << pose.x;
+        ++compared;
+      }
+    }
+    SceneDesc two{box, {-0.05, 0.03, 10.0}, c};
+    two.further_objects.push_back({hammer, {0.05, -0.03, 100.0}});
+    EXPECT_EQ(r.render_mask(two).data, r.render_labels(two).mask.data) << "tilt " << tilt;
+    const SceneDesc empty{nullptr, {}, c};
+    EXPECT_EQ(r.render_mask(empty).data, r.render_labels(empty).mask.data);
+  }
+  EXPECT_EQ(compared, 18);
 }
 
 }  // namespace
