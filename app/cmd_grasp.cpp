@@ -34,6 +34,7 @@ struct GraspArgs {
   uint64_t seed = 1;
   double open_radius_m = physics::GraspOptions{}.open_radius_m;
   double tip_height_m = physics::GraspOptions{}.tip_height_m;
+  int wrist_moves = physics::GraspOptions{}.wrist_moves;
   std::string offset;    // DX,DY (m, world frame): hand centre minus the pose's centre
   std::string azimuths;  // A,B[,C] (deg, hand frame, thumb first)
   bool json = false;
@@ -44,11 +45,13 @@ physics::GraspOptions grasp_options(const GraspArgs& a) {
   physics::GraspOptions options;
   options.open_radius_m = a.open_radius_m;
   options.tip_height_m = a.tip_height_m;
+  options.wrist_moves = a.wrist_moves;
   std::string error;
   if (!options.IsValid(&error)) {
     for (const auto& [key, flag] :
          {std::pair<std::string, std::string>{"grasp.open_radius_m", "--open-radius"},
-          {"grasp.tip_height_m", "--tip-height"}}) {
+          {"grasp.tip_height_m", "--tip-height"},
+          {"grasp.wrist_moves", "--wrist-moves"}}) {
       if (error.rfind(key, 0) == 0) error = flag + error.substr(key.size());
     }
     throw BadInput(error);
@@ -160,6 +163,9 @@ void run_grasp_command(const GraspArgs& a) {
   out["hit_probe_limit"] = g.hit_probe_limit;
   out["pose"] = {pose.x, pose.y, pose.yaw_deg};
   out["hand_center_xy"] = {req.hand_center_xy.x(), req.hand_center_xy.y()};
+  // The wrist (docs/physics.md, "The wrist"): re-centrings, and where the hand ended.
+  out["wrist_moves"] = g.wrist_moves;
+  out["final_hand_xy"] = {g.final_hand_xy.x(), g.final_hand_xy.y()};
   nlohmann::json start_azimuths = nlohmann::json::array();
   for (const double az : azimuths.empty() ? physics::nominal_azimuths_deg(a.fingers) : azimuths) {
     start_azimuths.push_back(az);
@@ -195,6 +201,10 @@ void add_grasp(CLI::App& root) {
   sub->add_option("--tip-height", a->tip_height_m,
                   "height of the fingertip centres above the table (m; grasp.tip_height_m); the "
                   "palm sits finger_length_m above them")
+      ->capture_default_str();
+  sub->add_option("--wrist-moves", a->wrist_moves,
+                  "re-centrings of the hand on its contacts when the first close leaves a finger "
+                  "on nothing (grasp.wrist_moves; each a probe)")
       ->capture_default_str();
   sub->add_option("--offset", a->offset,
                   "DX,DY: start the hand this far (m, world frame) from the object's centre");

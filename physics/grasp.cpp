@@ -116,6 +116,7 @@ class Controller {
   std::optional<Contact> close_until_touch(int f, double expected_radius);
   std::optional<Contact> probe(int f, const Contact& from, double step);
   void close_all_first_probe(std::vector<std::optional<Contact>>* out);
+  void recentre_on(const std::vector<std::optional<Contact>>& touched);
   void squeeze_lift_hold(GraspResult* result);
 
   double min_radius() const { return opt_.fingertip_radius_m; }
@@ -238,6 +239,30 @@ void Controller::close_all_first_probe(std::vector<std::optional<Contact>>* out)
   }
 }
 
+// The wrist step (docs/physics.md, "The wrist"): the hand's new centre is the mean of the touched
+// contacts, each moved grasp.wrist_depth_m into the object along its normal. The fingers first
+// open by the length of the move, so that the ring of fingertips, carried along, stays outside
+// the disc the old opening cleared (the segmented region, when one was sensed).
+void Controller::recentre_on(const std::vector<std::optional<Contact>>& touched) {
+  Eigen::Vector2d target = Eigen::Vector2d::Zero();
+  int count = 0;
+  for (const std::optional<Contact>& c : touched) {
+    if (!c) continue;
+    target += (c->p + opt_.wrist_depth_m * c->n).head<2>();
+    ++count;
+  }
+  target /= count;
+  const double move_m = (target - sim_->arm_xy()).norm();
+  open_radius_ = std::min(kHandReachM, open_radius_ + move_m);
+  for (int f : active_) {
+    sim_->move_finger_radius(f, open_radius_, opt_.retract_speed_mps, opt_.squeeze_force_n);
+  }
+  for (int f : active_) wait_motion(HandSim::radial_dof(f));
+  sim_->move_arm_xy(target, move_m / opt_.retract_speed_mps);
+  wait_motion(HandSim::arm_x_dof());
+  wait_motion(HandSim::arm_y_dof());
+}
+
 void Controller::squeeze_lift_hold(GraspResult* result) {
   sim_->set_object_held(true);
   for (int f : active_)
@@ -268,6 +293,7 @@ GraspResult Controller::run() {
   result.hold_tested = opt_.hold_test;
   result.initial_orientation_deg = wrap_deg(req_.initial_orientation_deg);
   result.final_orientation_deg = result.initial_orientation_deg;
+  result.final_hand_xy = req_.hand_center_xy;
   HandSimSetup setup;
   setup.world = {req_.object.get(), &surface_, req_.object_pose, {}};
   for (const GraspObstacle& o : req_.obstacles) {
@@ -309,6 +335,7 @@ GraspResult Controller::run() {
   }
   result.probes += result.blocked_descents;
   result.sim_steps = sim_->steps();
+  result.final_hand_xy = sim_->arm_xy();
   result.health_peaks = sim_->health_peaks();
   const HealthIssue& issue = sim_->health_issue();
   if (issue.check != HealthCheck::kNone) {
@@ -330,6 +357,18 @@ void Controller::run_trial(GraspResult* out) {
   std::vector<std::optional<Contact>> first;
   close_all_first_probe(&first);
   result.probes = 1;
+  // The wrist: a finger closed on nothing while another touched.
+  auto touched = [&first] {
+    return std::count_if(first.begin(), first.end(),
+                         [](const std::optional<Contact>& c) { return c.has_value(); });
+  };
+  while (result.wrist_moves < opt_.wrist_moves && touched() > 0 &&
+         touched() < static_cast<std::ptrdiff_t>(first.size()) && result.probes < opt_.max_probes) {
+    recentre_on(first);
+    close_all_first_probe(&first);
+    ++result.probes;
+    ++result.wrist_moves;
+  }
   std::vector<Contact> good;
   bool complete = true;
   for (size_t i = 0; i < first.size(); ++i) {

@@ -71,6 +71,10 @@ struct GraspResult {
   // started: no contacts, mu0 empty).
   int blocked_descents = 0;
   bool start_blocked = false;
+  // The wrist (docs/physics.md, "The wrist"): how often the hand re-centred on its contacts (each
+  // one of the probes), and where its palm axis stood at the last contacts (world, m).
+  int wrist_moves = 0;
+  Eigen::Vector2d final_hand_xy = Eigen::Vector2d::Zero();
   bool stable = false;      // stayed within the tolerances while lifted and held
   bool hold_tested = true;  // false: grasp.hold_test was off and `stable` is not measured
   // Largest displacement of the object relative to the hand between the start of the lift and

@@ -51,6 +51,13 @@ struct GraspOptions {
   // lifts, turns by this much and is lowered again, alternating sides (docs/physics.md, "Grasping
   // in clutter"); each lowering that meets a neighbour is a probe.
   double descent_turn_deg = 15.0;
+  // The wrist (docs/physics.md, "The wrist"): when the first close leaves a finger on nothing while
+  // another touches, the hand re-centres on the touched contacts, moved wrist_depth_m into the
+  // object along their normals, and all fingers close again; at most wrist_moves times, each a
+  // probe. 0 moves (the default until the experiments of docs/physics.md, "The wrist", decide):
+  // the hand stays where the arm put it.
+  int wrist_moves = 0;
+  double wrist_depth_m = 0.01;
   // The hand's set-up before the first touch (docs/physics.md, "The scene"): configured, never
   // read from the object. The opening is used whenever the request carries no sensed one (no
   // image, or nothing segmented); 0.07 m clears every built-in object (the box's half-diagonal
@@ -120,6 +127,13 @@ struct GraspOptions {
     v.field("descent_turn_deg", descent_turn_deg,
             "turn between two lowerings of the hand when a fingertip met a neighbouring object",
             1.0, 60.0);
+    v.field("wrist_moves", wrist_moves,
+            "re-centrings of the hand on its contacts when the first close leaves a finger on "
+            "nothing (each a probe; 0: off)",
+            0, 10);
+    v.field("wrist_depth_m", wrist_depth_m,
+            "a re-centred hand stands this far inside the object from its contacts (m)", 0.001,
+            0.05);
     v.field("open_radius_m", open_radius_m,
             "radius the fingertips open to unless one is sensed (no image, nothing segmented; m)",
             0.01, kHandReachM);

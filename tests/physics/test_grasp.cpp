@@ -457,5 +457,83 @@ TEST(GraspClutter, AnObstacleWithoutItsSurfaceIsRefused) {
   EXPECT_THROW(run_grasp(req, {}), std::invalid_argument);
 }
 
+// The wrist (docs/physics.md, "The wrist"). A hand centred on the arc's ring centre (off the
+// material, 4.69 cm from the footprint's centroid) and turned across the arc: the finger facing the
+// arc closes onto its outer face (6.5 cm from the ring centre), the other closes on nothing.
+// Without the wrist the grasp ends there: one contact, no mu0, one probe. With it the hand
+// re-centres 1 cm inside the material and closes again: one fingertip on the outer face, one on the
+// inner (4 cm), the hand between them, and the radial normals of the two faces nearly opposed (low
+// mu0).
+TEST(GraspWrist, AFingerOnNothingReCentresTheHandOnTheMaterial) {
+  const ObjectPtr arc = make_builtin_object("arc");
+  double top_y = -1.0;  // the outer vertex at 90 deg: 6.5 cm above the ring centre
+  for (const Eigen::Vector3d& v : arc->mesh.vertices) top_y = std::max(top_y, v.y());
+  const Eigen::Vector2d ring_centre(0.0, top_y - 0.065);
+  ASSERT_NEAR(ring_centre.y(), -0.0469, 5e-4);  // docs/objects.md
+  GraspOptions options;
+  options.tip_height_m = 0.015;  // the arc is 2 cm tall
+  options.wrist_moves = 2;
+  for (const double start : {60.0, 90.0, 120.0, 250.0, 280.0}) {
+    GraspRequest req;
+    req.object = arc;
+    req.fingers = 2;
+    req.initial_orientation_deg = start;
+    req.hand_center_xy = ring_centre;
+    req.open_radius_m = 0.105;  // clears the footprint from the ring centre
+    GraspOptions off = options;
+    off.wrist_moves = 0;
+    const GraspResult before = run_grasp(req, off);
+    SCOPED_TRACE("start " + std::to_string(start) + ": " + describe(before));
+    EXPECT_EQ(before.contacts.size(), 1u);
+    EXPECT_FALSE(before.mu0.has_value());
+    EXPECT_EQ(before.probes, 1);
+    EXPECT_EQ(before.wrist_moves, 0);
+
+    const GraspResult r = run_grasp(req, options);
+    SCOPED_TRACE(describe(r));
+    EXPECT_GE(r.wrist_moves, 1);
+    EXPECT_GE(r.probes, 1 + r.wrist_moves);
+    ASSERT_EQ(r.contacts.size(), 2u);
+    std::vector<double> radii;
+    for (const FingerContact& c : r.contacts) {
+      radii.push_back((c.position.head<2>() - ring_centre).norm());
+    }
+    std::sort(radii.begin(), radii.end());
+    EXPECT_NEAR(radii[0], 0.040, 0.002);
+    EXPECT_NEAR(radii[1], 0.065, 0.002);
+    const double hand_r = (r.final_hand_xy - ring_centre).norm();
+    EXPECT_GT(hand_r, 0.040);
+    EXPECT_LT(hand_r, 0.065);
+    ASSERT_TRUE(r.mu0.has_value());
+    EXPECT_LT(*r.mu0, 0.15);
+    EXPECT_TRUE(r.stable);
+    EXPECT_EQ(r.health_warning, "");
+  }
+}
+
+// Where every finger of the first close touches, the wrist never moves and the grasp is exactly
+// the grasp without it (the paper's objects, hand on the centre).
+TEST(GraspWrist, AFirstCloseThatTouchesWithEveryFingerChangesNothing) {
+  GraspOptions on, off;
+  on.wrist_moves = 2;
+  off.wrist_moves = 0;
+  for (const auto& [name, fingers] :
+       {std::pair<std::string, int>{"box", 2}, {"triangle", 3}, {"cylinder", 2}}) {
+    for (const double start : {17.0, 95.0}) {
+      const GraspResult a = grasp(name, fingers, start, {0.01, -0.005, 25.0}, on);
+      const GraspResult b = grasp(name, fingers, start, {0.01, -0.005, 25.0}, off);
+      SCOPED_TRACE(name + " " + describe(a));
+      EXPECT_EQ(a.wrist_moves, 0);
+      EXPECT_EQ(a.final_orientation_deg, b.final_orientation_deg);
+      EXPECT_EQ(a.mu0, b.mu0);
+      EXPECT_EQ(a.probes, b.probes);
+      EXPECT_EQ(a.sim_steps, b.sim_steps);
+      EXPECT_EQ(a.object_displacement_m, b.object_displacement_m);
+      EXPECT_NEAR(a.final_hand_xy.x(), 0.01, 1e-6);
+      EXPECT_NEAR(a.final_hand_xy.y(), -0.005, 1e-6);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace graspcue::physics

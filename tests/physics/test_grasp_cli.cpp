@@ -171,6 +171,32 @@ TEST(GraspCli, AStartConfigurationMovesTheHandAndTheFingers) {
             nlohmann::json::array({0.0, 90.0, -90.0}));
 }
 
+// --wrist-moves (docs/physics.md, "The wrist"): the hand on the arc's ring centre (4.69 cm from
+// its centroid, off the material) turned across the arc touches with one finger only; allowed to
+// re-centre, it grasps the arc between both fingers and says where the hand went (inside the
+// material, 4 to 6.5 cm from the ring centre).
+TEST(GraspCli, TheWristReCentresAHandThatTouchedWithOneFinger) {
+  const std::string base =
+      "grasp --object arc --fingers 2 --orientation 90 --tip-height 0.015 --offset 0,-0.0469 "
+      "--open-radius 0.105 --json";
+  const CliRun fixed = run(base);
+  ASSERT_EQ(fixed.code, 0) << fixed.err;
+  const auto a = nlohmann::json::parse(fixed.out);
+  EXPECT_EQ(a["wrist_moves"], 0);
+  EXPECT_EQ(a["contacts"].size(), 1u);
+  EXPECT_TRUE(a["mu0"].is_null());
+  const CliRun moved = run(base + " --wrist-moves 2");
+  ASSERT_EQ(moved.code, 0) << moved.err;
+  const auto b = nlohmann::json::parse(moved.out);
+  EXPECT_GE(b["wrist_moves"].get<int>(), 1);
+  EXPECT_EQ(b["contacts"].size(), 2u);
+  EXPECT_FALSE(b["mu0"].is_null());
+  const double hand_r =
+      std::hypot(b["final_hand_xy"][0].get<double>(), b["final_hand_xy"][1].get<double>() + 0.0469);
+  EXPECT_GT(hand_r, 0.04);
+  EXPECT_LT(hand_r, 0.065);
+}
+
 TEST(GraspCli, BadInputExitsTwoWithOneLineNamingTheFlag) {
   { std::ofstream(scratch() / "garbage.obj") << "v 1 2\nf 1 2 3 4 5\n\x01\x02 garbage\n"; }
   write_box_mm_obj();
@@ -209,6 +235,10 @@ TEST(GraspCli, BadInputExitsTwoWithOneLineNamingTheFlag) {
       {"grasp --object box --fingers 2 --orientation 0 --offset 0.01,y", "--offset"},
       {"grasp --object box --fingers 2 --orientation 0 --offset 0.2,0", "--offset"},
       {"grasp --object box --fingers 2 --orientation 0 --offset 0.03,0", "--open-radius"},
+      // Re-centrings of the wrist: 0 .. 10.
+      {"grasp --object box --fingers 2 --orientation 0 --wrist-moves -1", "--wrist-moves"},
+      {"grasp --object box --fingers 2 --orientation 0 --wrist-moves 11", "--wrist-moves"},
+      {"grasp --object box --fingers 2 --orientation 0 --wrist-moves x", "--wrist-moves"},
   };
   for (const auto& [args, flag] : cases) {
     const CliRun r = run(args);
