@@ -43,6 +43,15 @@ std::string describe(const GraspResult& r) {
          std::to_string(r.object_displacement_m);
 }
 
+// Two runs that must be the same grasp: the same outcome and the same simulation length.
+void expect_same_grasp(const GraspResult& a, const GraspResult& b) {
+  EXPECT_EQ(a.final_orientation_deg, b.final_orientation_deg);
+  EXPECT_EQ(a.mu0, b.mu0);
+  EXPECT_EQ(a.probes, b.probes);
+  EXPECT_EQ(a.sim_steps, b.sim_steps);
+  EXPECT_EQ(a.stable, b.stable);
+}
+
 // Starts away from every converged orientation of the object (none within 10 deg).
 const std::vector<double> kBoxStarts = {17, 38, 61, 118, 146, 205};
 const std::vector<double> kTriangleStarts = {5, 23, 41, 95, 130, 250};
@@ -402,11 +411,7 @@ TEST(GraspClutter, AnObstacleOutOfReachChangesNothing) {
   beside.obstacles.push_back(cylinder_at(0.2, -0.15));
   const GraspResult a = run_grasp(alone, {}), b = run_grasp(beside, {});
   EXPECT_EQ(b.blocked_descents, 0);
-  EXPECT_EQ(a.final_orientation_deg, b.final_orientation_deg);
-  EXPECT_EQ(a.mu0, b.mu0);
-  EXPECT_EQ(a.probes, b.probes);
-  EXPECT_EQ(a.sim_steps, b.sim_steps);
-  EXPECT_EQ(a.stable, b.stable);
+  expect_same_grasp(a, b);
 }
 
 // A neighbour centred at (68, 0) mm: the thumb (azimuth 0) lowered at 0, +15 and -15 deg sits on
@@ -524,10 +529,7 @@ TEST(GraspWrist, AFirstCloseThatTouchesWithEveryFingerChangesNothing) {
       const GraspResult b = grasp(name, fingers, start, {0.01, -0.005, 25.0}, off);
       SCOPED_TRACE(name + " " + describe(a));
       EXPECT_EQ(a.wrist_moves, 0);
-      EXPECT_EQ(a.final_orientation_deg, b.final_orientation_deg);
-      EXPECT_EQ(a.mu0, b.mu0);
-      EXPECT_EQ(a.probes, b.probes);
-      EXPECT_EQ(a.sim_steps, b.sim_steps);
+      expect_same_grasp(a, b);
       EXPECT_EQ(a.object_displacement_m, b.object_displacement_m);
       EXPECT_NEAR(a.final_hand_xy.x(), 0.01, 1e-6);
       EXPECT_NEAR(a.final_hand_xy.y(), -0.005, 1e-6);
