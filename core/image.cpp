@@ -29,7 +29,8 @@ std::string encode(const cv::Mat& m) {
   std::vector<uchar> buf;
   // Fixed settings, so the same pixels always give the same bytes: zlib's run-length strategy at
   // level 1. The sensor noise leaves a camera image almost no longer repeats to find, so this is
-  // about 2.7x faster than the default search and no larger (docs/performance.md, "PNG").
+  // about 2.8x faster than the default search and no larger (docs/performance.md, "Several
+  // objects per scene").
   if (!cv::imencode(".png", m, buf,
                     {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY,
                      cv::IMWRITE_PNG_STRATEGY_RLE})) {
