@@ -560,18 +560,28 @@ LabelRender Renderer::render_labels(const SceneDesc& desc) const {
   return {std::move(lin.depth_mm), std::move(lin.mask), std::move(lin.hit_id)};
 }
 
+namespace {
+// The scene's objects in hit-id order: the object, then the further ones (none for the empty
+// table). Throws BadInput for a further object that is missing.
+std::vector<PlacedObject> placed_objects(const SceneDesc& desc) {
+  std::vector<PlacedObject> placed;
+  if (!desc.object) return placed;
+  placed.push_back({desc.object, desc.pose});
+  for (const PlacedObject& po : desc.further_objects) {
+    if (!po.object) throw BadInput("render: a further object of the scene is missing");
+    placed.push_back(po);
+  }
+  return placed;
+}
+}  // namespace
+
 Image8 Renderer::render_mask(const SceneDesc& desc) const {
   const Camera& camera = desc.camera ? *desc.camera : camera_;
-  std::vector<PlacedObject> placed;
-  if (desc.object) {
-    placed.push_back({desc.object, desc.pose});
-    placed.insert(placed.end(), desc.further_objects.begin(), desc.further_objects.end());
-  }
+  const std::vector<PlacedObject> placed = placed_objects(desc);
   double u_min = std::numeric_limits<double>::infinity(), v_min = u_min;
   double u_max = -u_min, v_max = -u_min;
   bool in_front = true;
   for (const PlacedObject& po : placed) {
-    if (!po.object) throw BadInput("render: a further object of the scene is missing");
     const double yaw = deg_to_rad(po.pose.yaw_deg);
     const double c = std::cos(yaw), s = std::sin(yaw);
     for (const auto& v : po.object->mesh.vertices) {
@@ -608,16 +618,10 @@ LinearRender Renderer::trace_image(const SceneDesc& desc, uint64_t seed, uint32_
                                    bool labels_only, const PixelWindow* window) const {
   const RenderOptions& o = options_;
   const Camera& camera = desc.camera ? *desc.camera : camera_;
-  // The scene's objects in hit-id order: the object, then the further ones.
-  std::vector<PlacedObject> placed;
-  if (desc.object) {
-    placed.push_back({desc.object, desc.pose});
-    placed.insert(placed.end(), desc.further_objects.begin(), desc.further_objects.end());
-  }
+  const std::vector<PlacedObject> placed = placed_objects(desc);
   std::vector<std::shared_ptr<const detail::ObjectBvh>> bvhs;
   Scene sc;
   for (const PlacedObject& po : placed) {
-    if (!po.object) throw BadInput("render: a further object of the scene is missing");
     bvhs.push_back(impl_->bvh_for(po.object));
     const detail::ObjectBvh* bvh = bvhs.back().get();
     Body b;

@@ -12,6 +12,7 @@
 
 #include "app/lib/scene_placement.h"
 #include "core/angles.h"
+#include "core/errors.h"
 #include "core/object.h"
 #include "render/linear_cache.h"
 #include "render/renderer.h"
@@ -157,6 +158,16 @@ TEST(RenderMultiObject, TheCacheKeyNamesEveryObject) {
   SceneDesc swapped(t.cylinder, t.cylinder_pose);
   swapped.further_objects.push_back({t.box, t.box_pose});
   EXPECT_NE(linear_cache_key(o, swapped, 1, 0, "salt"), two);
+}
+
+// A further object without its model is bad input for every kind of render.
+TEST(RenderMultiObject, AMissingFurtherObjectIsBadInput) {
+  const Renderer r(testing::fast_options(1));
+  SceneDesc d(make_builtin_object("box"), {0.0, 0.0, 0.0});
+  d.further_objects.push_back({nullptr, {0.05, 0.0, 0.0}});
+  EXPECT_THROW(r.render_labels(d), BadInput);
+  EXPECT_THROW(r.render_mask(d), BadInput);
+  EXPECT_THROW(r.render(d, 1, 0), BadInput);
 }
 
 }  // namespace
