@@ -35,6 +35,7 @@ struct GraspArgs {
   double open_radius_m = physics::GraspOptions{}.open_radius_m;
   double tip_height_m = physics::GraspOptions{}.tip_height_m;
   int wrist_moves = physics::GraspOptions{}.wrist_moves;
+  int lift_tests = physics::GraspOptions{}.lift_tests;
   std::string offset;    // DX,DY (m, world frame): hand centre minus the pose's centre
   std::string azimuths;  // A,B[,C] (deg, hand frame, thumb first)
   bool json = false;
@@ -46,12 +47,14 @@ physics::GraspOptions grasp_options(const GraspArgs& a) {
   options.open_radius_m = a.open_radius_m;
   options.tip_height_m = a.tip_height_m;
   options.wrist_moves = a.wrist_moves;
+  options.lift_tests = a.lift_tests;
   std::string error;
   if (!options.IsValid(&error)) {
     for (const auto& [key, flag] :
          {std::pair<std::string, std::string>{"grasp.open_radius_m", "--open-radius"},
           {"grasp.tip_height_m", "--tip-height"},
-          {"grasp.wrist_moves", "--wrist-moves"}}) {
+          {"grasp.wrist_moves", "--wrist-moves"},
+          {"grasp.lift_tests", "--lift-tests"}}) {
       if (error.rfind(key, 0) == 0) error = flag + error.substr(key.size());
     }
     throw BadInput(error);
@@ -166,6 +169,12 @@ void run_grasp_command(const GraspArgs& a) {
   // The wrist (docs/physics.md, "The wrist"): re-centrings, and where the hand ended.
   out["wrist_moves"] = g.wrist_moves;
   out["final_hand_xy"] = {g.final_hand_xy.x(), g.final_hand_xy.y()};
+  // The lift test (docs/physics.md, "The lift test"): moves, and the last offset it read (null
+  // when none was read).
+  out["lift_moves"] = g.lift_moves;
+  out["lift_offset_xy"] = g.lift_offset_xy
+                              ? nlohmann::json{g.lift_offset_xy->x(), g.lift_offset_xy->y()}
+                              : nlohmann::json();
   nlohmann::json start_azimuths = nlohmann::json::array();
   for (const double az : azimuths.empty() ? physics::nominal_azimuths_deg(a.fingers) : azimuths) {
     start_azimuths.push_back(az);
@@ -205,6 +214,10 @@ void add_grasp(CLI::App& root) {
   sub->add_option("--wrist-moves", a->wrist_moves,
                   "re-centrings of the hand on its contacts when the first close leaves a finger "
                   "on nothing (grasp.wrist_moves; each a probe)")
+      ->capture_default_str();
+  sub->add_option("--lift-tests", a->lift_tests,
+                  "lift tests that may set the object down and move the hand towards its centre "
+                  "of mass (grasp.lift_tests; each move a probe)")
       ->capture_default_str();
   sub->add_option("--offset", a->offset,
                   "DX,DY: start the hand this far (m, world frame) from the object's centre");

@@ -74,6 +74,14 @@ double proposed_step(const std::vector<Contact>& c, size_t j, double max_step) {
   return std::clamp(s, -max_step, max_step);
 }
 
+// The lift test (docs/physics.md, "The lift test") averages the fingertips' loads over this many
+// steps (25 ms at the default step) and reads no offset from less load than this (N; a 10 g
+// object weighs 0.098 N).
+constexpr int64_t kLoadWindowSteps = 12;
+constexpr double kMinLoadN = 0.02;
+
+std::optional<Eigen::Vector2d> load_offset(const HandSim::Load& summed, int64_t steps);
+
 class Controller {
  public:
   Controller(const GraspRequest& req, const GraspOptions& opt, const ObjectSurface& surface,
@@ -117,7 +125,10 @@ class Controller {
   std::optional<Contact> probe(int f, const Contact& from, double step);
   void close_all_first_probe(std::vector<std::optional<Contact>>* out);
   void recentre_on(const std::vector<std::optional<Contact>>& touched);
-  void squeeze_lift_hold(GraspResult* result);
+  void move_hand_to(const Eigen::Vector2d& target);
+  std::optional<Eigen::Vector2d> squeeze_lift_hold(GraspResult* result, bool lift_test);
+  HandSim::Load load_about_axis() const;
+  void set_down();
 
   double min_radius() const { return opt_.fingertip_radius_m; }
   // A fingertip (the parked third one of a two-finger grasp too) sits on a neighbouring object
@@ -136,6 +147,7 @@ class Controller {
   std::vector<int> active_;
   bool timed_ = false;
   double open_radius_ = 0;
+  double start_z_ = 0;  // the arm's height when the lift began
   uint64_t readings_ = 0;
 };
 
@@ -251,19 +263,67 @@ void Controller::recentre_on(const std::vector<std::optional<Contact>>& touched)
     target += (c->p + opt_.wrist_depth_m * c->n).head<2>();
     ++count;
   }
-  target /= count;
+  move_hand_to(target / count);
+}
+
+// Moves the palm axis to `target` over the table. The fingers first open by the length of the
+// move, so that the ring of fingertips, carried along, stays outside the disc the old opening
+// cleared (the segmented region, when one was sensed).
+void Controller::move_hand_to(const Eigen::Vector2d& target) {
   const double move_m = (target - sim_->arm_xy()).norm();
   open_radius_ = std::min(kHandReachM, open_radius_ + move_m);
-  for (int f : active_) {
+  // Every finger, the parked third one of a two-finger grasp too: it is carried along as well.
+  for (int f = 0; f < 3; ++f) {
     sim_->move_finger_radius(f, open_radius_, opt_.retract_speed_mps, opt_.squeeze_force_n);
   }
-  for (int f : active_) wait_motion(HandSim::radial_dof(f));
+  for (int f = 0; f < 3; ++f) wait_motion(HandSim::radial_dof(f));
   sim_->move_arm_xy(target, move_m / opt_.retract_speed_mps);
   wait_motion(HandSim::arm_x_dof());
   wait_motion(HandSim::arm_y_dof());
 }
 
-void Controller::squeeze_lift_hold(GraspResult* result) {
+// The fingertips' force sensors summed about the palm axis at fingertip height (world frame).
+HandSim::Load Controller::load_about_axis() const {
+  const Eigen::Vector2d axis = sim_->arm_xy();
+  const Eigen::Vector3d about(axis.x(), axis.y(), sim_->fingertip_centre_world(active_[0]).z());
+  HandSim::Load sum;
+  for (int f : active_) {
+    const HandSim::Load load = sim_->fingertip_load(f, about);
+    sum.force += load.force;
+    sum.moment += load.moment;
+  }
+  return sum;
+}
+
+// The horizontal offset (world) of a lifted load's centre of mass from the palm axis, from the
+// fingertips' loads summed over some steps: a load of weight W whose centre of mass lies r from
+// the axis pushes the fingertips down with W and turns them about the axis with r x (0, 0, -W),
+// so r = (M_y, -M_x) / W (a vertical acceleration scales both alike). Empty when the fingers
+// carry no load (the object slipped out).
+std::optional<Eigen::Vector2d> load_offset(const HandSim::Load& summed, int64_t steps) {
+  const double weight = -summed.force.z() / static_cast<double>(steps);
+  const Eigen::Vector3d moment = summed.moment / static_cast<double>(steps);
+  if (!(weight > kMinLoadN)) return std::nullopt;
+  return Eigen::Vector2d(moment.y() / weight, -moment.x() / weight);
+}
+
+// Lowers the object back onto the table and lets it go (the fingers open to the opening).
+void Controller::set_down() {
+  sim_->move_arm_z(start_z_, opt_.lift_s);
+  wait_motion(HandSim::arm_z_dof());
+  sim_->set_object_held(false);
+  for (int f : active_) {
+    sim_->move_finger_radius(f, open_radius_, opt_.retract_speed_mps, opt_.squeeze_force_n);
+  }
+  for (int f : active_) wait_motion(HandSim::radial_dof(f));
+}
+
+// Squeeze, lift and hold (docs/physics.md, "Squeeze, lift, hold"). With `lift_test`, the
+// fingertips' forces are read once the hand has risen grasp.lift_test_m (docs/physics.md, "The
+// lift test"): a centre of mass at least grasp.lift_tolerance_m off the palm axis stops the lift,
+// the object is set down, and the offset returned. Otherwise (and always without the test) the
+// lift and hold run to their end and set `stable`; reading the sensors changes nothing else.
+std::optional<Eigen::Vector2d> Controller::squeeze_lift_hold(GraspResult* result, bool lift_test) {
   sim_->set_object_held(true);
   for (int f : active_)
     sim_->squeeze_finger(f, opt_.squeeze_force_n, opt_.squeeze_depth_m, opt_.squeeze_s / 2);
@@ -271,21 +331,39 @@ void Controller::squeeze_lift_hold(GraspResult* result) {
   for (int64_t i = 0; i < squeeze_steps; ++i) step();
   const Eigen::Isometry3d hand_from_object0 =
       sim_->world_from_palm().inverse() * sim_->world_from_object();
-  sim_->move_arm_z(sim_->arm_z() + opt_.lift_m, opt_.lift_s);
+  start_z_ = sim_->arm_z();
+  sim_->move_arm_z(start_z_ + opt_.lift_m, opt_.lift_s);
   const int64_t steps = static_cast<int64_t>(std::ceil((opt_.lift_s + opt_.hold_s) / sim_->dt()));
   double max_dist = 0, max_angle = 0;
-  for (int64_t i = 0; i < steps; ++i) {
-    step();
+  auto track = [&] {
     const Eigen::Isometry3d hand_from_object =
         sim_->world_from_palm().inverse() * sim_->world_from_object();
     max_dist = std::max(max_dist,
                         (hand_from_object.translation() - hand_from_object0.translation()).norm());
     const Eigen::AngleAxisd rot(hand_from_object0.linear().transpose() * hand_from_object.linear());
     max_angle = std::max(max_angle, rad_to_deg(std::fabs(rot.angle())));
+  };
+  HandSim::Load summed;  // the lift test's readings
+  int64_t read = 0;
+  for (int64_t i = 0; i < steps; ++i) {
+    step();
+    track();
+    if (!lift_test || sim_->arm_z() - start_z_ < opt_.lift_test_m) continue;
+    const HandSim::Load load = load_about_axis();
+    summed.force += load.force;
+    summed.moment += load.moment;
+    if (++read < kLoadWindowSteps) continue;
+    lift_test = false;
+    result->lift_offset_xy = load_offset(summed, read);
+    if (result->lift_offset_xy && result->lift_offset_xy->norm() >= opt_.lift_tolerance_m) {
+      set_down();
+      return result->lift_offset_xy;
+    }
   }
   result->object_displacement_m = max_dist;
   result->object_rotation_deg = max_angle;
   result->stable = max_dist <= opt_.stable_dist_m && max_angle <= opt_.stable_angle_deg;
+  return std::nullopt;
 }
 
 GraspResult Controller::run() {
@@ -353,112 +431,124 @@ void Controller::run_trial(GraspResult* out) {
   GraspResult& result = *out;
   const Eigen::Vector3d object_start = sim_->world_from_object().translation();
 
-  // Probe 1: all fingers close at once.
-  std::vector<std::optional<Contact>> first;
-  close_all_first_probe(&first);
-  result.probes = 1;
-  // The wrist: a finger closed on nothing while another touched.
-  auto touched = [&first] {
-    return std::count_if(first.begin(), first.end(),
-                         [](const std::optional<Contact>& c) { return c.has_value(); });
-  };
-  while (result.wrist_moves < opt_.wrist_moves && touched() > 0 &&
-         touched() < static_cast<std::ptrdiff_t>(first.size()) && result.probes < opt_.max_probes) {
-    recentre_on(first);
+  for (;;) {
+    // Probe 1 (and the first after each move of the lift test): all fingers close at once.
+    std::vector<std::optional<Contact>> first;
     close_all_first_probe(&first);
     ++result.probes;
-    ++result.wrist_moves;
-  }
-  std::vector<Contact> good;
-  bool complete = true;
-  for (size_t i = 0; i < first.size(); ++i) {
-    if (first[i]) {
-      good.push_back(*first[i]);
-      result.contacts.push_back({active_[i], first[i]->p, first[i]->n});
-    } else {
-      complete = false;
-    }
-  }
-  if (!complete) return;  // nothing to grasp between the fingers: no contact set, no lift
-
-  const size_t n = good.size();
-  std::vector<bool> sitting_out(n, false);
-  size_t next = 0;
-  auto mu0_now = mu0_of(good);
-  while (true) {
-    if (mu0_now && *mu0_now < opt_.mu0_target) {
-      result.converged = true;
-      break;
-    }
-    // The next finger in turn that proposes a step of at least the minimum.
-    int chosen = -1;
-    double step_m = 0;
-    for (size_t k = 0; k < n; ++k) {
-      const size_t j = (next + k) % n;
-      if (sitting_out[j]) continue;
-      const double s = proposed_step(good, j, opt_.max_step_m);
-      if (std::fabs(s) >= opt_.min_step_m) {
-        chosen = static_cast<int>(j);
-        step_m = s;
-        break;
-      }
-    }
-    if (chosen < 0) break;  // no finger proposes a step, or every finger sits out
-    const size_t j = static_cast<size_t>(chosen);
-    const int finger = active_[j];
-    const double rho0 = force_residual(good);
-    const double m0 = moment_residual(good).norm();
-    bool accepted = false;
-    while (true) {
-      if (result.probes >= opt_.max_probes) {
-        result.hit_probe_limit = true;
-        break;
-      }
-      const std::optional<Contact> c = probe(finger, good[j], step_m);
+    // The wrist: a finger closed on nothing while another touched.
+    auto touched = [&first] {
+      return std::count_if(first.begin(), first.end(),
+                           [](const std::optional<Contact>& c) { return c.has_value(); });
+    };
+    while (result.wrist_moves < opt_.wrist_moves && touched() > 0 &&
+           touched() < static_cast<std::ptrdiff_t>(first.size()) &&
+           result.probes < opt_.max_probes) {
+      recentre_on(first);
+      close_all_first_probe(&first);
       ++result.probes;
-      if (c) {
-        std::vector<Contact> trial = good;
-        trial[j] = *c;
-        const double rho1 = force_residual(trial);
-        const double m1 = moment_residual(trial).norm();
-        const bool better =
-            rho1 < rho0 - opt_.force_tol ||
-            (std::fabs(rho1 - rho0) <= opt_.force_tol && m1 <= m0 - opt_.min_step_m / 2);
-        if (better) {
-          good = trial;
-          accepted = true;
+      ++result.wrist_moves;
+    }
+    result.contacts.clear();
+    result.converged = false;
+    result.mu0.reset();
+    std::vector<Contact> good;
+    bool complete = true;
+    for (size_t i = 0; i < first.size(); ++i) {
+      if (first[i]) {
+        good.push_back(*first[i]);
+        result.contacts.push_back({active_[i], first[i]->p, first[i]->n});
+      } else {
+        complete = false;
+      }
+    }
+    if (!complete) return;  // nothing to grasp between the fingers: no contact set, no lift
+
+    const size_t n = good.size();
+    std::vector<bool> sitting_out(n, false);
+    size_t next = 0;
+    auto mu0_now = mu0_of(good);
+    while (true) {
+      if (mu0_now && *mu0_now < opt_.mu0_target) {
+        result.converged = true;
+        break;
+      }
+      // The next finger in turn that proposes a step of at least the minimum.
+      int chosen = -1;
+      double step_m = 0;
+      for (size_t k = 0; k < n; ++k) {
+        const size_t j = (next + k) % n;
+        if (sitting_out[j]) continue;
+        const double s = proposed_step(good, j, opt_.max_step_m);
+        if (std::fabs(s) >= opt_.min_step_m) {
+          chosen = static_cast<int>(j);
+          step_m = s;
           break;
         }
       }
-      step_m /= 2;
-      if (std::fabs(step_m) < opt_.min_step_m) {
-        // Back to the last good contact, and sit out until another finger succeeds.
+      if (chosen < 0) break;  // no finger proposes a step, or every finger sits out
+      const size_t j = static_cast<size_t>(chosen);
+      const int finger = active_[j];
+      const double rho0 = force_residual(good);
+      const double m0 = moment_residual(good).norm();
+      bool accepted = false;
+      while (true) {
         if (result.probes >= opt_.max_probes) {
           result.hit_probe_limit = true;
           break;
         }
-        const std::optional<Contact> back = probe(finger, good[j], 0.0);
+        const std::optional<Contact> c = probe(finger, good[j], step_m);
         ++result.probes;
-        if (back) good[j] = *back;
-        sitting_out[j] = true;
-        break;
+        if (c) {
+          std::vector<Contact> trial = good;
+          trial[j] = *c;
+          const double rho1 = force_residual(trial);
+          const double m1 = moment_residual(trial).norm();
+          const bool better =
+              rho1 < rho0 - opt_.force_tol ||
+              (std::fabs(rho1 - rho0) <= opt_.force_tol && m1 <= m0 - opt_.min_step_m / 2);
+          if (better) {
+            good = trial;
+            accepted = true;
+            break;
+          }
+        }
+        step_m /= 2;
+        if (std::fabs(step_m) < opt_.min_step_m) {
+          // Back to the last good contact, and sit out until another finger succeeds.
+          if (result.probes >= opt_.max_probes) {
+            result.hit_probe_limit = true;
+            break;
+          }
+          const std::optional<Contact> back = probe(finger, good[j], 0.0);
+          ++result.probes;
+          if (back) good[j] = *back;
+          sitting_out[j] = true;
+          break;
+        }
       }
+      if (result.hit_probe_limit) break;
+      if (accepted) std::fill(sitting_out.begin(), sitting_out.end(), false);
+      next = (j + 1) % n;
+      mu0_now = mu0_of(good);
     }
-    if (result.hit_probe_limit) break;
-    if (accepted) std::fill(sitting_out.begin(), sitting_out.end(), false);
-    next = (j + 1) % n;
-    mu0_now = mu0_of(good);
-  }
 
-  result.contacts.clear();
-  for (size_t i = 0; i < n; ++i) result.contacts.push_back({active_[i], good[i].p, good[i].n});
-  result.mu0 = mu0_of(good);
-  const double theta_hand_deg = hand_orientation_deg(result.contacts, req_.fingers);
-  if (std::isfinite(theta_hand_deg)) result.final_orientation_deg = theta_hand_deg;
-  Eigen::Vector3d moved = sim_->world_from_object().translation() - object_start;
-  moved.z() = 0;
-  result.probe_disturbance_m = moved.norm();
-  if (!result.hit_probe_limit && opt_.hold_test) squeeze_lift_hold(&result);
+    result.contacts.clear();
+    for (size_t i = 0; i < n; ++i) result.contacts.push_back({active_[i], good[i].p, good[i].n});
+    result.mu0 = mu0_of(good);
+    const double theta_hand_deg = hand_orientation_deg(result.contacts, req_.fingers);
+    if (std::isfinite(theta_hand_deg)) result.final_orientation_deg = theta_hand_deg;
+    Eigen::Vector3d moved = sim_->world_from_object().translation() - object_start;
+    moved.z() = 0;
+    result.probe_disturbance_m = moved.norm();
+    if (result.hit_probe_limit || !opt_.hold_test) return;
+    // The lift test may move the hand while moves are left and a probe is left for the new close.
+    const bool lift_test = result.lift_moves < opt_.lift_tests && result.probes < opt_.max_probes;
+    const std::optional<Eigen::Vector2d> offset = squeeze_lift_hold(&result, lift_test);
+    if (!offset) return;
+    ++result.lift_moves;
+    move_hand_to(sim_->arm_xy() + *offset);
+  }
 }
 
 }  // namespace

@@ -75,6 +75,11 @@ struct GraspResult {
   // one of the probes), and where its palm axis stood at the last contacts (world, m).
   int wrist_moves = 0;
   Eigen::Vector2d final_hand_xy = Eigen::Vector2d::Zero();
+  // The lift test (docs/physics.md, "The lift test"): how often it set the object down and moved
+  // the hand (each move one of the probes), and the last offset it read: the load's centre of
+  // mass from the palm axis (world x, y, m; empty when no lift test read one).
+  int lift_moves = 0;
+  std::optional<Eigen::Vector2d> lift_offset_xy;
   bool stable = false;      // stayed within the tolerances while lifted and held
   bool hold_tested = true;  // false: grasp.hold_test was off and `stable` is not measured
   // Largest displacement of the object relative to the hand between the start of the lift and

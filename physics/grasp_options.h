@@ -58,6 +58,14 @@ struct GraspOptions {
   // the hand stays where the arm put it.
   int wrist_moves = 0;
   double wrist_depth_m = 0.01;
+  // The lift test (docs/physics.md, "The lift test"): once the hand has lifted the object by
+  // lift_test_m, the fingertips' force sensors give the horizontal offset of the load's centre of
+  // mass from the palm axis (moment over weight); at least lift_tolerance_m off, the hand sets the
+  // object down, moves by that offset and grasps again (a probe), at most lift_tests times. 0
+  // tests (the default until the experiments of docs/physics.md decide): the lift goes on.
+  int lift_tests = 0;
+  double lift_test_m = 0.002;
+  double lift_tolerance_m = 0.001;
   // The hand's set-up before the first touch (docs/physics.md, "The scene"): configured, never
   // read from the object. The opening is used whenever the request carries no sensed one (no
   // image, or nothing segmented); 0.07 m clears every built-in object (the box's half-diagonal
@@ -134,6 +142,16 @@ struct GraspOptions {
     v.field("wrist_depth_m", wrist_depth_m,
             "a re-centred hand stands this far inside the object from its contacts (m)", 0.001,
             0.05);
+    v.field("lift_tests", lift_tests,
+            "lift tests that may move the hand towards the load's centre of mass (each move a "
+            "probe; 0: off)",
+            0, 10);
+    v.field("lift_test_m", lift_test_m,
+            "the lift test reads the fingertips' forces once the hand has lifted this far (m)",
+            0.0005, 0.02);
+    v.field("lift_tolerance_m", lift_tolerance_m,
+            "a centre of mass at least this far from the palm axis moves the hand (m)", 0.0001,
+            0.05);
     v.field("open_radius_m", open_radius_m,
             "radius the fingertips open to unless one is sensed (no image, nothing segmented; m)",
             0.01, kHandReachM);
@@ -190,6 +208,21 @@ struct GraspOptions {
         *error = prefix + "open_radius_m: " + option_value_text(open_radius_m) +
                  " does not exceed " + prefix +
                  "fingertip_radius_m = " + option_value_text(fingertip_radius_m);
+      }
+      return false;
+    }
+    if (lift_tests > 0 && !(lift_test_m < lift_m)) {
+      if (error) {
+        *error = prefix + "lift_test_m: " + option_value_text(lift_test_m) + " is not below " +
+                 prefix + "lift_m = " + option_value_text(lift_m) +
+                 " (the lift test reads the forces during the lift)";
+      }
+      return false;
+    }
+    if (lift_tests > 0 && !hold_test) {
+      if (error) {
+        *error = prefix + "lift_tests: " + std::to_string(lift_tests) + " needs " + prefix +
+                 "hold_test = true (the lift test is the start of the lift)";
       }
       return false;
     }

@@ -99,12 +99,52 @@ struct JointCommand {
 // A Bullet world of the table and rigid objects: what a grasp's world and a scene's settling drop
 // (settle_on_table) share. Members hold the world and its shapes; bodies added to `world` must be
 // removed by their owner before it goes.
+// The multibody solver, which also keeps the torsional friction torque it applied to each link
+// of one multibody in the last step. Bullet writes a contact's normal and friction impulses back
+// to its manifold points but the torsional friction impulses nowhere; a fingertip's force sensor
+// (HandSim::fingertip_load) reads both.
+class TorsionRecordingSolver : public btMultiBodyConstraintSolver {
+ public:
+  void watch(const btMultiBody* body, int links) {
+    watched_ = body;
+    torque_.assign(static_cast<size_t>(links), btVector3(0, 0, 0));
+  }
+  void clear_torques() {
+    for (btVector3& t : torque_) t.setValue(0, 0, 0);
+  }
+  // Bullet units (impulse x length), divided by the step by the reader.
+  const btVector3& torsional_impulse(int link) const { return torque_[static_cast<size_t>(link)]; }
+
+  btScalar solveGroupCacheFriendlyFinish(btCollisionObject** bodies, int num_bodies,
+                                         const btContactSolverInfo& info) override {
+    for (const btMultiBodyConstraintArray* rows :
+         {&m_multiBodyTorsionalFrictionContactConstraints,
+          &m_multiBodySpinningFrictionContactConstraints}) {
+      for (int i = 0; i < rows->size(); ++i) {
+        const btMultiBodySolverConstraint& c = (*rows)[i];
+        const btScalar impulse = c.m_appliedImpulse;
+        if (c.m_multiBodyA == watched_ && c.m_linkA >= 0) {
+          torque_[static_cast<size_t>(c.m_linkA)] += c.m_relpos1CrossNormal * impulse;
+        }
+        if (c.m_multiBodyB == watched_ && c.m_linkB >= 0) {
+          torque_[static_cast<size_t>(c.m_linkB)] += c.m_relpos2CrossNormal * impulse;
+        }
+      }
+    }
+    return btMultiBodyConstraintSolver::solveGroupCacheFriendlyFinish(bodies, num_bodies, info);
+  }
+
+ private:
+  const btMultiBody* watched_ = nullptr;
+  std::vector<btVector3> torque_;
+};
+
 struct BulletWorld {
   GraspOptions options;
   std::unique_ptr<btDefaultCollisionConfiguration> config;
   std::unique_ptr<btCollisionDispatcher> dispatcher;
   std::unique_ptr<btBroadphaseInterface> broadphase;
-  std::unique_ptr<btMultiBodyConstraintSolver> solver;
+  std::unique_ptr<TorsionRecordingSolver> solver;
   std::unique_ptr<btMultiBodyDynamicsWorld> world;
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
   std::unique_ptr<btRigidBody> table;
@@ -234,7 +274,7 @@ BulletWorld::BulletWorld(const GraspOptions& options_in) : options(options_in) {
   s.config->setPlaneConvexMultipointIterations(3, 3);
   s.dispatcher = std::make_unique<btCollisionDispatcher>(s.config.get());
   s.broadphase = std::make_unique<btDbvtBroadphase>();
-  s.solver = std::make_unique<btMultiBodyConstraintSolver>();
+  s.solver = std::make_unique<TorsionRecordingSolver>();
   s.world = std::make_unique<btMultiBodyDynamicsWorld>(s.dispatcher.get(), s.broadphase.get(),
                                                        s.solver.get(), s.config.get());
   btMultiBodyDynamicsWorld& world = *s.world;
@@ -442,6 +482,7 @@ HandSim::HandSim(const HandSimSetup& setup, const GraspOptions& options)
       s.commands[azimuth_dof(f)].max_force = kAzimuthMaxTorque;
       s.commands[radial_dof(f)].max_force = options.squeeze_force_n;
     }
+    s.solver->watch(mb.get(), kLinks);
     s.hand = std::move(mb);
   }
 }
@@ -480,6 +521,7 @@ void HandSim::step() {
       m.setVelocityTarget(v * unit, 1);
     }
   }
+  s.solver->clear_torques();
   if (timing_) {
     const auto t0 = std::chrono::steady_clock::now();
     s.world->stepSimulation(dt_, 0, dt_);
@@ -666,6 +708,23 @@ RawTouch HandSim::finger_touch(int f, double max_distance) const {
     out.min_distance = min_distance;
     out.point_world = from_bt(sum) / out.points;
   }
+  return out;
+}
+
+HandSim::Load HandSim::fingertip_load(int f, const Eigen::Vector3d& about_world) const {
+  const Impl& s = *impl_;
+  const btMultibodyLink& link = s.hand->getLink(radial_dof(f));
+  Load out;
+  out.force = from_bt(link.m_appliedConstraintForce);
+  const Eigen::Vector3d torque =
+      Eigen::Vector3d(link.m_appliedConstraintTorque.x(), link.m_appliedConstraintTorque.y(),
+                      link.m_appliedConstraintTorque.z()) /
+      (kS * kS);
+  const Eigen::Vector3d at = from_bt(link.m_cachedWorldTransform.getOrigin());
+  const btVector3& twist = s.solver->torsional_impulse(radial_dof(f));
+  const Eigen::Vector3d torsion =
+      Eigen::Vector3d(twist.x(), twist.y(), twist.z()) / (kS * kS * dt_);
+  out.moment = torque + torsion + (at - about_world).cross(out.force);
   return out;
 }
 

@@ -133,6 +133,14 @@ class HandSim {
   static int arm_z_dof() { return 2; }
 
   RawTouch finger_touch(int f, double max_distance) const;
+  // What a force sensor in fingertip f reads: the force the object exerted on it in the last step
+  // (N, world frame) and that force's moment about `about_world` (N m), summed over the contact
+  // points (normal and both friction impulses, divided by the step).
+  struct Load {
+    Eigen::Vector3d force = Eigen::Vector3d::Zero();
+    Eigen::Vector3d moment = Eigen::Vector3d::Zero();
+  };
+  Load fingertip_load(int f, const Eigen::Vector3d& about_world) const;
   // Whether fingertip f overlaps one of the world's obstacles by more than `depth` (m) where it
   // stands now: what the hand feels when it is lowered with that fingertip onto a neighbouring
   // object (docs/physics.md, "Grasping in clutter"). False without obstacles.

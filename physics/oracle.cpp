@@ -204,4 +204,8 @@ OrientationOracle orientation_oracle(const ObjectSurface& surface, const Pose2D&
   return o;
 }
 
+Eigen::Vector2d best_hand_xy(const ObjectSurface& surface, const Pose2D& pose) {
+  return pose_point(pose, surface.centre_of_mass()).head<2>();
+}
+
 }  // namespace graspcue::physics

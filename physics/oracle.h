@@ -53,6 +53,12 @@ struct OrientationOracle {
   std::optional<double> distance_deg(double orientation_deg) const;
 };
 
+// The configuration oracle's best hand position (docs/evaluation.md, "The oracle"): the point of
+// the table under the object's centre of mass (world), from its mass properties and true pose. A
+// palm axis there lifts the object without turning it in the fingers: the load puts no moment on
+// them (docs/physics.md, "The lift test").
+Eigen::Vector2d best_hand_xy(const ObjectSurface& surface, const Pose2D& pose);
+
 OrientationOracle orientation_oracle(const ObjectSurface& surface, const Pose2D& pose,
                                      const OracleHand& hand, const OracleOptions& options = {});
 

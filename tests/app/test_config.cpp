@@ -281,7 +281,8 @@ TEST(Config, EnumKeysKeepTheirNames) {
 // branch point's output (before kinds and controllers became enums) plus the keys added since,
 // learning.sample_window_px, grasp.open_radius_m, grasp.tip_height_m, crossval.train_scenes,
 // crossval.train_passes, crossval.test_outliers, the [dataset] section and
-// scene.objects_per_scene, grasp.wrist_moves and grasp.wrist_depth_m (written by hand with their
+// scene.objects_per_scene, grasp.wrist_moves, grasp.wrist_depth_m, grasp.lift_tests,
+// grasp.lift_test_m and grasp.lift_tolerance_m (written by hand with their
 // documented defaults). The test data is not
 // produced by the code under test.
 TEST(Config, ShowOfTheDefaultExperimentIsUnchanged) {

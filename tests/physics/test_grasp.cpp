@@ -19,6 +19,8 @@
 #include "core/angles.h"
 #include "core/object.h"
 #include "physics/grasp.h"
+#include "physics/object_surface.h"
+#include "physics/oracle.h"
 
 namespace graspcue::physics {
 namespace {
@@ -535,6 +537,146 @@ TEST(GraspWrist, AFirstCloseThatTouchesWithEveryFingerChangesNothing) {
       EXPECT_NEAR(a.final_hand_xy.y(), -0.005, 1e-6);
     }
   }
+}
+
+// The lift test (docs/physics.md, "The lift test"). Known answers: the hammer's centre of mass
+// from its parts (a 14 x 2 cm handle and a 3 x 6 cm head of four times its density: 13.12 cm from
+// the handle's end, while the footprint's area centroid, the pose's origin, lies at 10.326 cm),
+// and the L's, which is its area centroid (uniform density).
+constexpr double kHammerComFromCentroidM =
+    0.01 * ((28 * 7.0 + 72 * 15.5) / 100 - (28 * 7.0 + 18 * 15.5) / 46);  // 2.794 cm
+
+GraspRequest lift_request(const std::string& name, const Pose2D& pose, double orientation_deg,
+                          const Eigen::Vector2d& hand_xy, double open_radius_m) {
+  GraspRequest req;
+  req.object = make_builtin_object(name);
+  req.surface = build_object_surface(*req.object);
+  req.object_pose = pose;
+  req.fingers = 2;
+  req.initial_orientation_deg = orientation_deg;
+  req.hand_center_xy = hand_xy;
+  req.open_radius_m = open_radius_m;
+  return req;
+}
+
+TEST(GraspLift, TheOraclesBestHandPositionIsTheCentreOfMassOfTheParts) {
+  const Pose2D pose{0.02, -0.01, 30.0};
+  const ObjectPtr hammer = make_builtin_object("hammer");
+  const Eigen::Vector2d best = best_hand_xy(*build_object_surface(*hammer), pose);
+  const double yaw = deg_to_rad(30.0);
+  EXPECT_NEAR(best.x(), 0.02 + kHammerComFromCentroidM * std::cos(yaw), 1e-6);
+  EXPECT_NEAR(best.y(), -0.01 + kHammerComFromCentroidM * std::sin(yaw), 1e-6);
+  const ObjectPtr l_block = make_builtin_object("l_block");
+  const Eigen::Vector2d l_best = best_hand_xy(*build_object_surface(*l_block), pose);
+  EXPECT_NEAR(l_best.x(), 0.02, 1e-6);
+  EXPECT_NEAR(l_best.y(), -0.01, 1e-6);
+}
+
+// With a tolerance no reading reaches, the test only reads: the fingertips' forces give the
+// centre of mass's offset from the palm axis where the load does not slip in the fingers (an
+// offset along the grasp axis; a small one across it).
+TEST(GraspLift, TheFingertipForcesGiveTheCentreOfMassOffset) {
+  GraspOptions options;
+  options.lift_tests = 1;
+  options.lift_tolerance_m = 0.05;
+  const Eigen::Vector2d com(kHammerComFromCentroidM, 0);
+  // The grasp axis along y (thumb at 90 deg) across the handle.
+  for (const Eigen::Vector2d& off :
+       {Eigen::Vector2d(0.003, 0), Eigen::Vector2d(-0.003, 0), Eigen::Vector2d(0, 0.008)}) {
+    const GraspResult r = run_grasp(lift_request("hammer", {}, 90.0, com - off, 0.15), options);
+    SCOPED_TRACE(describe(r));
+    ASSERT_TRUE(r.lift_offset_xy.has_value());
+    EXPECT_EQ(r.lift_moves, 0);
+    EXPECT_NEAR(r.lift_offset_xy->x(), off.x(), 3e-4);
+    EXPECT_NEAR(r.lift_offset_xy->y(), off.y(), 3e-4);
+  }
+}
+
+// A hand started 1 cm off the best position (the oracle's) ends within 2 mm of it on the hammer,
+// for offsets along and across the grasp axis (across it the load slips in the fingers and reads
+// low, so it takes more than one move). Without the test the hand stays 1 cm off.
+TEST(GraspLift, OnTheHammerAHandOneCentimetreOffEndsWithinTwoMillimetresOfTheBestPosition) {
+  GraspOptions options;
+  options.lift_tests = 4;
+  const Pose2D pose{0.01, 0.02, 20.0};
+  const double orientation = pose.yaw_deg + 90;  // the grasp axis across the handle
+  const GraspRequest base =
+      lift_request("hammer", pose, orientation, Eigen::Vector2d::Zero(), kHandReachM);
+  const Eigen::Vector2d best = best_hand_xy(*base.surface, pose);
+  for (const double direction_deg : {0.0, 90.0, 180.0, 270.0}) {
+    const double a = deg_to_rad(direction_deg + pose.yaw_deg);
+    GraspRequest req = base;
+    req.hand_center_xy = best + 0.01 * Eigen::Vector2d(std::cos(a), std::sin(a));
+    GraspOptions off = options;
+    off.lift_tests = 0;
+    const GraspResult before = run_grasp(req, off);
+    const GraspResult r = run_grasp(req, options);
+    SCOPED_TRACE("direction " + std::to_string(direction_deg) + ": " + describe(r));
+    EXPECT_NEAR((before.final_hand_xy - best).norm(), 0.01, 1e-4);
+    EXPECT_GE(r.lift_moves, 1);
+    EXPECT_GE(r.probes, before.probes + r.lift_moves);
+    EXPECT_LT((r.final_hand_xy - best).norm(), 0.002);
+    EXPECT_TRUE(r.stable);
+    EXPECT_EQ(r.health_warning, "");
+  }
+}
+
+// The hammer grasped across the handle at its image centroid, 2.8 cm from the centre of mass,
+// turns out of the fingers when lifted; the lift test walks the hand to the centre of mass (the
+// load slips and reads low, so in several moves) and the grasp holds.
+TEST(GraspLift, TheHammerHeldAtItsImageCentroidFallsAndTheLiftTestMovesItsHandToTheMass) {
+  GraspOptions options;
+  options.lift_tests = 4;
+  GraspOptions off = options;
+  off.lift_tests = 0;
+  const GraspRequest req = lift_request("hammer", {}, 90.0, Eigen::Vector2d::Zero(), 0.12);
+  const GraspResult before = run_grasp(req, off);
+  SCOPED_TRACE("before: " + describe(before));
+  EXPECT_FALSE(before.stable);
+  EXPECT_GT(before.object_rotation_deg, 20.0);
+  const GraspResult r = run_grasp(req, options);
+  SCOPED_TRACE("after: " + describe(r));
+  EXPECT_GE(r.lift_moves, 2);
+  EXPECT_TRUE(r.stable);
+  EXPECT_LT((r.final_hand_xy - Eigen::Vector2d(kHammerComFromCentroidM, 0)).norm(), 0.002);
+}
+
+// On the paper's objects with the hand on the centre of mass the test reads an offset below the
+// tolerance, and the grasp is exactly the grasp without it.
+TEST(GraspLift, ABalancedLoadChangesNothing) {
+  GraspOptions on, off;
+  on.lift_tests = 3;
+  for (const auto& [name, fingers] :
+       {std::pair<std::string, int>{"box", 2}, {"triangle", 3}, {"cylinder", 2}}) {
+    for (const double start : {17.0, 95.0}) {
+      const GraspResult a = grasp(name, fingers, start, {0.01, -0.005, 25.0}, on);
+      const GraspResult b = grasp(name, fingers, start, {0.01, -0.005, 25.0}, off);
+      SCOPED_TRACE(name + " " + describe(a));
+      EXPECT_EQ(a.lift_moves, 0);
+      ASSERT_TRUE(a.lift_offset_xy.has_value());
+      EXPECT_LT(a.lift_offset_xy->norm(), on.lift_tolerance_m);
+      EXPECT_FALSE(b.lift_offset_xy.has_value());
+      expect_same_grasp(a, b);
+      EXPECT_EQ(a.object_displacement_m, b.object_displacement_m);
+      EXPECT_EQ(a.final_hand_xy, b.final_hand_xy);
+    }
+  }
+}
+
+TEST(GraspLift, ALiftTestNeedsTheLiftAndTheHoldTest) {
+  GraspOptions options;
+  options.lift_tests = 1;
+  std::string error;
+  EXPECT_TRUE(options.IsValid(&error)) << error;
+  options.lift_test_m = options.lift_m;
+  EXPECT_FALSE(options.IsValid(&error));
+  EXPECT_EQ(error.rfind("grasp.lift_test_m: ", 0), 0u) << error;
+  options.lift_test_m = 0.002;
+  options.hold_test = false;
+  EXPECT_FALSE(options.IsValid(&error));
+  EXPECT_EQ(error.rfind("grasp.lift_tests: ", 0), 0u) << error;
+  options.lift_tests = 0;
+  EXPECT_TRUE(options.IsValid(&error)) << error;
 }
 
 }  // namespace

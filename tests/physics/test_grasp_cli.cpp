@@ -197,6 +197,30 @@ TEST(GraspCli, TheWristReCentresAHandThatTouchedWithOneFinger) {
   EXPECT_LT(hand_r, 0.065);
 }
 
+// --lift-tests (docs/physics.md, "The lift test"): the hammer grasped across its handle at its
+// centroid turns out of the fingers; with lift tests the hand walks to the centre of mass (2.8 cm
+// along the handle, from its parts) and holds it, and the JSON says how.
+TEST(GraspCli, TheLiftTestMovesTheHandToTheCentreOfMass) {
+  const std::string base =
+      "grasp --object hammer --fingers 2 --orientation 90 --open-radius 0.12 --json";
+  const CliRun fixed = run(base);
+  ASSERT_EQ(fixed.code, 0) << fixed.err;
+  const auto a = nlohmann::json::parse(fixed.out);
+  EXPECT_EQ(a["lift_moves"], 0);
+  EXPECT_TRUE(a["lift_offset_xy"].is_null());
+  EXPECT_FALSE(a["stable"].get<bool>());
+  const CliRun moved = run(base + " --lift-tests 4");
+  ASSERT_EQ(moved.code, 0) << moved.err;
+  const auto b = nlohmann::json::parse(moved.out);
+  EXPECT_GE(b["lift_moves"].get<int>(), 1);
+  EXPECT_TRUE(b["stable"].get<bool>());
+  ASSERT_EQ(b["lift_offset_xy"].size(), 2u);
+  EXPECT_LT(std::hypot(b["lift_offset_xy"][0].get<double>(), b["lift_offset_xy"][1].get<double>()),
+            0.001);
+  EXPECT_NEAR(b["final_hand_xy"][0].get<double>(), 0.02794, 0.002);
+  EXPECT_NEAR(b["final_hand_xy"][1].get<double>(), 0.0, 0.002);
+}
+
 TEST(GraspCli, BadInputExitsTwoWithOneLineNamingTheFlag) {
   { std::ofstream(scratch() / "garbage.obj") << "v 1 2\nf 1 2 3 4 5\n\x01\x02 garbage\n"; }
   write_box_mm_obj();
@@ -239,6 +263,9 @@ TEST(GraspCli, BadInputExitsTwoWithOneLineNamingTheFlag) {
       {"grasp --object box --fingers 2 --orientation 0 --wrist-moves -1", "--wrist-moves"},
       {"grasp --object box --fingers 2 --orientation 0 --wrist-moves 11", "--wrist-moves"},
       {"grasp --object box --fingers 2 --orientation 0 --wrist-moves x", "--wrist-moves"},
+      {"grasp --object box --fingers 2 --orientation 0 --lift-tests -1", "--lift-tests"},
+      {"grasp --object box --fingers 2 --orientation 0 --lift-tests 11", "--lift-tests"},
+      {"grasp --object box --fingers 2 --orientation 0 --lift-tests x", "--lift-tests"},
   };
   for (const auto& [args, flag] : cases) {
     const CliRun r = run(args);
