@@ -2,6 +2,7 @@
 # learner of paper section 4. Plain data in and out; NLopt and TBB stay private.
 add_library(graspcue_learning STATIC
   circular.cpp
+  configuration.cpp
   ks.cpp
   learner.cpp
   mixture.cpp

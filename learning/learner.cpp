@@ -243,6 +243,8 @@ int FingerModel::add_feature(nlohmann::json definition, std::optional<InstanceRe
     o.instance = observed->instance;
     o.strength = observed->response.strength;
     o.orientation_deg = wrap_deg(observed->response.orientation_deg);
+    o.x_m = observed->response.x_m;
+    o.y_m = observed->response.y_m;
     f.observations.push_back(o);
   }
   features_.push_back(std::move(f));
@@ -271,6 +273,17 @@ Recommendation FingerModel::recommend(const Responses& by_id) const {
   rec.ksd = f.ksd;
   rec.mode_points = c.n_points;
   rec.theta_hand_deg = wrap_deg(responses[best].orientation_deg + c.mu_deg);
+  const FeatureResponse& at = responses[best];
+  if (static_cast<size_t>(f.best_mode) < f.configurations.size() &&
+      f.configurations[f.best_mode].valid && std::isfinite(at.x_m) && std::isfinite(at.y_m)) {
+    const ConfigurationModel& m = f.configurations[f.best_mode];
+    ConfigurationRecord mean;
+    mean.offset_x_m = m.mean_x_m;
+    mean.offset_y_m = m.mean_y_m;
+    mean.azimuths_deg = m.azimuth_mean_deg;
+    rec.has_configuration = true;
+    rec.configuration = configuration_from_record(mean, at.x_m, at.y_m, at.orientation_deg);
+  }
   if (options_.finger_neighbours > 0) {
     rec.expected_mu0 = nearest_images_mu0(by_id, options_.finger_neighbours);
     return rec;
@@ -355,6 +368,40 @@ void FingerModel::reestimate_feature(Feature* f) const {
     f->best_mode = choose_mode(f->mixture, o);
     if (!has_unlabelled) break;  // labels do not depend on the model: one pass is exact
   }
+  fit_configurations(f);
+}
+
+void FingerModel::fit_configurations(Feature* f) const {
+  f->configurations.clear();
+  std::vector<ConfigurationRecord> records;
+  std::vector<double> offsets_rad;
+  for (const Observation& ob : f->observations) {
+    if (f->has_threshold && !(ob.strength > f->threshold)) continue;
+    const Instance& in = instances_[static_cast<size_t>(ob.instance)];
+    if (!in.configuration || !std::isfinite(ob.x_m) || !std::isfinite(ob.y_m)) continue;
+    records.push_back(
+        record_in_feature_frame(*in.configuration, ob.x_m, ob.y_m, ob.orientation_deg));
+    offsets_rad.push_back(deg_to_rad(in.theta_hand_deg - ob.orientation_deg));
+  }
+  if (records.empty()) return;
+  // Each record weighted by the component's posterior probability of its offset.
+  const std::vector<VonMisesComponent>& comps = f->mixture.components;
+  std::vector<std::vector<double>> weights(comps.size(), std::vector<double>(records.size()));
+  for (size_t i = 0; i < records.size(); ++i) {
+    std::vector<double> log_p(comps.size());
+    double top = -std::numeric_limits<double>::infinity();
+    for (size_t k = 0; k < comps.size(); ++k) {
+      log_p[k] = std::log(comps[k].p) +
+                 von_mises_log_density(offsets_rad[i], deg_to_rad(comps[k].mu_deg), comps[k].kappa);
+      top = std::max(top, log_p[k]);
+    }
+    double total = 0;
+    for (size_t k = 0; k < comps.size(); ++k) total += std::exp(log_p[k] - top);
+    for (size_t k = 0; k < comps.size(); ++k) weights[k][i] = std::exp(log_p[k] - top) / total;
+  }
+  for (size_t k = 0; k < comps.size(); ++k) {
+    f->configurations.push_back(fit_configuration(records, weights[k], options_.kappa_max));
+  }
 }
 
 void FingerModel::reestimate_all() {
@@ -388,7 +435,8 @@ std::vector<int> FingerModel::prune() {
 
 LearnOutcome FingerModel::learn(const Responses& by_id, double theta_hand_deg, double mu0,
                                 const Recommendation& used, Rng& rng,
-                                std::optional<double> unrecommended_start_deg) {
+                                std::optional<double> unrecommended_start_deg,
+                                std::optional<GraspConfiguration> configuration) {
   const std::vector<FeatureResponse> responses = aligned(by_id);
   if (!std::isfinite(theta_hand_deg)) throw std::invalid_argument("learn: theta_H not finite");
   LearnOutcome out;
@@ -400,6 +448,7 @@ LearnOutcome FingerModel::learn(const Responses& by_id, double theta_hand_deg, d
   in.recommended = used.has_value;
   in.recommended_deg = used.has_value ? wrap_deg(used.theta_hand_deg) : 0.0;
   in.used_feature = used.has_value ? used.feature_id : -1;
+  in.configuration = std::move(configuration);
   instances_.push_back(in);
   // Every feature's prediction error under the model it has now (before any re-estimation).
   for (size_t i = 0; i < features_.size(); ++i) {
@@ -408,6 +457,8 @@ LearnOutcome FingerModel::learn(const Responses& by_id, double theta_hand_deg, d
     ob.instance = idx;
     ob.strength = responses[i].strength;
     ob.orientation_deg = wrap_deg(responses[i].orientation_deg);
+    ob.x_m = responses[i].x_m;
+    ob.y_m = responses[i].y_m;
     if (f.best_mode >= 0) {
       const double theta_h = ob.orientation_deg + f.mixture.components[f.best_mode].mu_deg;
       ob.stored_error_deg = dist_deg(in.theta_hand_deg, theta_h);
@@ -481,6 +532,23 @@ nlohmann::json FingerModel::to_json() const {
                                                      : nlohmann::json(nullptr));
     inst["used_feature"].push_back(in.used_feature);
   }
+  // The configurations (docs/learning.md, "The configuration"), a column written only when some
+  // instance has one: [hand x, hand y, azimuth...] or null.
+  const bool any_configuration = std::any_of(instances_.begin(), instances_.end(),
+                                             [](const Instance& in) { return in.configuration; });
+  if (any_configuration) {
+    nlohmann::json col = nlohmann::json::array();
+    for (const Instance& in : instances_) {
+      if (!in.configuration) {
+        col.push_back(nullptr);
+        continue;
+      }
+      nlohmann::json row = {in.configuration->hand_x_m, in.configuration->hand_y_m};
+      for (const double az : in.configuration->finger_azimuths_deg) row.push_back(az);
+      col.push_back(row);
+    }
+    inst["configuration"] = col;
+  }
   nlohmann::json feats = nlohmann::json::array();
   for (const Feature& f : features_) {
     nlohmann::json obs = {{"instance", nlohmann::json::array()},
@@ -492,6 +560,17 @@ nlohmann::json FingerModel::to_json() const {
       obs["strength"].push_back(o.strength);
       obs["orientation_deg"].push_back(o.orientation_deg);
       obs["stored_error_deg"].push_back(num_or_null(o.stored_error_deg));
+    }
+    const bool any_location =
+        std::any_of(f.observations.begin(), f.observations.end(),
+                    [](const Observation& o) { return std::isfinite(o.x_m); });
+    if (any_location) {
+      obs["x_m"] = nlohmann::json::array();
+      obs["y_m"] = nlohmann::json::array();
+      for (const Observation& o : f.observations) {
+        obs["x_m"].push_back(num_or_null(o.x_m));
+        obs["y_m"].push_back(num_or_null(o.y_m));
+      }
     }
     feats.push_back(
         {{"id", f.id},
@@ -525,6 +604,9 @@ FingerModel FingerModel::from_json(const nlohmann::json& j, const LearnerOptions
         inst.at("used_feature").size() != ni) {
       throw std::invalid_argument("instance columns differ in length");
     }
+    if (inst.contains("configuration") && inst["configuration"].size() != ni) {
+      throw std::invalid_argument("instance columns differ in length");
+    }
     for (size_t i = 0; i < ni; ++i) {
       Instance in;
       in.theta_hand_deg = inst["theta_hand_deg"][i].get<double>();
@@ -532,6 +614,19 @@ FingerModel FingerModel::from_json(const nlohmann::json& j, const LearnerOptions
       in.recommended = !inst["recommended_deg"][i].is_null();
       in.recommended_deg = in.recommended ? inst["recommended_deg"][i].get<double>() : 0.0;
       in.used_feature = inst["used_feature"][i].get<int>();
+      if (inst.contains("configuration") && !inst["configuration"].at(i).is_null()) {
+        const nlohmann::json& row = inst["configuration"][i];
+        if (row.size() != static_cast<size_t>(2 + m.fingers_)) {
+          throw std::invalid_argument(
+              "a configuration needs the hand x, y and one azimuth per finger");
+        }
+        GraspConfiguration c;
+        c.hand_x_m = row[0].get<double>();
+        c.hand_y_m = row[1].get<double>();
+        for (size_t k = 2; k < row.size(); ++k)
+          c.finger_azimuths_deg.push_back(row[k].get<double>());
+        in.configuration = c;
+      }
       m.instances_.push_back(in);
     }
     int prev_id = -1;
@@ -568,8 +663,13 @@ FingerModel FingerModel::from_json(const nlohmann::json& j, const LearnerOptions
         o.strength = obs["strength"][i].get<double>();
         o.orientation_deg = obs["orientation_deg"][i].get<double>();
         o.stored_error_deg = num_from(obs["stored_error_deg"][i]);
+        if (obs.contains("x_m")) {
+          o.x_m = num_from(obs["x_m"].at(i));
+          o.y_m = num_from(obs.at("y_m").at(i));
+        }
         f.observations.push_back(o);
       }
+      m.fit_configurations(&f);
       m.features_.push_back(std::move(f));
     }
     return m;

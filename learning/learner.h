@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "core/rng.h"
+#include "learning/configuration.h"
 #include "learning/mixture.h"
 #include "learning/options.h"
 
@@ -39,6 +40,10 @@ namespace graspcue::learning {
 struct FeatureResponse {
   double strength = 0;
   double orientation_deg = 0;
+  // Where the feature matched, on the table (m, world frame); NaN when unknown. With the grasp's
+  // configuration it gives the configuration record (learning/configuration.h).
+  double x_m = std::numeric_limits<double>::quiet_NaN();
+  double y_m = std::numeric_limits<double>::quiet_NaN();
 };
 
 // A model's responses on one image, by feature id: exactly one per feature of the model.
@@ -71,6 +76,12 @@ struct Recommendation {
   // instances, or with LearnerOptions::finger_neighbours > 0 nearest_images_mu0 (NaN when no
   // instance has a mu0).
   double expected_mu0 = std::numeric_limits<double>::quiet_NaN();
+  // The whole configuration (docs/learning.md, "The configuration"), from the same feature and
+  // mode: the hand position and the fingers' azimuths (world frame) the mode's records predict at
+  // this feature's location and orientation. False when the feature has no location on this image
+  // or the mode no configuration records.
+  bool has_configuration = false;
+  GraspConfiguration configuration;
 };
 
 // A feature's learned state, for reports and tests.
@@ -145,9 +156,12 @@ class FingerModel {
   // correction from an arbitrary start teaches that no prediction was needed (docs/learning.md,
   // "A grasp without a recommendation"). Without either, the grasp counts as mispredicted.
   // `rng` only picks the feature to expand (weighted by its strength on this image).
+  // `configuration`, when given, is the grasp's final configuration (world frame): each feature
+  // with a location on this image records it in its own frame.
   LearnOutcome learn(const Responses& responses, double theta_hand_deg, double mu0,
                      const Recommendation& used, Rng& rng,
-                     std::optional<double> unrecommended_start_deg = std::nullopt);
+                     std::optional<double> unrecommended_start_deg = std::nullopt,
+                     std::optional<GraspConfiguration> configuration = std::nullopt);
 
   // Re-estimates every feature's threshold and mixture (parallel across features with TBB; the
   // result does not depend on the thread count).
@@ -168,6 +182,8 @@ class FingerModel {
     double strength = 0;
     double orientation_deg = 0;
     double stored_error_deg = std::numeric_limits<double>::quiet_NaN();  // NaN: no model then
+    double x_m = std::numeric_limits<double>::quiet_NaN();               // the match on the table
+    double y_m = std::numeric_limits<double>::quiet_NaN();
   };
   struct Instance {
     double theta_hand_deg = 0;
@@ -175,6 +191,7 @@ class FingerModel {
     bool recommended = false;
     double recommended_deg = 0;
     int used_feature = -1;
+    std::optional<GraspConfiguration> configuration;
   };
   struct Feature {
     int id = -1;
@@ -189,10 +206,14 @@ class FingerModel {
     bool correct_above = false;
     MixtureFit mixture;
     int best_mode = -1;
+    // Per mixture component, the fit of the configuration records of the participating
+    // observations weighted by the component's posterior (derived: recomputed, never stored).
+    std::vector<ConfigurationModel> configurations;
   };
 
  private:
   void reestimate_feature(Feature* f) const;
+  void fit_configurations(Feature* f) const;
   // The responses in the order of features_, after checking there is exactly one per feature.
   std::vector<FeatureResponse> aligned(const Responses& responses) const;
   int find_index(int id) const;

@@ -5,3 +5,4 @@ graspcue_add_test(test_learning_cli SOURCES test_cli.cpp LIBS nlohmann_json::nlo
 graspcue_add_test(test_learning_recommender SOURCES test_recommender.cpp LIBS graspcue_learning LABELS unit)
 graspcue_add_test(test_learning_alternation SOURCES test_alternation.cpp LIBS graspcue_learning LABELS unit)
 graspcue_add_test(test_learning_options SOURCES test_learner_options.cpp LIBS graspcue_learning LABELS unit)
+graspcue_add_test(test_learning_configuration SOURCES test_configuration.cpp LIBS graspcue_learning LABELS unit)
