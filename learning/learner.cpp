@@ -274,15 +274,16 @@ Recommendation FingerModel::recommend(const Responses& by_id) const {
   rec.mode_points = c.n_points;
   rec.theta_hand_deg = wrap_deg(responses[best].orientation_deg + c.mu_deg);
   const FeatureResponse& at = responses[best];
-  if (static_cast<size_t>(f.best_mode) < f.configurations.size() &&
-      f.configurations[f.best_mode].valid && std::isfinite(at.x_m) && std::isfinite(at.y_m)) {
-    const ConfigurationModel& m = f.configurations[f.best_mode];
-    ConfigurationRecord mean;
-    mean.offset_x_m = m.mean_x_m;
-    mean.offset_y_m = m.mean_y_m;
-    mean.azimuths_deg = m.azimuth_mean_deg;
-    rec.has_configuration = true;
-    rec.configuration = configuration_from_record(mean, at.x_m, at.y_m, at.orientation_deg);
+  if (std::isfinite(at.x_m) && std::isfinite(at.y_m)) {
+    const ConfigurationModel m = mode_configuration(f, f.best_mode);
+    if (m.valid) {
+      ConfigurationRecord mean;
+      mean.offset_x_m = m.mean_x_m;
+      mean.offset_y_m = m.mean_y_m;
+      mean.azimuths_deg = m.azimuth_mean_deg;
+      rec.has_configuration = true;
+      rec.configuration = configuration_from_record(mean, at.x_m, at.y_m, at.orientation_deg);
+    }
   }
   if (options_.finger_neighbours > 0) {
     rec.expected_mu0 = nearest_images_mu0(by_id, options_.finger_neighbours);
@@ -368,40 +369,32 @@ void FingerModel::reestimate_feature(Feature* f) const {
     f->best_mode = choose_mode(f->mixture, o);
     if (!has_unlabelled) break;  // labels do not depend on the model: one pass is exact
   }
-  fit_configurations(f);
 }
 
-void FingerModel::fit_configurations(Feature* f) const {
-  f->configurations.clear();
+ConfigurationModel FingerModel::mode_configuration(const Feature& f, int mode) const {
   std::vector<ConfigurationRecord> records;
-  std::vector<double> offsets_rad;
-  for (const Observation& ob : f->observations) {
-    if (f->has_threshold && !(ob.strength > f->threshold)) continue;
+  std::vector<double> weights;
+  const std::vector<VonMisesComponent>& comps = f.mixture.components;
+  for (const Observation& ob : f.observations) {
+    if (f.has_threshold && !(ob.strength > f.threshold)) continue;
     const Instance& in = instances_[static_cast<size_t>(ob.instance)];
     if (!in.configuration || !std::isfinite(ob.x_m) || !std::isfinite(ob.y_m)) continue;
     records.push_back(
         record_in_feature_frame(*in.configuration, ob.x_m, ob.y_m, ob.orientation_deg));
-    offsets_rad.push_back(deg_to_rad(in.theta_hand_deg - ob.orientation_deg));
-  }
-  if (records.empty()) return;
-  // Each record weighted by the component's posterior probability of its offset.
-  const std::vector<VonMisesComponent>& comps = f->mixture.components;
-  std::vector<std::vector<double>> weights(comps.size(), std::vector<double>(records.size()));
-  for (size_t i = 0; i < records.size(); ++i) {
+    // The component's posterior of this offset, p_k f_k / sum_j p_j f_j (in logs, stable).
+    const double offset_rad = deg_to_rad(in.theta_hand_deg - ob.orientation_deg);
     std::vector<double> log_p(comps.size());
     double top = -std::numeric_limits<double>::infinity();
     for (size_t k = 0; k < comps.size(); ++k) {
       log_p[k] = std::log(comps[k].p) +
-                 von_mises_log_density(offsets_rad[i], deg_to_rad(comps[k].mu_deg), comps[k].kappa);
+                 von_mises_log_density(offset_rad, deg_to_rad(comps[k].mu_deg), comps[k].kappa);
       top = std::max(top, log_p[k]);
     }
     double total = 0;
-    for (size_t k = 0; k < comps.size(); ++k) total += std::exp(log_p[k] - top);
-    for (size_t k = 0; k < comps.size(); ++k) weights[k][i] = std::exp(log_p[k] - top) / total;
+    for (const double lp : log_p) total += std::exp(lp - top);
+    weights.push_back(std::exp(log_p[static_cast<size_t>(mode)] - top) / total);
   }
-  for (size_t k = 0; k < comps.size(); ++k) {
-    f->configurations.push_back(fit_configuration(records, weights[k], options_.kappa_max));
-  }
+  return fit_configuration(records, weights, options_.kappa_max);
 }
 
 void FingerModel::reestimate_all() {
@@ -669,7 +662,6 @@ FingerModel FingerModel::from_json(const nlohmann::json& j, const LearnerOptions
         }
         f.observations.push_back(o);
       }
-      m.fit_configurations(&f);
       m.features_.push_back(std::move(f));
     }
     return m;

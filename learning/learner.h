@@ -206,14 +206,15 @@ class FingerModel {
     bool correct_above = false;
     MixtureFit mixture;
     int best_mode = -1;
-    // Per mixture component, the fit of the configuration records of the participating
-    // observations weighted by the component's posterior (derived: recomputed, never stored).
-    std::vector<ConfigurationModel> configurations;
   };
 
  private:
   void reestimate_feature(Feature* f) const;
-  void fit_configurations(Feature* f) const;
+  // The fit of mixture component `mode`'s configuration records: the participating observations
+  // (super-threshold) with a location whose instance has a configuration, each weighted by the
+  // component's posterior probability of its offset. Computed from the current instance list
+  // when asked (at a recommendation), so that it is the same after a model file's round trip.
+  ConfigurationModel mode_configuration(const Feature& f, int mode) const;
   // The responses in the order of features_, after checking there is exactly one per feature.
   std::vector<FeatureResponse> aligned(const Responses& responses) const;
   int find_index(int id) const;

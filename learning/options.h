@@ -8,6 +8,17 @@
 
 namespace graspcue::learning {
 
+// What a grasp starts from (learning.recommend; docs/learning.md, "The configuration"): the
+// recommended hand orientation alone (the paper), or the whole recommended configuration (the
+// hand's position and the fingers' azimuths too, when the recommending mode has them).
+enum class RecommendWhat { kOrientation, kConfiguration };
+
+inline const EnumNames<RecommendWhat>& recommend_what_names() {
+  static const EnumNames<RecommendWhat> names = {{RecommendWhat::kOrientation, "orientation"},
+                                                 {RecommendWhat::kConfiguration, "configuration"}};
+  return names;
+}
+
 struct LearnerOptions {
   double error_threshold_deg = 15.0;  // t_e: a prediction with error < t_e is correct
   double kappa_min = 15.0;            // a mode is usable only with kappa >= kappa_min
@@ -26,6 +37,8 @@ struct LearnerOptions {
   // "Tuning"): the right count for 70 % of box and triangle test scenes with Eq. 5, 89 % with 5
   // neighbours, 94 % with 10, 99 % with 20 and with 40.
   int finger_neighbours = 20;
+  // Orientation until the experiments of docs/reproduction.md, "Beyond the paper", decide.
+  RecommendWhat recommend = RecommendWhat::kOrientation;
 
   template <class V>
   void visit(V& v) {
@@ -62,6 +75,10 @@ struct LearnerOptions {
             "feature's instances (the paper); k > 0 = mean mu0 of the k training grasps whose "
             "images gave the model's features the most similar strengths",
             0, 1000);
+    v.field("recommend", recommend,
+            "what a grasp starts from: the recommended orientation, or the whole recommended "
+            "configuration (hand position and finger azimuths too)",
+            recommend_what_names());
   }
 
   // The ranges of visit() and the rule kappa_min <= kappa_max (above the cap no mode could ever be

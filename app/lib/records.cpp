@@ -46,6 +46,16 @@ const char* kColumns[] = {"fold",
                           "scene_object",
                           "scene_grasp",
                           "blocked_descents",
+                          "recommended_offset_x_m",
+                          "recommended_offset_y_m",
+                          "final_offset_x_m",
+                          "final_offset_y_m",
+                          "recommended_azimuth_0_deg",
+                          "recommended_azimuth_1_deg",
+                          "recommended_azimuth_2_deg",
+                          "final_azimuth_0_deg",
+                          "final_azimuth_1_deg",
+                          "final_azimuth_2_deg",
                           "sim_warning"};
 constexpr int kNumColumns = sizeof(kColumns) / sizeof(kColumns[0]);
 
@@ -132,7 +142,11 @@ std::string trials_csv_row(const TrialRecord& r) {
     << (r.oracle_all_optimal ? std::string("all") : opt_int(r.oracle_optima)) << ','
     << opt(r.oracle_mu0, 6) << ',' << (r.train_pass > 0 ? std::to_string(r.train_pass) : "") << ','
     << r.scene_object << ',' << r.scene_grasp << ',' << r.blocked_descents << ','
-    << field(r.sim_warning) << '\n';
+    << opt(r.recommended_offset_x_m, 6) << ',' << opt(r.recommended_offset_y_m, 6) << ','
+    << num(r.final_offset_x_m, 6) << ',' << num(r.final_offset_y_m, 6) << ',';
+  for (const std::optional<double>& a : r.recommended_azimuth_deg) o << opt(a, 4) << ',';
+  for (const std::optional<double>& a : r.final_azimuth_deg) o << opt(a, 4) << ',';
+  o << field(r.sim_warning) << '\n';
   return o.str();
 }
 
@@ -227,6 +241,15 @@ TrialRecord parse_trials_csv_row(const std::string& line_in, const std::string& 
   r.scene_object = static_cast<int>(integer(at("scene_object"), 0, 7));
   r.scene_grasp = static_cast<int>(integer(at("scene_grasp"), 0, 7));
   r.blocked_descents = static_cast<int>(integer(at("blocked_descents"), 0, kIntMax));
+  r.recommended_offset_x_m = optional(at("recommended_offset_x_m"));
+  r.recommended_offset_y_m = optional(at("recommended_offset_y_m"));
+  r.final_offset_x_m = number(at("final_offset_x_m"));
+  r.final_offset_y_m = number(at("final_offset_y_m"));
+  for (int k = 0; k < 3; ++k) {
+    const std::string n = std::to_string(k);
+    r.recommended_azimuth_deg[k] = optional(column(("recommended_azimuth_" + n + "_deg").c_str()));
+    r.final_azimuth_deg[k] = optional(column(("final_azimuth_" + n + "_deg").c_str()));
+  }
   r.sim_warning = f[at("sim_warning")];
   return r;
 }

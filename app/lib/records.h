@@ -2,6 +2,7 @@
 // One row of trials.csv per grasp, the statistics of results.json, and their text forms.
 // Text forms are pure functions of the records (fixed formatting, fixed order), so the same
 // configuration gives byte-identical files.
+#include <array>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -59,6 +60,14 @@ struct TrialRecord {
   // Lowerings of the hand that met a neighbouring object (physics::GraspResult), each one of the
   // probes; probes == blocked_descents: the grasp never started.
   int blocked_descents = 0;
+  // The configuration (docs/learning.md, "The configuration"), world frame: the hand position the
+  // recommendation's mode predicts and where the palm axis ended, each as an offset from the
+  // servoing centre (m), and the fingers' azimuths (deg, thumb first) the mode predicts and of the
+  // final contacts seen from the final palm axis. Empty when the recommendation has no
+  // configuration, or the grasp did not end with every finger on a contact (azimuths only).
+  std::optional<double> recommended_offset_x_m, recommended_offset_y_m;
+  double final_offset_x_m = 0, final_offset_y_m = 0;
+  std::array<std::optional<double>, 3> recommended_azimuth_deg, final_azimuth_deg;
   // The simulation's health warning (physics::GraspResult::health_warning; docs/physics.md,
   // "Health checks"), empty when healthy. Last column of trials.csv. A warned trial is counted
   // in results.json ("sim_warnings") and left out of the controller statistics.

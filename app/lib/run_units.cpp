@@ -45,6 +45,20 @@ TrialRecord record_of(const RunModel& model, const Scene& s, const trial::TrialS
   if (rec.has_value) r.recommended_orientation_deg = wrap_deg(rec.theta_hand_deg);
   r.feature_id = rec.feature_id;
   r.model_features = t.model_features;
+  if (rec.has_value && rec.has_configuration) {
+    r.recommended_offset_x_m = rec.configuration.hand_x_m - obs.hand_center_xy.x();
+    r.recommended_offset_y_m = rec.configuration.hand_y_m - obs.hand_center_xy.y();
+    for (size_t k = 0; k < rec.configuration.finger_azimuths_deg.size() && k < 3; ++k) {
+      r.recommended_azimuth_deg[k] = rec.configuration.finger_azimuths_deg[k];
+    }
+  }
+  r.final_offset_x_m = g.final_hand_xy.x() - obs.hand_center_xy.x();
+  r.final_offset_y_m = g.final_hand_xy.y() - obs.hand_center_xy.y();
+  if (const auto final = trial::final_configuration(g, t.decision.fingers)) {
+    for (size_t k = 0; k < final->finger_azimuths_deg.size() && k < 3; ++k) {
+      r.final_azimuth_deg[k] = final->finger_azimuths_deg[k];
+    }
+  }
   if (t.learned) {
     r.recorded_orientation_deg = t.learned->signal.recorded_deg;
     r.outlier = t.learned->signal.outlier;

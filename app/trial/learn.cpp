@@ -4,6 +4,7 @@
 #include <optional>
 #include <utility>
 
+#include "app/trial/act.h"
 #include "core/angles.h"
 #include "core/rng.h"
 #include "vision/features.h"
@@ -56,8 +57,9 @@ LearnStep learn(const ModelFeatures& mf, const ModelResponses& responses,
   // learner judges that start's correction as it would a recommendation's (learner.h).
   const std::optional<double> unrecommended_start =
       decision.recommendation.has_value ? std::nullopt : std::optional<double>(decision.start_deg);
-  step.outcome = model.learn(responses.for_learner(), step.signal.recorded_deg, mu0,
-                             decision.recommendation, choice_rng, unrecommended_start);
+  step.outcome = model.learn(responses.for_learner(&obs), step.signal.recorded_deg, mu0,
+                             decision.recommendation, choice_rng, unrecommended_start,
+                             final_configuration(grasp, decision.fingers));
   // Make every requested feature before adding any: an addition may evict the feature a later
   // request expands.
   std::vector<vision::Feature> made;
@@ -73,9 +75,10 @@ LearnStep learn(const ModelFeatures& mf, const ModelResponses& responses,
   }
   for (vision::Feature& f : made) {
     const vision::Match m = vision::evaluate(f, planes, vision);
-    const int id = model.add_feature(
-        f.to_json(),
-        learning::InstanceResponse{step.outcome.instance, {m.strength, m.orientation_deg}});
+    learning::FeatureResponse first{m.strength, m.orientation_deg};
+    locate_on_table(m, &obs, &first.x_m, &first.y_m);
+    const int id =
+        model.add_feature(f.to_json(), learning::InstanceResponse{step.outcome.instance, first});
     mf.store->add(id, std::move(f));
     ++step.features_added;
   }

@@ -59,6 +59,7 @@ Exposures expose(const render::Renderer& renderer, const TrialScene& scene,
 void servo_on(const render::Camera& camera, const Segmentation& segmentation,
               const std::vector<int>& region, Observation* obs) {
   obs->segmentation = segmentation;
+  obs->camera = camera;
   double x = 0, y = 0;
   if (segmentation.found) {
     camera.pixel_to_table(segmentation.centroid_col, segmentation.centroid_row, &x, &y);

@@ -98,6 +98,9 @@ struct Observation {
   // farthest pixel's own area, and a rim pixel the threshold may drop at a blurred edge). Empty
   // when nothing was segmented. The hand opens to it (act.h): docs/physics.md, "The scene".
   std::optional<double> region_radius_m;
+  // The camera the image was servoed through: it maps a feature's match onto the table (the
+  // configuration record, learning/configuration.h).
+  std::optional<render::Camera> camera;
   double render_seconds = 0;
   // Scenes with several objects (observe_scene()): the radius (pixels) around the region's centroid
   // within which the features are evaluated (perceive()); empty for a scene with one object, whose

@@ -1,5 +1,6 @@
 #include "app/trial/perceive.h"
 
+#include <limits>
 #include <utility>
 
 namespace graspcue::trial {
@@ -23,10 +24,18 @@ void FeatureStore::sync(const learning::FingerModel& model) {
 
 const vision::Feature& FeatureStore::at(int id) const { return features_.at(id); }
 
-learning::Responses ModelResponses::for_learner() const {
+void locate_on_table(const vision::Match& m, const Observation* obs, double* x_m, double* y_m) {
+  *x_m = *y_m = std::numeric_limits<double>::quiet_NaN();
+  if (m.found && obs && obs->camera) obs->camera->pixel_to_table(m.x, m.y, x_m, y_m);
+}
+
+learning::Responses ModelResponses::for_learner(const Observation* obs) const {
   learning::Responses out;
-  for (const auto& [id, m] : matches)
-    out.emplace(id, learning::FeatureResponse{m.found ? m.strength : 0.0, m.orientation_deg});
+  for (const auto& [id, m] : matches) {
+    learning::FeatureResponse r{m.found ? m.strength : 0.0, m.orientation_deg};
+    locate_on_table(m, obs, &r.x_m, &r.y_m);
+    out.emplace(id, r);
+  }
   return out;
 }
 

@@ -29,11 +29,16 @@ class FeatureStore {
   std::map<int, vision::Feature> features_;
 };
 
+// Where a found match lies on the table, through `obs`'s camera: (x, y) in metres, or NaN when the
+// match was not found or there is no camera.
+void locate_on_table(const vision::Match& m, const Observation* obs, double* x_m, double* y_m);
+
 // How every feature of a model is present on one image, by feature id.
 struct ModelResponses {
   std::map<int, vision::Match> matches;
-  // The learner's view: strength (0 when nothing could be evaluated) and orientation.
-  learning::Responses for_learner() const;
+  // The learner's view: strength (0 when nothing could be evaluated) and orientation, and with
+  // `obs` (its camera) where each found match lies on the table (the configuration record).
+  learning::Responses for_learner(const Observation* obs = nullptr) const;
 };
 
 // The filter bank on the observed image; in a scene with several objects the features are then

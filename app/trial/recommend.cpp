@@ -6,11 +6,14 @@
 namespace graspcue::trial {
 namespace {
 
-Decision start_from(const learning::Recommendation& rec, int fingers, const TrialScene& scene) {
+Decision start_from(const learning::Recommendation& rec, int fingers,
+                    const learning::LearnerOptions& options, const TrialScene& scene) {
   Decision d;
   d.fingers = fingers;
   d.recommendation = rec;
   d.start_deg = rec.has_value ? rec.theta_hand_deg : random_start_deg(scene, fingers);
+  d.start_from_configuration = rec.has_value && rec.has_configuration &&
+                               options.recommend == learning::RecommendWhat::kConfiguration;
   return d;
 }
 
@@ -22,17 +25,18 @@ double random_start_deg(const TrialScene& scene, int fingers) {
 }
 
 Decision recommend(const learning::FingerModel& model, const ModelResponses& responses,
-                   const TrialScene& scene) {
-  return start_from(model.recommend(responses.for_learner()), model.fingers(), scene);
+                   const Observation& obs, const TrialScene& scene) {
+  return start_from(model.recommend(responses.for_learner(&obs)), model.fingers(), model.options(),
+                    scene);
 }
 
 Decision choose_and_recommend(const learning::Learner& learner,
                               const std::map<int, ModelResponses>& responses, int fallback_fingers,
-                              const TrialScene& scene) {
+                              const Observation& obs, const TrialScene& scene) {
   const learning::FingerChoice choice =
-      learner.choose(responses.at(2).for_learner(), responses.at(3).for_learner());
-  if (choice.fingers == 0) return start_from({}, fallback_fingers, scene);
-  return start_from(choice.recommendation, choice.fingers, scene);
+      learner.choose(responses.at(2).for_learner(&obs), responses.at(3).for_learner(&obs));
+  if (choice.fingers == 0) return start_from({}, fallback_fingers, learner.options(), scene);
+  return start_from(choice.recommendation, choice.fingers, learner.options(), scene);
 }
 
 }  // namespace graspcue::trial

@@ -28,7 +28,7 @@ TrialResult run_training_trial(const TrialSetup& setup, const TrialScene& scene,
   const ModelResponses responses = respond(*mf.store, planes, setup.vision);
   TrialResult t;
   t.model_features = mf.model->num_features();
-  t.decision = recommend(*mf.model, responses, scene);
+  t.decision = recommend(*mf.model, responses, obs, scene);
   t.grasp = act(scene, obs, t.decision, setup.grasp);
   // A grasp whose simulation failed a health check teaches nothing (docs/physics.md).
   if (!t.grasp.health_warning.empty()) return t;
@@ -46,8 +46,8 @@ TrialResult run_test_trial(const TrialSetup& setup, const TrialScene& scene, con
   }
   TrialResult t;
   t.decision = fingers == 0
-                   ? choose_and_recommend(model.learner(), responses, fallback_fingers, scene)
-                   : recommend(model.model(fingers), responses.at(fingers), scene);
+                   ? choose_and_recommend(model.learner(), responses, fallback_fingers, obs, scene)
+                   : recommend(model.model(fingers), responses.at(fingers), obs, scene);
   t.model_features = model.model(t.decision.fingers).num_features();
   t.grasp = act(scene, obs, t.decision, setup.grasp);
   return t;

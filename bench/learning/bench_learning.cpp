@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <ctime>
+#include <optional>
 #include <vector>
 
 #include "core/angles.h"
@@ -63,8 +64,10 @@ gl::Responses by_id(const gl::FingerModel& /*model*/, const std::vector<gl::Feat
 }
 
 // 500 features, 200 instances: one object type in half the trials; a quarter of the features
-// respond to it consistently (strong, theta_f = yaw + c), the rest are noise.
-gl::FingerModel make_model(int features, int instances) {
+// respond to it consistently (strong, theta_f = yaw + c), the rest are noise. With
+// `configuration`, every response has a location on the table and every grasp a configuration
+// (docs/learning.md, "The configuration"): the records' fits are then part of the re-estimation.
+gl::FingerModel make_model(int features, int instances, bool configuration = false) {
   gl::LearnerOptions opts;
   opts.prune_unused_after = 10000000;  // the synthetic grasps name no feature: keep them all
   gl::FingerModel model(2, opts);
@@ -83,10 +86,19 @@ gl::FingerModel make_model(int features, int instances) {
       } else {
         resp[f] = {0.7 * rng.uniform(), 360 * rng.uniform()};
       }
+      if (configuration) {
+        resp[f].x_m = 0.1 * rng.uniform() - 0.05;
+        resp[f].y_m = 0.1 * rng.uniform() - 0.05;
+      }
     }
     exact.theta_hand_deg = theta_hand;
     Rng r2(7, t, Purpose::kTest, 2);
-    model.learn(by_id(model, resp), theta_hand, 0.1, exact, r2);
+    std::optional<gl::GraspConfiguration> config;
+    if (configuration) {
+      config = gl::GraspConfiguration{0.01 * rng.normal(), 0.01 * rng.normal(),
+                                      {theta_hand, graspcue::wrap_deg(theta_hand + 180)}};
+    }
+    model.learn(by_id(model, resp), theta_hand, 0.1, exact, r2, std::nullopt, config);
   }
   return model;
 }
@@ -94,8 +106,9 @@ gl::FingerModel make_model(int features, int instances) {
 // The machine is shared: besides wall time (real_time) this reports the CPU time of all threads
 // of the process per iteration (process_cpu_ms), which the load of other processes does not
 // inflate.
+// Arguments: threads, and 1 to record configurations (0: orientation only, as the paper).
 void BM_Reestimate500x200(benchmark::State& state) {
-  const gl::FingerModel base = make_model(500, 200);
+  const gl::FingerModel base = make_model(500, 200, state.range(1) != 0);
   double cpu_ms = 0;
   for (auto _ : state) {
     state.PauseTiming();
@@ -111,7 +124,29 @@ void BM_Reestimate500x200(benchmark::State& state) {
   }
   state.counters["process_cpu_ms"] = cpu_ms / static_cast<double>(state.iterations());
 }
-BENCHMARK(BM_Reestimate500x200)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+// One recommendation of the re-estimated model on an image where every consistent feature fires;
+// argument 1: with locations and configurations, so that the recommending mode's configuration
+// is fitted too (docs/learning.md, "The configuration").
+void BM_Recommend500x200(benchmark::State& state) {
+  gl::FingerModel m = make_model(500, 200, state.range(0) != 0);
+  m.reestimate_all();
+  std::vector<gl::FeatureResponse> r(500, {0.1, 0.0, 0.0, 0.0});
+  for (int f = 0; f < 500; f += 4) r[f] = {0.95, 10.0 * f, 0.01, 0.02};
+  const gl::Responses responses = by_id(m, r);
+  for (auto _ : state) {
+    const gl::Recommendation rec = m.recommend(responses);
+    benchmark::DoNotOptimize(rec.theta_hand_deg);
+  }
+}
+BENCHMARK(BM_Recommend500x200)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+BENCHMARK(BM_Reestimate500x200)
+    ->Args({1, 0})
+    ->Args({1, 1})
+    ->Args({2, 0})
+    ->Args({2, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_Ksd10k(benchmark::State& state) {
   Rng rng(3, 0, Purpose::kTest, 0);

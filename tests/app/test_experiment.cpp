@@ -266,6 +266,42 @@ const std::vector<std::string> kSmall = {"--set", "scene.objects=[\"box\",\"tria
                                          "--set", "render.height=120",
                                          "--set", "render.view_width_m=0.16"};
 
+// learning.recommend = "configuration" (docs/learning.md, "The configuration"): a vision grasp
+// whose recommendation has a configuration starts from its hand position (held to the region's
+// extent); with the wrist and the lift test off the hand never moves, so it ends there, and every
+// recommended configuration is written to trials.csv. With "orientation" the hand stays on the
+// servoing centre.
+TEST(Experiment, TheRecommendedConfigurationIsWhereTheHandStarts) {
+  for (const std::string what : {"configuration", "orientation"}) {
+    const fs::path out = fresh_dir("recommend-" + what);
+    ProcessResult r = run_binary(with({"experiment", "--out", out.string(), "--jobs", "2", "--set",
+                                       "learning.recommend=\"" + what + "\""},
+                                      kLearnSet));
+    ASSERT_EQ(r.code, 0) << r.err;
+    int with_configuration = 0;
+    for (const auto& row : read_csv(out / "trials.csv")) {
+      const std::string& rx = row.at("recommended_offset_x_m");
+      const double fx = std::stod(row.at("final_offset_x_m"));
+      const double fy = std::stod(row.at("final_offset_y_m"));
+      if (rx.empty() || what == "orientation" || row.at("controller") != "vision") {
+        EXPECT_EQ(fx, 0.0) << row.at("trial");
+        EXPECT_EQ(fy, 0.0) << row.at("trial");
+        continue;
+      }
+      ++with_configuration;
+      EXPECT_FALSE(row.at("recommended_azimuth_0_deg").empty());
+      const double rxv = std::stod(rx), ryv = std::stod(row.at("recommended_offset_y_m"));
+      // The hand started at the recommendation, or on the line to it at the region's extent.
+      const double along = (fx * rxv + fy * ryv) / std::max(1e-12, std::hypot(rxv, ryv));
+      EXPECT_NEAR(std::hypot(fx, fy), along, 2e-6) << row.at("trial");
+      EXPECT_LE(std::hypot(fx, fy), std::hypot(rxv, ryv) + 2e-6) << row.at("trial");
+    }
+    if (what == "configuration") {
+      EXPECT_GT(with_configuration, 0);
+    }
+  }
+}
+
 TEST(Experiment, JobsDoNotChangeResultsAndRerunsAreIdentical) {
   const fs::path a = fresh_dir("jobs1"), b = fresh_dir("jobs2"), c = fresh_dir("jobsdefault");
   ProcessResult r1 =

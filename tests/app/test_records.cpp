@@ -79,14 +79,18 @@ TEST(Records, SimWarningIsTheLastColumnAndRoundTrips) {
   const std::string header = trials_csv_header();
   const std::string tail =
       ",new_features,oracle_optima,oracle_mu0,train_pass,scene_object,scene_grasp,blocked_"
-      "descents,sim_warning\n";
+      "descents,recommended_offset_x_m,recommended_offset_y_m,final_offset_x_m,final_offset_y_m,"
+      "recommended_azimuth_0_deg,recommended_azimuth_1_deg,recommended_azimuth_2_deg,final_"
+      "azimuth_0_deg,final_azimuth_1_deg,final_azimuth_2_deg,sim_warning\n";
   ASSERT_GE(header.size(), tail.size());
   EXPECT_EQ(header.substr(header.size() - tail.size()), tail);
   TrialRecord r = sample();
   const std::string healthy = trials_csv_row(r);
   // new_features 0, no oracle, a test row (no pass), the scene's only object at its first grasp,
-  // no neighbour met, no warning
-  EXPECT_EQ(healthy.substr(healthy.size() - 13), ",0,,,,0,0,0,\n");
+  // no neighbour met, no recommended configuration, the hand ended on the servoing centre with no
+  // complete contacts, no warning
+  const std::string expected_tail = ",0,,,,0,0,0,,,0.000000,0.000000,,,,,,,\n";
+  EXPECT_EQ(healthy.substr(healthy.size() - expected_tail.size()), expected_tail);
   r.phase = "train";
   r.train_pass = 2;
   EXPECT_EQ(parse_trials_csv_row(trials_csv_row(r), "test").train_pass, 2);
@@ -111,6 +115,26 @@ TEST(Records, SimWarningIsTheLastColumnAndRoundTrips) {
   std::string short_row = trials_csv_row(sample());
   short_row.erase(short_row.size() - 2);  // drop ",\n"
   EXPECT_THROW(parse_trials_csv_row(short_row, "t"), BadInput);
+}
+
+// The configuration columns (docs/learning.md, "The configuration") print and parse back.
+TEST(Records, ConfigurationColumnsRoundTrip) {
+  TrialRecord r = sample();
+  r.recommended_offset_x_m = 0.0125;
+  r.recommended_offset_y_m = -0.003;
+  r.final_offset_x_m = 0.011;
+  r.final_offset_y_m = -0.0025;
+  r.recommended_azimuth_deg = {10.0, 190.0, std::nullopt};
+  r.final_azimuth_deg = {12.5, 191.25, std::nullopt};
+  const std::string row = trials_csv_row(r);
+  EXPECT_NE(row.find(",0.012500,-0.003000,0.011000,-0.002500,10.0000,190.0000,,12.5000,191.2500,,"),
+            std::string::npos)
+      << row;
+  const TrialRecord back = parse_trials_csv_row(row, "test");
+  EXPECT_EQ(back.recommended_offset_x_m, r.recommended_offset_x_m);
+  EXPECT_EQ(back.recommended_azimuth_deg, r.recommended_azimuth_deg);
+  EXPECT_EQ(back.final_azimuth_deg, r.final_azimuth_deg);
+  EXPECT_EQ(trials_csv_row(back), row);
 }
 
 TEST(Records, OracleColumnsRoundTrip) {

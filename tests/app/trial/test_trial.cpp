@@ -151,10 +151,66 @@ TEST(Observe, HighNoiseFindsTheObjectAndNothingOnAnEmptyTable) {
   EXPECT_LT(e.vs_mask_mm, 2.0);
 }
 
+// The act stage's start from a recommended configuration (docs/learning.md, "The configuration"):
+// the hand at the recommended point, at most the region's extent from the servoing centre, the
+// opening grown by the shift, the world azimuths turned into the hand frame; nominal azimuths when
+// the recommended ones are too close to start; the servoing centre without the option.
+TEST(Act, PlaceHandStartsFromTheRecommendedConfigurationWithinTheRegion) {
+  physics::GraspOptions options;
+  Observation obs;
+  obs.hand_center_xy = {0.01, 0.02};
+  obs.region_radius_m = 0.04;
+  const double sensed = 0.04 + options.fingertip_radius_m + options.open_clearance_m;
+  Decision d;
+  d.fingers = 2;
+  d.start_deg = 30.0;
+  d.recommendation.has_value = true;
+  d.recommendation.has_configuration = true;
+  d.recommendation.configuration = {0.025, 0.02, {40.0, 220.0}};
+  d.start_from_configuration = true;
+  const HandPlacement p = place_hand(obs, d, options);
+  EXPECT_NEAR(p.hand_xy.x(), 0.025, 1e-12);
+  EXPECT_NEAR(p.hand_xy.y(), 0.02, 1e-12);
+  ASSERT_TRUE(p.open_radius_m.has_value());
+  EXPECT_NEAR(*p.open_radius_m, sensed + 0.015, 1e-12);
+  ASSERT_EQ(p.azimuths_deg.size(), 2u);
+  EXPECT_NEAR(p.azimuths_deg[0], 10.0, 1e-9);
+  EXPECT_NEAR(p.azimuths_deg[1], 190.0, 1e-9);
+  // 10 cm off along +y: held to the region's 4 cm.
+  d.recommendation.configuration = {0.01, 0.12, {40.0, 220.0}};
+  const HandPlacement far = place_hand(obs, d, options);
+  EXPECT_NEAR(far.hand_xy.x(), 0.01, 1e-12);
+  EXPECT_NEAR(far.hand_xy.y(), 0.06, 1e-12);
+  // Fingers 1 degree apart would overlap at the opening: the nominal azimuths.
+  d.recommendation.configuration = {0.025, 0.02, {40.0, 41.0}};
+  EXPECT_TRUE(place_hand(obs, d, options).azimuths_deg.empty());
+  // learning.recommend = "orientation": the servoing centre and the sensed opening.
+  d.start_from_configuration = false;
+  const HandPlacement plain = place_hand(obs, d, options);
+  EXPECT_EQ(plain.hand_xy, obs.hand_center_xy);
+  EXPECT_NEAR(*plain.open_radius_m, sensed, 1e-12);
+  EXPECT_TRUE(plain.azimuths_deg.empty());
+}
+
+TEST(Act, TheFinalConfigurationIsEachContactsDirectionFromThePalmAxis) {
+  physics::GraspResult g;
+  g.final_hand_xy = {0.01, 0.0};
+  g.contacts.push_back({1, {0.01, -0.03, 0.02}, {0, 1, 0}});
+  g.contacts.push_back({0, {0.04, 0.0, 0.02}, {-1, 0, 0}});
+  const std::optional<learning::GraspConfiguration> c = final_configuration(g, 2);
+  ASSERT_TRUE(c.has_value());
+  EXPECT_EQ(c->hand_x_m, 0.01);
+  EXPECT_EQ(c->hand_y_m, 0.0);
+  ASSERT_EQ(c->finger_azimuths_deg.size(), 2u);
+  EXPECT_NEAR(c->finger_azimuths_deg[0], 0.0, 1e-9);  // the thumb first
+  EXPECT_NEAR(c->finger_azimuths_deg[1], 270.0, 1e-9);
+  EXPECT_FALSE(final_configuration(g, 3).has_value());  // a finger without a contact
+}
+
 TEST(Recommend, EmptyModelStartsFromTheNativeStartStream) {
   const learning::FingerModel model(3, learning::LearnerOptions{});
   const TrialScene scene{11, 4, make_builtin_object("box"), Pose2D{}, nullptr};
-  const Decision d = recommend(model, ModelResponses{}, scene);
+  const Decision d = recommend(model, ModelResponses{}, Observation{}, scene);
   EXPECT_FALSE(d.recommendation.has_value);
   EXPECT_EQ(d.fingers, 3);
   Rng r(11, 4, Purpose::kNativeStart, 3);
