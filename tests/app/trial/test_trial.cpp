@@ -13,8 +13,10 @@
 #include "core/angles.h"
 #include "core/object.h"
 #include "core/rng.h"
+#include "learning/configuration.h"
 #include "render/renderer.h"
 #include "tests/app/trial/centring_error.h"
+#include "vision/features.h"
 
 namespace graspcue::trial {
 namespace {
@@ -205,6 +207,81 @@ TEST(Act, TheFinalConfigurationIsEachContactsDirectionFromThePalmAxis) {
   EXPECT_NEAR(c->finger_azimuths_deg[0], 0.0, 1e-9);  // the thumb first
   EXPECT_NEAR(c->finger_azimuths_deg[1], 270.0, 1e-9);
   EXPECT_FALSE(final_configuration(g, 3).has_value());  // a finger without a contact
+}
+
+// The configuration record through the pipeline (docs/learning.md, "The configuration"): a
+// texel sampled at the outer corner of the hammer's head, evaluated there (the pixel the corner
+// projects to) on a second image of the hammer turned by 60 degrees and shifted by 3.6 cm, the
+// grasp started at the same turn from the feature's orientation in both: the final
+// configurations, seen from the feature, agree to within the image's pixel rounding (1 mm per
+// pixel: the corner's pixel and the servoing centroid, each within a pixel or two, and the
+// corner's parallax, 2 cm above the table) and a few degrees. The feature is evaluated at the
+// corner rather than matched: a rotation-invariant texel matches every right-angled corner of the
+// head alike, and one on the uniform handle anywhere along it, so where its best match lies is no
+// property of the record (docs/learning.md, "The configuration").
+TEST(Act, TheSameSceneTurnedAndShiftedGivesTheSameConfigurationRecord) {
+  render::RenderOptions ro;
+  ro.spp = 4;
+  ro.threads = 1;
+  const render::Renderer renderer(ro);
+  physics::GraspOptions grasp;
+  grasp.hold_test = false;
+  const vision::VisionOptions vision;
+  const ObjectPtr hammer = make_builtin_object("hammer");
+  struct Seen {
+    learning::ConfigurationRecord record;
+    vision::Match match;
+  };
+  std::optional<vision::Feature> feature;
+  auto see = [&](const Pose2D& pose, int index) {
+    const TrialScene scene{9, index, hammer, pose, nullptr};
+    const Observation obs = observe(renderer, scene, ServoOptions{});
+    EXPECT_TRUE(obs.segmentation.found);
+    const vision::ImagePlanes planes = perceive(obs, vision);
+    // The head's outer corner (17, 3) cm on the footprint, whose area centroid (10.326, 0) cm is
+    // the pose's origin, on the top face, 3 mm inside both edges.
+    const Eigen::Vector3d corner = pose_point(pose, {0.167 - 0.475 / 4.6, 0.027, 0.02});
+    double u = 0, v = 0;
+    renderer.camera().project(corner.x(), corner.y(), corner.z(), &u, &v);
+    const int col = static_cast<int>(std::lround(u)), row = static_cast<int>(std::lround(v));
+    if (!feature) {
+      Rng rng(9, 0, Purpose::kTest, 0);
+      feature = vision::sample_primitive_in_window(planes, vision::PrimitiveKind::kTexel, col, row,
+                                                   1.0, rng, vision);
+    }
+    Seen s;
+    s.match = vision::evaluate_at(*feature, planes, col, row, vision);
+    s.match.found = true;
+    double fx = 0, fy = 0;
+    locate_on_table(s.match, &obs, &fx, &fy);
+    Decision d;
+    d.fingers = 2;
+    d.start_deg = wrap_deg(s.match.orientation_deg + 90.0);
+    const physics::GraspResult g = act(scene, obs, d, grasp);
+    const std::optional<learning::GraspConfiguration> c = final_configuration(g, 2);
+    EXPECT_TRUE(c.has_value());
+    if (c) s.record = learning::record_in_feature_frame(*c, fx, fy, s.match.orientation_deg);
+    return s;
+  };
+  const Seen a = see({0.0, 0.0, 10.0}, 1);
+  const Seen b = see({0.03, -0.02, 70.0}, 2);
+  SCOPED_TRACE("match a at (" + std::to_string(a.match.x) + ", " + std::to_string(a.match.y) +
+               ") " + std::to_string(a.match.orientation_deg) + " deg, b at (" +
+               std::to_string(b.match.x) + ", " + std::to_string(b.match.y) + ") " +
+               std::to_string(b.match.orientation_deg) + " deg");
+  EXPECT_LT(dist_deg(b.match.orientation_deg, a.match.orientation_deg + 60.0), 3.0);
+  EXPECT_LT(std::hypot(a.record.offset_x_m - b.record.offset_x_m,
+                       a.record.offset_y_m - b.record.offset_y_m),
+            0.003);
+  ASSERT_EQ(a.record.azimuths_deg.size(), 2u);
+  ASSERT_EQ(b.record.azimuths_deg.size(), 2u);
+  // A contact's direction from a palm axis placed 1.5 pixels (1.5 mm) off, the fingertips 1 cm
+  // from it across the handle: up to atan(1.5 / 10) = 8.5 degrees.
+  const double azimuth_tolerance_deg = rad_to_deg(std::atan(0.0015 / 0.01));
+  for (size_t k = 0; k < 2; ++k) {
+    EXPECT_LT(dist_deg(a.record.azimuths_deg[k], b.record.azimuths_deg[k]), azimuth_tolerance_deg)
+        << k;
+  }
 }
 
 TEST(Recommend, EmptyModelStartsFromTheNativeStartStream) {
