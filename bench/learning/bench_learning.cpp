@@ -95,7 +95,8 @@ gl::FingerModel make_model(int features, int instances, bool configuration = fal
     Rng r2(7, t, Purpose::kTest, 2);
     std::optional<gl::GraspConfiguration> config;
     if (configuration) {
-      config = gl::GraspConfiguration{0.01 * rng.normal(), 0.01 * rng.normal(),
+      config = gl::GraspConfiguration{0.01 * rng.normal(),
+                                      0.01 * rng.normal(),
                                       {theta_hand, graspcue::wrap_deg(theta_hand + 180)}};
     }
     model.learn(by_id(model, resp), theta_hand, 0.1, exact, r2, std::nullopt, config);

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -518,25 +519,35 @@ TEST(GraspWrist, AFingerOnNothingReCentresTheHandOnTheMaterial) {
   }
 }
 
-// Where every finger of the first close touches, the wrist never moves and the grasp is exactly
-// the grasp without it (the paper's objects, hand on the centre).
-TEST(GraspWrist, AFirstCloseThatTouchesWithEveryFingerChangesNothing) {
-  GraspOptions on, off;
-  on.wrist_moves = 2;
-  off.wrist_moves = 0;
+// The paper's objects (box and cylinder with 2 fingers, triangle with 3) from two starts, the hand
+// on the centre of a shifted, turned pose: `check` sees each grasp with `on` and with `off`.
+void for_each_paper_grasp_pair(
+    const GraspOptions& on, const GraspOptions& off,
+    const std::function<void(const GraspResult&, const GraspResult&)>& check) {
   for (const auto& [name, fingers] :
        {std::pair<std::string, int>{"box", 2}, {"triangle", 3}, {"cylinder", 2}}) {
     for (const double start : {17.0, 95.0}) {
       const GraspResult a = grasp(name, fingers, start, {0.01, -0.005, 25.0}, on);
       const GraspResult b = grasp(name, fingers, start, {0.01, -0.005, 25.0}, off);
       SCOPED_TRACE(name + " " + describe(a));
-      EXPECT_EQ(a.wrist_moves, 0);
       expect_same_grasp(a, b);
       EXPECT_EQ(a.object_displacement_m, b.object_displacement_m);
-      EXPECT_NEAR(a.final_hand_xy.x(), 0.01, 1e-6);
-      EXPECT_NEAR(a.final_hand_xy.y(), -0.005, 1e-6);
+      check(a, b);
     }
   }
+}
+
+// Where every finger of the first close touches, the wrist never moves and the grasp is exactly
+// the grasp without it (the paper's objects, hand on the centre).
+TEST(GraspWrist, AFirstCloseThatTouchesWithEveryFingerChangesNothing) {
+  GraspOptions on, off;
+  on.wrist_moves = 2;
+  off.wrist_moves = 0;
+  for_each_paper_grasp_pair(on, off, [](const GraspResult& a, const GraspResult&) {
+    EXPECT_EQ(a.wrist_moves, 0);
+    EXPECT_NEAR(a.final_hand_xy.x(), 0.01, 1e-6);
+    EXPECT_NEAR(a.final_hand_xy.y(), -0.005, 1e-6);
+  });
 }
 
 // The lift test (docs/physics.md, "The lift test"). Known answers: the hammer's centre of mass
@@ -646,21 +657,13 @@ TEST(GraspLift, TheHammerHeldAtItsImageCentroidFallsAndTheLiftTestMovesItsHandTo
 TEST(GraspLift, ABalancedLoadChangesNothing) {
   GraspOptions on, off;
   on.lift_tests = 3;
-  for (const auto& [name, fingers] :
-       {std::pair<std::string, int>{"box", 2}, {"triangle", 3}, {"cylinder", 2}}) {
-    for (const double start : {17.0, 95.0}) {
-      const GraspResult a = grasp(name, fingers, start, {0.01, -0.005, 25.0}, on);
-      const GraspResult b = grasp(name, fingers, start, {0.01, -0.005, 25.0}, off);
-      SCOPED_TRACE(name + " " + describe(a));
-      EXPECT_EQ(a.lift_moves, 0);
-      ASSERT_TRUE(a.lift_offset_xy.has_value());
-      EXPECT_LT(a.lift_offset_xy->norm(), on.lift_tolerance_m);
-      EXPECT_FALSE(b.lift_offset_xy.has_value());
-      expect_same_grasp(a, b);
-      EXPECT_EQ(a.object_displacement_m, b.object_displacement_m);
-      EXPECT_EQ(a.final_hand_xy, b.final_hand_xy);
-    }
-  }
+  for_each_paper_grasp_pair(on, off, [&on](const GraspResult& a, const GraspResult& b) {
+    EXPECT_EQ(a.lift_moves, 0);
+    ASSERT_TRUE(a.lift_offset_xy.has_value());
+    EXPECT_LT(a.lift_offset_xy->norm(), on.lift_tolerance_m);
+    EXPECT_FALSE(b.lift_offset_xy.has_value());
+    EXPECT_EQ(a.final_hand_xy, b.final_hand_xy);
+  });
 }
 
 TEST(GraspLift, ALiftTestNeedsTheLiftAndTheHoldTest) {
