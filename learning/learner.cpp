@@ -609,7 +609,7 @@ FingerModel FingerModel::from_json(const nlohmann::json& j, const LearnerOptions
       in.used_feature = inst["used_feature"][i].get<int>();
       if (inst.contains("configuration") && !inst["configuration"].at(i).is_null()) {
         const nlohmann::json& row = inst["configuration"][i];
-        if (row.size() != static_cast<size_t>(2 + m.fingers_)) {
+        if (row.size() != 2 + static_cast<size_t>(m.fingers_)) {
           throw std::invalid_argument(
               "a configuration needs the hand x, y and one azimuth per finger");
         }
