@@ -80,7 +80,17 @@ double proposed_step(const std::vector<Contact>& c, size_t j, double max_step) {
 constexpr int64_t kLoadWindowSteps = 12;
 constexpr double kMinLoadN = 0.02;
 
-std::optional<Eigen::Vector2d> load_offset(const HandSim::Load& summed, int64_t steps);
+// The horizontal offset (world) of a lifted load's centre of mass from the palm axis, from the
+// fingertips' loads summed over some steps: a load of weight W whose centre of mass lies r from
+// the axis pushes the fingertips down with W and turns them about the axis with r x (0, 0, -W),
+// so r = (M_y, -M_x) / W (a vertical acceleration scales both alike). Empty when the fingers
+// carry no load (the object slipped out).
+std::optional<Eigen::Vector2d> load_offset(const HandSim::Load& summed, int64_t steps) {
+  const double weight = -summed.force.z() / static_cast<double>(steps);
+  const Eigen::Vector3d moment = summed.moment / static_cast<double>(steps);
+  if (!(weight > kMinLoadN)) return std::nullopt;
+  return Eigen::Vector2d(moment.y() / weight, -moment.x() / weight);
+}
 
 class Controller {
  public:
@@ -99,6 +109,12 @@ class Controller {
   struct NonFiniteState {};
 
   void run_trial(GraspResult* result);
+  // Probe 1 (all fingers close at once) and the wrist's re-centring probes; the first contacts
+  // into `good` and result->contacts. False when a finger closed on nothing (no contact set).
+  bool first_contacts(GraspResult* result, std::vector<Contact>* good);
+  // The probe loop: one finger at a time steps along the surface while that lowers the residuals,
+  // until mu0 < grasp.mu0_target, no finger proposes a step, or the probes run out.
+  void refine(GraspResult* result, std::vector<Contact>* good);
 
   // --- motion primitives (each steps the simulation until done) ---
   void step() {
@@ -295,18 +311,6 @@ HandSim::Load Controller::load_about_axis() const {
   return sum;
 }
 
-// The horizontal offset (world) of a lifted load's centre of mass from the palm axis, from the
-// fingertips' loads summed over some steps: a load of weight W whose centre of mass lies r from
-// the axis pushes the fingertips down with W and turns them about the axis with r x (0, 0, -W),
-// so r = (M_y, -M_x) / W (a vertical acceleration scales both alike). Empty when the fingers
-// carry no load (the object slipped out).
-std::optional<Eigen::Vector2d> load_offset(const HandSim::Load& summed, int64_t steps) {
-  const double weight = -summed.force.z() / static_cast<double>(steps);
-  const Eigen::Vector3d moment = summed.moment / static_cast<double>(steps);
-  if (!(weight > kMinLoadN)) return std::nullopt;
-  return Eigen::Vector2d(moment.y() / weight, -moment.x() / weight);
-}
-
 // Lowers the object back onto the table and lets it go (the fingers open to the opening).
 void Controller::set_down() {
   sim_->move_arm_z(start_z_, opt_.lift_s);
@@ -427,114 +431,123 @@ GraspResult Controller::run() {
   return result;
 }
 
+bool Controller::first_contacts(GraspResult* out, std::vector<Contact>* good) {
+  GraspResult& result = *out;
+  std::vector<std::optional<Contact>> first;
+  close_all_first_probe(&first);
+  ++result.probes;
+  // The wrist: a finger closed on nothing while another touched.
+  auto touched = [&first] {
+    return std::count_if(first.begin(), first.end(),
+                         [](const std::optional<Contact>& c) { return c.has_value(); });
+  };
+  while (result.wrist_moves < opt_.wrist_moves && touched() > 0 &&
+         touched() < static_cast<std::ptrdiff_t>(first.size()) && result.probes < opt_.max_probes) {
+    recentre_on(first);
+    close_all_first_probe(&first);
+    ++result.probes;
+    ++result.wrist_moves;
+  }
+  result.contacts.clear();
+  result.converged = false;
+  result.mu0.reset();
+  good->clear();
+  bool complete = true;
+  for (size_t i = 0; i < first.size(); ++i) {
+    if (first[i]) {
+      good->push_back(*first[i]);
+      result.contacts.push_back({active_[i], first[i]->p, first[i]->n});
+    } else {
+      complete = false;
+    }
+  }
+  return complete;
+}
+
+void Controller::refine(GraspResult* out, std::vector<Contact>* contacts) {
+  GraspResult& result = *out;
+  std::vector<Contact>& good = *contacts;
+  const size_t n = good.size();
+  std::vector<bool> sitting_out(n, false);
+  size_t next = 0;
+  auto mu0_now = mu0_of(good);
+  while (true) {
+    if (mu0_now && *mu0_now < opt_.mu0_target) {
+      result.converged = true;
+      return;
+    }
+    // The next finger in turn that proposes a step of at least the minimum.
+    int chosen = -1;
+    double step_m = 0;
+    for (size_t k = 0; k < n; ++k) {
+      const size_t j = (next + k) % n;
+      if (sitting_out[j]) continue;
+      const double s = proposed_step(good, j, opt_.max_step_m);
+      if (std::fabs(s) >= opt_.min_step_m) {
+        chosen = static_cast<int>(j);
+        step_m = s;
+        break;
+      }
+    }
+    if (chosen < 0) return;  // no finger proposes a step, or every finger sits out
+    const size_t j = static_cast<size_t>(chosen);
+    const int finger = active_[j];
+    const double rho0 = force_residual(good);
+    const double m0 = moment_residual(good).norm();
+    bool accepted = false;
+    while (true) {
+      if (result.probes >= opt_.max_probes) {
+        result.hit_probe_limit = true;
+        return;
+      }
+      const std::optional<Contact> c = probe(finger, good[j], step_m);
+      ++result.probes;
+      if (c) {
+        std::vector<Contact> trial = good;
+        trial[j] = *c;
+        const double rho1 = force_residual(trial);
+        const double m1 = moment_residual(trial).norm();
+        const bool better =
+            rho1 < rho0 - opt_.force_tol ||
+            (std::fabs(rho1 - rho0) <= opt_.force_tol && m1 <= m0 - opt_.min_step_m / 2);
+        if (better) {
+          good = trial;
+          accepted = true;
+          break;
+        }
+      }
+      step_m /= 2;
+      if (std::fabs(step_m) < opt_.min_step_m) {
+        // Back to the last good contact, and sit out until another finger succeeds.
+        if (result.probes >= opt_.max_probes) {
+          result.hit_probe_limit = true;
+          return;
+        }
+        const std::optional<Contact> back = probe(finger, good[j], 0.0);
+        ++result.probes;
+        if (back) good[j] = *back;
+        sitting_out[j] = true;
+        break;
+      }
+    }
+    if (accepted) std::fill(sitting_out.begin(), sitting_out.end(), false);
+    next = (j + 1) % n;
+    mu0_now = mu0_of(good);
+  }
+}
+
 void Controller::run_trial(GraspResult* out) {
   GraspResult& result = *out;
   const Eigen::Vector3d object_start = sim_->world_from_object().translation();
-
+  // One grasp, and another from the new position after each move of the lift test.
   for (;;) {
-    // Probe 1 (and the first after each move of the lift test): all fingers close at once.
-    std::vector<std::optional<Contact>> first;
-    close_all_first_probe(&first);
-    ++result.probes;
-    // The wrist: a finger closed on nothing while another touched.
-    auto touched = [&first] {
-      return std::count_if(first.begin(), first.end(),
-                           [](const std::optional<Contact>& c) { return c.has_value(); });
-    };
-    while (result.wrist_moves < opt_.wrist_moves && touched() > 0 &&
-           touched() < static_cast<std::ptrdiff_t>(first.size()) &&
-           result.probes < opt_.max_probes) {
-      recentre_on(first);
-      close_all_first_probe(&first);
-      ++result.probes;
-      ++result.wrist_moves;
-    }
-    result.contacts.clear();
-    result.converged = false;
-    result.mu0.reset();
     std::vector<Contact> good;
-    bool complete = true;
-    for (size_t i = 0; i < first.size(); ++i) {
-      if (first[i]) {
-        good.push_back(*first[i]);
-        result.contacts.push_back({active_[i], first[i]->p, first[i]->n});
-      } else {
-        complete = false;
-      }
-    }
-    if (!complete) return;  // nothing to grasp between the fingers: no contact set, no lift
-
-    const size_t n = good.size();
-    std::vector<bool> sitting_out(n, false);
-    size_t next = 0;
-    auto mu0_now = mu0_of(good);
-    while (true) {
-      if (mu0_now && *mu0_now < opt_.mu0_target) {
-        result.converged = true;
-        break;
-      }
-      // The next finger in turn that proposes a step of at least the minimum.
-      int chosen = -1;
-      double step_m = 0;
-      for (size_t k = 0; k < n; ++k) {
-        const size_t j = (next + k) % n;
-        if (sitting_out[j]) continue;
-        const double s = proposed_step(good, j, opt_.max_step_m);
-        if (std::fabs(s) >= opt_.min_step_m) {
-          chosen = static_cast<int>(j);
-          step_m = s;
-          break;
-        }
-      }
-      if (chosen < 0) break;  // no finger proposes a step, or every finger sits out
-      const size_t j = static_cast<size_t>(chosen);
-      const int finger = active_[j];
-      const double rho0 = force_residual(good);
-      const double m0 = moment_residual(good).norm();
-      bool accepted = false;
-      while (true) {
-        if (result.probes >= opt_.max_probes) {
-          result.hit_probe_limit = true;
-          break;
-        }
-        const std::optional<Contact> c = probe(finger, good[j], step_m);
-        ++result.probes;
-        if (c) {
-          std::vector<Contact> trial = good;
-          trial[j] = *c;
-          const double rho1 = force_residual(trial);
-          const double m1 = moment_residual(trial).norm();
-          const bool better =
-              rho1 < rho0 - opt_.force_tol ||
-              (std::fabs(rho1 - rho0) <= opt_.force_tol && m1 <= m0 - opt_.min_step_m / 2);
-          if (better) {
-            good = trial;
-            accepted = true;
-            break;
-          }
-        }
-        step_m /= 2;
-        if (std::fabs(step_m) < opt_.min_step_m) {
-          // Back to the last good contact, and sit out until another finger succeeds.
-          if (result.probes >= opt_.max_probes) {
-            result.hit_probe_limit = true;
-            break;
-          }
-          const std::optional<Contact> back = probe(finger, good[j], 0.0);
-          ++result.probes;
-          if (back) good[j] = *back;
-          sitting_out[j] = true;
-          break;
-        }
-      }
-      if (result.hit_probe_limit) break;
-      if (accepted) std::fill(sitting_out.begin(), sitting_out.end(), false);
-      next = (j + 1) % n;
-      mu0_now = mu0_of(good);
-    }
-
+    if (!first_contacts(&result, &good)) return;  // nothing between the fingers: no lift
+    refine(&result, &good);
     result.contacts.clear();
-    for (size_t i = 0; i < n; ++i) result.contacts.push_back({active_[i], good[i].p, good[i].n});
+    for (size_t i = 0; i < good.size(); ++i) {
+      result.contacts.push_back({active_[i], good[i].p, good[i].n});
+    }
     result.mu0 = mu0_of(good);
     const double theta_hand_deg = hand_orientation_deg(result.contacts, req_.fingers);
     if (std::isfinite(theta_hand_deg)) result.final_orientation_deg = theta_hand_deg;

@@ -102,7 +102,8 @@ struct JointCommand {
 // The multibody solver, which also keeps the torsional friction torque it applied to each link
 // of one multibody in the last step. Bullet writes a contact's normal and friction impulses back
 // to its manifold points but the torsional friction impulses nowhere; a fingertip's force sensor
-// (HandSim::fingertip_load) reads both.
+// (HandSim::fingertip_load) reads both. It watches the hand only when the lift test reads the
+// sensors (grasp.lift_tests > 0); otherwise the finish is Bullet's own, with no extra loop.
 class TorsionRecordingSolver : public btMultiBodyConstraintSolver {
  public:
   void watch(const btMultiBody* body, int links) {
@@ -112,11 +113,15 @@ class TorsionRecordingSolver : public btMultiBodyConstraintSolver {
   void clear_torques() {
     for (btVector3& t : torque_) t.setValue(0, 0, 0);
   }
+  bool watching() const { return watched_ != nullptr; }
   // Bullet units (impulse x length), divided by the step by the reader.
   const btVector3& torsional_impulse(int link) const { return torque_[static_cast<size_t>(link)]; }
 
   btScalar solveGroupCacheFriendlyFinish(btCollisionObject** bodies, int num_bodies,
                                          const btContactSolverInfo& info) override {
+    if (watched_ == nullptr) {
+      return btMultiBodyConstraintSolver::solveGroupCacheFriendlyFinish(bodies, num_bodies, info);
+    }
     for (const btMultiBodyConstraintArray* rows :
          {&m_multiBodyTorsionalFrictionContactConstraints,
           &m_multiBodySpinningFrictionContactConstraints}) {
@@ -482,7 +487,7 @@ HandSim::HandSim(const HandSimSetup& setup, const GraspOptions& options)
       s.commands[azimuth_dof(f)].max_force = kAzimuthMaxTorque;
       s.commands[radial_dof(f)].max_force = options.squeeze_force_n;
     }
-    s.solver->watch(mb.get(), kLinks);
+    if (options.lift_tests > 0) s.solver->watch(mb.get(), kLinks);
     s.hand = std::move(mb);
   }
 }
@@ -713,6 +718,9 @@ RawTouch HandSim::finger_touch(int f, double max_distance) const {
 
 HandSim::Load HandSim::fingertip_load(int f, const Eigen::Vector3d& about_world) const {
   const Impl& s = *impl_;
+  if (!s.solver->watching()) {
+    throw std::logic_error("HandSim::fingertip_load needs grasp.lift_tests > 0");
+  }
   const btMultibodyLink& link = s.hand->getLink(radial_dof(f));
   Load out;
   out.force = from_bt(link.m_appliedConstraintForce);

@@ -135,7 +135,9 @@ class HandSim {
   RawTouch finger_touch(int f, double max_distance) const;
   // What a force sensor in fingertip f reads: the force the object exerted on it in the last step
   // (N, world frame) and that force's moment about `about_world` (N m), summed over the contact
-  // points (normal and both friction impulses, divided by the step).
+  // points (normal and both friction impulses, divided by the step). Only for a hand simulated
+  // with grasp.lift_tests > 0 (the solver keeps the torsional impulses only then); std::logic_error
+  // otherwise.
   struct Load {
     Eigen::Vector3d force = Eigen::Vector3d::Zero();
     Eigen::Vector3d moment = Eigen::Vector3d::Zero();
