@@ -381,18 +381,9 @@ ConfigurationModel FingerModel::mode_configuration(const Feature& f, int mode) c
     if (!in.configuration || !std::isfinite(ob.x_m) || !std::isfinite(ob.y_m)) continue;
     records.push_back(
         record_in_feature_frame(*in.configuration, ob.x_m, ob.y_m, ob.orientation_deg));
-    // The component's posterior of this offset, p_k f_k / sum_j p_j f_j (in logs, stable).
+    // The mode's posterior of this offset.
     const double offset_rad = deg_to_rad(in.theta_hand_deg - ob.orientation_deg);
-    std::vector<double> log_p(comps.size());
-    double top = -std::numeric_limits<double>::infinity();
-    for (size_t k = 0; k < comps.size(); ++k) {
-      log_p[k] = std::log(comps[k].p) +
-                 von_mises_log_density(offset_rad, deg_to_rad(comps[k].mu_deg), comps[k].kappa);
-      top = std::max(top, log_p[k]);
-    }
-    double total = 0;
-    for (const double lp : log_p) total += std::exp(lp - top);
-    weights.push_back(std::exp(log_p[static_cast<size_t>(mode)] - top) / total);
+    weights.push_back(component_posteriors(offset_rad, comps)[static_cast<size_t>(mode)]);
   }
   return fit_configuration(records, weights, options_.kappa_max);
 }

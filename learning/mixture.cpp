@@ -454,6 +454,22 @@ double mixture_loglik(const std::vector<double>& angles_deg,
   return ev.loglik;
 }
 
+std::vector<double> component_posteriors(double theta_rad,
+                                         const std::vector<VonMisesComponent>& components) {
+  std::vector<double> log_p(components.size());
+  double top = -std::numeric_limits<double>::infinity();
+  for (size_t k = 0; k < components.size(); ++k) {
+    log_p[k] =
+        std::log(components[k].p) +
+        von_mises_log_density(theta_rad, deg_to_rad(components[k].mu_deg), components[k].kappa);
+    top = std::max(top, log_p[k]);
+  }
+  double total = 0;
+  for (const double lp : log_p) total += std::exp(lp - top);
+  for (double& lp : log_p) lp = std::exp(lp - top) / total;
+  return log_p;
+}
+
 double mixture_loglik_params(const std::vector<double>& angles_rad, int k, const double* x,
                              double* grad) {
   if (k < 1) throw std::invalid_argument("mixture_loglik_params: k < 1");

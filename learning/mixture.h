@@ -68,6 +68,12 @@ MixtureFit fit_mixture_fixed_k(const std::vector<double>& angles_deg, int k,
 double mixture_loglik(const std::vector<double>& angles_deg,
                       const std::vector<VonMisesComponent>& components);
 
+// The components' posteriors of one angle (radians), p_k f_k / sum_j p_j f_j, computed in logs so
+// that sharp components do not underflow; one per component, summing to 1. Empty for no
+// components.
+std::vector<double> component_posteriors(double theta_rad,
+                                         const std::vector<VonMisesComponent>& components);
+
 // Eq. 4 in the optimiser's parameterisation x = [mu_1..mu_K (rad), eta_1..eta_K, a_1..a_{K-1}]
 // (kappa = exp(eta), p = softmax(a_1..a_{K-1}, 0)), with its gradient in `grad` (size 3K - 1) when
 // grad is not null. Exposed for the gradient test.

@@ -216,5 +216,26 @@ TEST(MixtureFit, IsDeterministic) {
   for (int j = 0; j < a.k; ++j) EXPECT_EQ(a.components[j].mu_deg, b.components[j].mu_deg);
 }
 
+// Known answers: two components of equal kappa at 0 and 180 degrees. Half way (90 degrees) their
+// densities are equal, so the posteriors are the proportions; at 0 they are p_k e^(+-kappa)
+// normalised. Sharp components (kappa 500, e^-1000 apart) give 1 and 0, not NaN.
+TEST(ComponentPosteriors, MatchTheClosedFormAndStayFiniteForSharpComponents) {
+  const std::vector<VonMisesComponent> two = {{0.0, 2.0, 0.25, 0}, {180.0, 2.0, 0.75, 0}};
+  const std::vector<double> half = component_posteriors(deg_to_rad(90.0), two);
+  ASSERT_EQ(half.size(), 2u);
+  EXPECT_NEAR(half[0], 0.25, 1e-12);
+  EXPECT_NEAR(half[1], 0.75, 1e-12);
+  const std::vector<double> at0 = component_posteriors(0.0, two);
+  const double a = 0.25 * std::exp(2.0), b = 0.75 * std::exp(-2.0);
+  EXPECT_NEAR(at0[0], a / (a + b), 1e-12);
+  EXPECT_NEAR(at0[1], b / (a + b), 1e-12);
+  const std::vector<VonMisesComponent> sharp = {{0.0, 500.0, 0.25, 0}, {180.0, 500.0, 0.75, 0}};
+  const std::vector<double> s = component_posteriors(0.0, sharp);
+  EXPECT_NEAR(s[0], 1.0, 1e-12);
+  EXPECT_GE(s[1], 0.0);
+  EXPECT_LT(s[1], 1e-300);
+  EXPECT_TRUE(component_posteriors(0.0, {}).empty());
+}
+
 }  // namespace
 }  // namespace graspcue::learning
