@@ -50,6 +50,8 @@ const char* kColumns[] = {"fold",
                           "recommended_offset_y_m",
                           "final_offset_x_m",
                           "final_offset_y_m",
+                          "best_offset_x_m",
+                          "best_offset_y_m",
                           "recommended_azimuth_0_deg",
                           "recommended_azimuth_1_deg",
                           "recommended_azimuth_2_deg",
@@ -143,7 +145,8 @@ std::string trials_csv_row(const TrialRecord& r) {
     << opt(r.oracle_mu0, 6) << ',' << (r.train_pass > 0 ? std::to_string(r.train_pass) : "") << ','
     << r.scene_object << ',' << r.scene_grasp << ',' << r.blocked_descents << ','
     << opt(r.recommended_offset_x_m, 6) << ',' << opt(r.recommended_offset_y_m, 6) << ','
-    << num(r.final_offset_x_m, 6) << ',' << num(r.final_offset_y_m, 6) << ',';
+    << num(r.final_offset_x_m, 6) << ',' << num(r.final_offset_y_m, 6) << ','
+    << opt(r.best_offset_x_m, 6) << ',' << opt(r.best_offset_y_m, 6) << ',';
   for (const std::optional<double>& a : r.recommended_azimuth_deg) o << opt(a, 4) << ',';
   for (const std::optional<double>& a : r.final_azimuth_deg) o << opt(a, 4) << ',';
   o << field(r.sim_warning) << '\n';
@@ -245,6 +248,8 @@ TrialRecord parse_trials_csv_row(const std::string& line_in, const std::string& 
   r.recommended_offset_y_m = optional(at("recommended_offset_y_m"));
   r.final_offset_x_m = number(at("final_offset_x_m"));
   r.final_offset_y_m = number(at("final_offset_y_m"));
+  r.best_offset_x_m = optional(at("best_offset_x_m"));
+  r.best_offset_y_m = optional(at("best_offset_y_m"));
   for (int k = 0; k < 3; ++k) {
     const std::string n = std::to_string(k);
     r.recommended_azimuth_deg[k] = optional(column(("recommended_azimuth_" + n + "_deg").c_str()));
@@ -315,7 +320,7 @@ nlohmann::json error_stats(const std::vector<const TrialRecord*>& rows) {
 }
 
 nlohmann::json controller_stats(const std::vector<const TrialRecord*>& rows) {
-  std::vector<double> mu0s, probes;
+  std::vector<double> mu0s, probes, final_error_m, recommended_error_m;
   int single = 0, over20 = 0, stable = 0, stable_measured = 0, infeasible = 0, warnings = 0;
   size_t scored = 0;
   for (const TrialRecord* r : rows) {
@@ -334,6 +339,14 @@ nlohmann::json controller_stats(const std::vector<const TrialRecord*>& rows) {
     over20 += r->probes > 20;
     stable += r->stable_measured && r->stable;
     stable_measured += r->stable_measured;
+    if (r->best_offset_x_m && r->best_offset_y_m) {
+      const double bx = *r->best_offset_x_m, by = *r->best_offset_y_m;
+      final_error_m.push_back(std::hypot(r->final_offset_x_m - bx, r->final_offset_y_m - by));
+      if (r->recommended_offset_x_m && r->recommended_offset_y_m) {
+        recommended_error_m.push_back(
+            std::hypot(*r->recommended_offset_x_m - bx, *r->recommended_offset_y_m - by));
+      }
+    }
   }
   const double n = static_cast<double>(scored);
   const bool none = scored == 0;
@@ -349,6 +362,10 @@ nlohmann::json controller_stats(const std::vector<const TrialRecord*>& rows) {
   j["stable_fraction"] = stable_measured == 0 ? nlohmann::json(nullptr)
                                               : number_or_null(double(stable) / stable_measured);
   j["infeasible_fraction"] = none ? nlohmann::json(nullptr) : number_or_null(infeasible / n);
+  // The hand position against the oracle's best (docs/evaluation.md): where the palm axis ended,
+  // and where the recommendation put it (rows with a recommended configuration only); metres.
+  j["final_hand_error_median_m"] = number_or_null(median(final_error_m));
+  j["recommended_hand_error_median_m"] = number_or_null(median(recommended_error_m));
   return j;
 }
 

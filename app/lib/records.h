@@ -67,6 +67,10 @@ struct TrialRecord {
   // configuration, or the grasp did not end with every finger on a contact (azimuths only).
   std::optional<double> recommended_offset_x_m, recommended_offset_y_m;
   double final_offset_x_m = 0, final_offset_y_m = 0;
+  // The oracle's best hand position (physics::best_hand_xy: the point under the object's centre
+  // of mass, from its geometry and density), as the same offset; scoring only, never seen by the
+  // learner or the controller. Empty when the scene carries no simulated surface.
+  std::optional<double> best_offset_x_m, best_offset_y_m;
   std::array<std::optional<double>, 3> recommended_azimuth_deg, final_azimuth_deg;
   // The simulation's health warning (physics::GraspResult::health_warning; docs/physics.md,
   // "Health checks"), empty when healthy. Last column of trials.csv. A warned trial is counted

@@ -9,6 +9,7 @@
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "learning/learner.h"
+#include "physics/oracle.h"
 #include "vision/planes.h"
 
 namespace graspcue::app {
@@ -54,6 +55,11 @@ TrialRecord record_of(const RunModel& model, const Scene& s, const trial::TrialS
   }
   r.final_offset_x_m = g.final_hand_xy.x() - obs.hand_center_xy.x();
   r.final_offset_y_m = g.final_hand_xy.y() - obs.hand_center_xy.y();
+  if (scene.surface) {
+    const Eigen::Vector2d best = physics::best_hand_xy(*scene.surface, scene.pose);
+    r.best_offset_x_m = best.x() - obs.hand_center_xy.x();
+    r.best_offset_y_m = best.y() - obs.hand_center_xy.y();
+  }
   if (const auto final = trial::final_configuration(g, t.decision.fingers)) {
     for (size_t k = 0; k < final->finger_azimuths_deg.size() && k < 3; ++k) {
       r.final_azimuth_deg[k] = final->finger_azimuths_deg[k];

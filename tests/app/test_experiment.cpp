@@ -302,6 +302,38 @@ TEST(Experiment, TheRecommendedConfigurationIsWhereTheHandStarts) {
   }
 }
 
+// The oracle's best hand position in trials.csv (docs/evaluation.md): the point under the centre
+// of mass. Known answers: the box's is its pose, so its offset's length is the servoing error
+// (hand_center_error_m); the hammer's lies 2.794 cm from its pose along the handle (13.12 cm from
+// the handle's end against the footprint's centroid at 10.326 cm, tests/physics/test_grasp.cpp),
+// so its offset's length is that within the servoing error.
+TEST(Experiment, TheBestHandPositionIsThePointUnderTheCentreOfMass) {
+  const fs::path out = fresh_dir("best-offset");
+  ProcessResult r = run_binary({"experiment", "--out", out.string(), "--jobs", "2", "--set",
+                                "scene.objects=[\"box\",\"hammer\"]", "--set",
+                                "scene.trials_per_object=2", "--set", "render.spp=2", "--set",
+                                "grasp.fingers=2", "--set", "compare.controllers=[\"native2\"]"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const double hammer_com_m = 0.1312 - 0.10326;
+  int box = 0, hammer = 0;
+  for (const auto& row : read_csv(out / "trials.csv")) {
+    ASSERT_FALSE(row.at("best_offset_x_m").empty());
+    const double best =
+        std::hypot(std::stod(row.at("best_offset_x_m")), std::stod(row.at("best_offset_y_m")));
+    const double servo_error = std::stod(row.at("hand_center_error_m"));
+    if (row.at("object") == "box") {
+      ++box;
+      EXPECT_NEAR(best, servo_error, 2e-6) << row.at("trial");
+    } else {
+      ++hammer;
+      EXPECT_LE(std::fabs(best - hammer_com_m), servo_error + 2e-6) << row.at("trial");
+    }
+  }
+  EXPECT_GT(box, 0);
+  EXPECT_GT(hammer, 0);
+  fs::remove_all(out);
+}
+
 TEST(Experiment, JobsDoNotChangeResultsAndRerunsAreIdentical) {
   const fs::path a = fresh_dir("jobs1"), b = fresh_dir("jobs2"), c = fresh_dir("jobsdefault");
   ProcessResult r1 =

@@ -80,7 +80,8 @@ TEST(Records, SimWarningIsTheLastColumnAndRoundTrips) {
   const std::string tail =
       ",new_features,oracle_optima,oracle_mu0,train_pass,scene_object,scene_grasp,blocked_"
       "descents,recommended_offset_x_m,recommended_offset_y_m,final_offset_x_m,final_offset_y_m,"
-      "recommended_azimuth_0_deg,recommended_azimuth_1_deg,recommended_azimuth_2_deg,final_"
+      "best_offset_x_m,best_offset_y_m,recommended_azimuth_0_deg,recommended_azimuth_1_deg,"
+      "recommended_azimuth_2_deg,final_"
       "azimuth_0_deg,final_azimuth_1_deg,final_azimuth_2_deg,sim_warning\n";
   ASSERT_GE(header.size(), tail.size());
   EXPECT_EQ(header.substr(header.size() - tail.size()), tail);
@@ -88,8 +89,8 @@ TEST(Records, SimWarningIsTheLastColumnAndRoundTrips) {
   const std::string healthy = trials_csv_row(r);
   // new_features 0, no oracle, a test row (no pass), the scene's only object at its first grasp,
   // no neighbour met, no recommended configuration, the hand ended on the servoing centre with no
-  // complete contacts, no warning
-  const std::string expected_tail = ",0,,,,0,0,0,,,0.000000,0.000000,,,,,,,\n";
+  // complete contacts, no oracle position, no warning
+  const std::string expected_tail = ",0,,,,0,0,0,,,0.000000,0.000000,,,,,,,,,\n";
   EXPECT_EQ(healthy.substr(healthy.size() - expected_tail.size()), expected_tail);
   r.phase = "train";
   r.train_pass = 2;
@@ -124,14 +125,21 @@ TEST(Records, ConfigurationColumnsRoundTrip) {
   r.recommended_offset_y_m = -0.003;
   r.final_offset_x_m = 0.011;
   r.final_offset_y_m = -0.0025;
+  r.best_offset_x_m = 0.0004;
+  r.best_offset_y_m = -0.0281;
   r.recommended_azimuth_deg = {10.0, 190.0, std::nullopt};
   r.final_azimuth_deg = {12.5, 191.25, std::nullopt};
   const std::string row = trials_csv_row(r);
-  EXPECT_NE(row.find(",0.012500,-0.003000,0.011000,-0.002500,10.0000,190.0000,,12.5000,191.2500,,"),
-            std::string::npos)
+  EXPECT_NE(
+      row.find(
+          ",0.012500,-0.003000,0.011000,-0.002500,0.000400,-0.028100,10.0000,190.0000,,12.5000,"
+          "191.2500,,"),
+      std::string::npos)
       << row;
   const TrialRecord back = parse_trials_csv_row(row, "test");
   EXPECT_EQ(back.recommended_offset_x_m, r.recommended_offset_x_m);
+  EXPECT_EQ(back.best_offset_x_m, r.best_offset_x_m);
+  EXPECT_EQ(back.best_offset_y_m, r.best_offset_y_m);
   EXPECT_EQ(back.recommended_azimuth_deg, r.recommended_azimuth_deg);
   EXPECT_EQ(back.final_azimuth_deg, r.final_azimuth_deg);
   EXPECT_EQ(trials_csv_row(back), row);
@@ -237,6 +245,31 @@ TEST(Records, StatsOnKnownRows) {
   EXPECT_DOUBLE_EQ(quantile({1, 2, 3, 4}, 0.9), 3.7);
   EXPECT_EQ(c["sim_warnings"].get<int>(), 0);
   EXPECT_EQ(c["trials"].get<int>(), 4);
+}
+
+// The hand position against the oracle's best: distances of 3-4-5 triangles, medians by hand.
+TEST(Records, HandErrorsAreDistancesToTheBestPosition) {
+  std::vector<TrialRecord> rows(3, sample());
+  for (TrialRecord& r : rows) {
+    r.best_offset_x_m = 0.01;
+    r.best_offset_y_m = 0.02;
+  }
+  rows[0].final_offset_x_m = 0.01 + 0.003;  // 5 mm off
+  rows[0].final_offset_y_m = 0.02 + 0.004;
+  rows[1].final_offset_x_m = 0.01;  // on it
+  rows[1].final_offset_y_m = 0.02;
+  rows[2].final_offset_x_m = 0.01 - 0.006;  // 10 mm off
+  rows[2].final_offset_y_m = 0.02 + 0.008;
+  rows[1].recommended_offset_x_m = 0.01 + 0.012;  // 13 mm off (5-12-13)
+  rows[1].recommended_offset_y_m = 0.02 - 0.005;
+  std::vector<const TrialRecord*> p;
+  for (const auto& r : rows) p.push_back(&r);
+  const auto c = controller_stats(p);
+  EXPECT_NEAR(c["final_hand_error_median_m"].get<double>(), 0.005, 1e-12);
+  EXPECT_NEAR(c["recommended_hand_error_median_m"].get<double>(), 0.013, 1e-12);
+  // Without the oracle's position there is nothing to score.
+  std::vector<TrialRecord> bare(1, sample());
+  EXPECT_EQ(controller_stats({&bare[0]})["final_hand_error_median_m"], nlohmann::json(nullptr));
 }
 
 // Trials with a simulation warning are counted, and left out of the mu0 / probe statistics.
