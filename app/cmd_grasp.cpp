@@ -172,6 +172,9 @@ void run_grasp_command(const GraspArgs& a) {
   // The lift test (docs/physics.md, "The lift test"): moves, and the last offset it read (null
   // when none was read).
   out["lift_moves"] = g.lift_moves;
+  out["held_com_offset_xy"] =
+      g.held_com_offset_xy ? nlohmann::json{g.held_com_offset_xy->x(), g.held_com_offset_xy->y()}
+                           : nlohmann::json(nullptr);
   out["lift_offset_xy"] = g.lift_offset_xy
                               ? nlohmann::json{g.lift_offset_xy->x(), g.lift_offset_xy->y()}
                               : nlohmann::json();

@@ -335,6 +335,8 @@ std::optional<Eigen::Vector2d> Controller::squeeze_lift_hold(GraspResult* result
   for (int64_t i = 0; i < squeeze_steps; ++i) step();
   const Eigen::Isometry3d hand_from_object0 =
       sim_->world_from_palm().inverse() * sim_->world_from_object();
+  const Eigen::Vector3d com_world = sim_->world_from_object() * surface_.centre_of_mass();
+  result->held_com_offset_xy = com_world.head<2>() - sim_->arm_xy();
   start_z_ = sim_->arm_z();
   sim_->move_arm_z(start_z_ + opt_.lift_m, opt_.lift_s);
   const int64_t steps = static_cast<int64_t>(std::ceil((opt_.lift_s + opt_.hold_s) / sim_->dt()));

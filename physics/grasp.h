@@ -80,6 +80,11 @@ struct GraspResult {
   // mass from the palm axis (world x, y, m; empty when no lift test read one).
   int lift_moves = 0;
   std::optional<Eigen::Vector2d> lift_offset_xy;
+  // The simulator's truth, for scoring and tests only (the controller never reads it): where the
+  // object's centre of mass stood relative to the palm axis (world x, y, m) when the last squeeze
+  // ended, before the last lift. The best hand position (physics::best_hand_xy) of the object
+  // where the grasp left it; empty when no grasp was lifted.
+  std::optional<Eigen::Vector2d> held_com_offset_xy;
   bool stable = false;      // stayed within the tolerances while lifted and held
   bool hold_tested = true;  // false: grasp.hold_test was off and `stable` is not measured
   // Largest displacement of the object relative to the hand between the start of the lift and

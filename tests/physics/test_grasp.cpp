@@ -632,6 +632,37 @@ TEST(GraspLift, OnTheHammerAHandOneCentimetreOffEndsWithinTwoMillimetresOfTheBes
   }
 }
 
+// The L (uniform density: its best position is its area centroid, the pose): a 3-finger hand
+// started 1 cm off it in four directions. The probes push the block over the table (up to 2.9
+// cm), so the best position is the one of the block where the grasp left it: the simulator's
+// centre of mass relative to the palm axis when the last squeeze ended (held_com_offset_xy, the
+// simulator's truth, which the controller never reads). Without the test it stays 1 to 2.1 cm
+// off; with it the hand ends within 2 mm (measured: 0.3 to 1.9 mm). The sensor reads the L's
+// offset 1-2 mm high, so the test does not settle under its 1 mm tolerance and uses all four
+// moves (docs/physics.md, "The lift test").
+TEST(GraspLift, OnTheLAHandOneCentimetreOffEndsWithinTwoMillimetresOfItsCentreOfMass) {
+  GraspOptions options;
+  options.lift_tests = 4;
+  GraspOptions off = options;
+  off.lift_tests = 0;
+  for (const Eigen::Vector2d& start : {Eigen::Vector2d(0.01, 0), Eigen::Vector2d(0, 0.01),
+                                       Eigen::Vector2d(-0.01, 0), Eigen::Vector2d(0, -0.01)}) {
+    GraspRequest req = lift_request("l_block", {}, 45.0, start, 0.1);
+    req.fingers = 3;
+    const GraspResult before = run_grasp(req, off);
+    const GraspResult r = run_grasp(req, options);
+    SCOPED_TRACE("start " + std::to_string(start.x()) + "," + std::to_string(start.y()) + ": " +
+                 describe(r));
+    ASSERT_TRUE(before.held_com_offset_xy.has_value());
+    ASSERT_TRUE(r.held_com_offset_xy.has_value());
+    EXPECT_GT(before.held_com_offset_xy->norm(), 0.009);
+    EXPECT_LT(r.held_com_offset_xy->norm(), 0.002);
+    EXPECT_GE(r.lift_moves, 1);
+    EXPECT_TRUE(r.stable);
+    EXPECT_EQ(r.health_warning, "");
+  }
+}
+
 // The hammer grasped across the handle at its image centroid, 2.8 cm from the centre of mass,
 // turns out of the fingers when lifted; the lift test walks the hand to the centre of mass (the
 // load slips and reads low, so in several moves) and the grasp holds.
@@ -645,6 +676,9 @@ TEST(GraspLift, TheHammerHeldAtItsImageCentroidFallsAndTheLiftTestMovesItsHandTo
   SCOPED_TRACE("before: " + describe(before));
   EXPECT_FALSE(before.stable);
   EXPECT_GT(before.object_rotation_deg, 20.0);
+  // The simulator's truth at the squeeze: the centre of mass 2.794 cm from the palm axis.
+  ASSERT_TRUE(before.held_com_offset_xy.has_value());
+  EXPECT_NEAR(before.held_com_offset_xy->norm(), kHammerComFromCentroidM, 1e-3);
   const GraspResult r = run_grasp(req, options);
   SCOPED_TRACE("after: " + describe(r));
   EXPECT_GE(r.lift_moves, 2);

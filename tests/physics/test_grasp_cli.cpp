@@ -219,6 +219,15 @@ TEST(GraspCli, TheLiftTestMovesTheHandToTheCentreOfMass) {
             0.001);
   EXPECT_NEAR(b["final_hand_xy"][0].get<double>(), 0.02794, 0.002);
   EXPECT_NEAR(b["final_hand_xy"][1].get<double>(), 0.0, 0.002);
+  // The simulator's truth (scoring only): 2.794 cm off when held at the centroid, then under it.
+  ASSERT_EQ(a["held_com_offset_xy"].size(), 2u);
+  EXPECT_NEAR(std::hypot(a["held_com_offset_xy"][0].get<double>(),
+                         a["held_com_offset_xy"][1].get<double>()),
+              0.02794, 0.001);
+  ASSERT_EQ(b["held_com_offset_xy"].size(), 2u);
+  EXPECT_LT(std::hypot(b["held_com_offset_xy"][0].get<double>(),
+                       b["held_com_offset_xy"][1].get<double>()),
+            0.002);
 }
 
 TEST(GraspCli, BadInputExitsTwoWithOneLineNamingTheFlag) {
