@@ -41,10 +41,38 @@ void line(Image8& img, double x0, double y0, double x1, double y1,
   }
 }
 
+// The recommended hand (docs/learning.md, "The configuration"), when the row has one: the palm
+// axis at the servoing centre plus the recommended offset (white ring) and a 3 cm line along each
+// recommended finger azimuth (white; the thumb's ends in a disc), all projected through the
+// servoing camera. Returns whether it drew one.
+bool draw_recommended_hand(const TrialRecord& r, const trial::Observation& obs, Image8* img) {
+  if (!r.recommended_offset_x_m || !r.recommended_offset_y_m || !obs.camera) return false;
+  const double hx = obs.hand_center_xy.x() + *r.recommended_offset_x_m;
+  const double hy = obs.hand_center_xy.y() + *r.recommended_offset_y_m;
+  double u = 0, v = 0;
+  obs.camera->project(hx, hy, 0.0, &u, &v);
+  const std::array<uint8_t, 3> white = {255, 255, 255};
+  for (size_t k = 0; k < r.recommended_azimuth_deg.size(); ++k) {
+    if (!r.recommended_azimuth_deg[k]) continue;
+    const double a = deg_to_rad(*r.recommended_azimuth_deg[k]);
+    double fu = 0, fv = 0;
+    obs.camera->project(hx + 0.03 * std::cos(a), hy + 0.03 * std::sin(a), 0.0, &fu, &fv);
+    line(*img, u, v, fu, fv, white);
+    if (k == 0) disc(*img, fu, fv, 2.5, white);
+  }
+  for (int i = 0; i < 48; ++i) {  // a ring of radius 5 px
+    const double t = 2 * kPi * i / 48;
+    put(*img, static_cast<int>(std::lround(u + 5 * std::cos(t))),
+        static_cast<int>(std::lround(v + 5 * std::sin(t))), white);
+  }
+  return true;
+}
+
 // The first evaluated vision grasp of `object` that followed a recommendation, re-rendered with
 // the recommending feature drawn where it matched: its first primitive (yellow disc), its
-// orientation theta_f (yellow line; image angles have y up), its other parts (cyan), and the
-// recommended thumb direction from the feature (red). Returns false when there is none.
+// orientation theta_f (yellow line; image angles have y up), its other parts (cyan), the
+// recommended thumb direction from the feature (red), and the recommended hand when the row has a
+// configuration (white). Returns false when there is none.
 bool example_image(const ExperimentConfig& config, const std::vector<TrialRecord>& records,
                    const std::map<int, nlohmann::json>& models, const std::string& object,
                    Image8* out, std::string* caption) {
@@ -97,16 +125,24 @@ bool example_image(const ExperimentConfig& config, const std::vector<TrialRecord
     const double hand = deg_to_rad(*r.recommended_orientation_deg);
     line(*out, m.x, m.y, m.x + 30 * std::cos(hand), m.y - 30 * std::sin(hand), {255, 40, 40});
     disc(*out, m.x, m.y, 3.5, {255, 230, 0});
-    *caption = "Test scene " + std::to_string(r.trial) +
-               (last_grasp > 0 ? ", its last grasp (the object alone on the table)" : "") + " (" +
-               object + ", yaw " + fmt(r.object_yaw_deg, 1) + " deg, " + std::to_string(r.fingers) +
-               " fingers): feature " + std::to_string(r.feature_id) + " of order " +
-               std::to_string(feature.order()) + " matched with strength " + fmt(m.strength, 3) +
-               " at orientation " + fmt(m.orientation_deg, 1) +
-               " deg (yellow; other parts cyan); the red line is the "
-               "recommended thumb direction, " +
-               fmt(*r.recommended_orientation_deg, 1) + " deg; the grasp ended at " +
-               fmt(r.final_orientation_deg, 1) + " deg.";
+    const bool drew_hand = draw_recommended_hand(r, obs, out);
+    *caption =
+        "Test scene " + std::to_string(r.trial) +
+        (last_grasp > 0 ? ", its last grasp (the object alone on the table)" : "") + " (" + object +
+        ", yaw " + fmt(r.object_yaw_deg, 1) + " deg, " + std::to_string(r.fingers) +
+        " fingers): feature " + std::to_string(r.feature_id) + " of order " +
+        std::to_string(feature.order()) + " matched with strength " + fmt(m.strength, 3) +
+        " at orientation " + fmt(m.orientation_deg, 1) +
+        " deg (yellow; other parts cyan); the red line is the "
+        "recommended thumb direction, " +
+        fmt(*r.recommended_orientation_deg, 1) + " deg; the grasp ended at " +
+        fmt(r.final_orientation_deg, 1) + " deg." +
+        (drew_hand
+             ? " White: the recommended hand, its palm axis (ring) " +
+                   fmt(1000 * std::hypot(*r.recommended_offset_x_m, *r.recommended_offset_y_m), 1) +
+                   " mm from the servoing centre and its fingers' directions (3 cm "
+                   "lines, the thumb's ending in a disc)."
+             : std::string());
     return true;
   }
   return false;

@@ -298,6 +298,8 @@ TEST(Experiment, TheRecommendedConfigurationIsWhereTheHandStarts) {
     }
     if (what == "configuration") {
       EXPECT_GT(with_configuration, 0);
+      // The report's example image draws the recommended hand (its caption says where).
+      EXPECT_NE(slurp(out / "report.html").find("White: the recommended hand"), std::string::npos);
     }
   }
 }
