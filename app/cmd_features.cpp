@@ -1,15 +1,20 @@
 // `graspcue features`: a primitive's steered response at one pixel (--at), with whether matching
-// can reach that pixel and the nearest pixel it can, or the strength, location and orientation of a
-// feature on an image (--match). CONTRACT.md fixes the outputs.
+// can reach that pixel and the nearest pixel it can, the strength, location and orientation of a
+// feature on an image (--match), or a learned model's recommendation on an image with its whole
+// configuration (--model). CONTRACT.md fixes the outputs.
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "app/command.h"
+#include "app/trial/perceive.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/image.h"
+#include "learning/learner.h"
+#include "render/renderer.h"
 #include "vision/vision.h"
 
 namespace graspcue::app {
@@ -20,6 +25,8 @@ struct FeaturesArgs {
   std::string at;
   std::string kind;
   std::string match;
+  std::string model;
+  int fingers = 0;
   bool json = false;
 };
 
@@ -106,21 +113,101 @@ nlohmann::json match_json(const vision::Feature& feature, const vision::ImagePla
   return out;
 }
 
+// --model: a learner's model file (the JSON Learner::save writes, or a run's checkpoint, which
+// holds one under "learner").
+learning::Learner read_model(const std::string& path) {
+  const std::string text = read_file(path, "--model");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw BadInput("--model: " + path + ": not valid JSON (" + e.what() + ")");
+  }
+  if (j.is_object() && j.contains("learner")) j = j["learner"];
+  return learning::Learner::from_json(j, learning::LearnerOptions{}, "--model: " + path);
+}
+
+// --model: the model's recommendation on the image (docs/learning.md, "The configuration"). The
+// matches are mapped onto the table through the renderer's default straight-down camera at the
+// image's size, as `graspcue render` takes it.
+nlohmann::json model_json(const learning::Learner& learner, int fingers,
+                          const vision::ImagePlanes& planes, const vision::VisionOptions& options,
+                          const Image8& image, const std::string& image_path) {
+  render::RenderOptions ro;
+  ro.width = image.width;
+  ro.height = image.height;
+  std::string why;
+  if (!ro.IsValid(&why, "render.")) {
+    throw BadInput("--image: " + image_path + ": a " + std::to_string(image.width) + " x " +
+                   std::to_string(image.height) + " image does not fit the default camera (" + why +
+                   ")");
+  }
+  trial::Observation obs;
+  obs.camera = render::Camera(ro);
+  const learning::FingerModel& model = learner.model(fingers);
+  trial::FeatureStore store;
+  store.sync(model);
+  const trial::ModelResponses responses = trial::respond(store, planes, options);
+  const learning::Recommendation rec = model.recommend(responses.for_learner(&obs));
+  nlohmann::json out;
+  out["fingers"] = fingers;
+  out["features"] = model.num_features();
+  if (!rec.has_value) {
+    out["recommendation"] = nullptr;
+    return out;
+  }
+  nlohmann::json r;
+  r["feature_id"] = rec.feature_id;
+  r["theta_hand_deg"] = rec.theta_hand_deg;
+  r["mode"] = rec.mode;
+  r["kappa"] = rec.kappa;
+  r["ksd"] = rec.ksd;
+  const vision::Match& m = responses.matches.at(rec.feature_id);
+  r["location"] = {static_cast<int>(m.x), static_cast<int>(m.y)};
+  r["orientation_deg"] = m.orientation_deg;
+  if (rec.has_configuration) {
+    const learning::GraspConfiguration& c = rec.configuration;
+    double u = 0, v = 0;
+    obs.camera->project(c.hand_x_m, c.hand_y_m, 0.0, &u, &v);
+    r["configuration"] = {{"hand_xy_m", {c.hand_x_m, c.hand_y_m}},
+                          {"hand_px", {u, v}},
+                          {"finger_azimuths_deg", c.finger_azimuths_deg}};
+  } else {
+    r["configuration"] = nullptr;
+  }
+  out["recommendation"] = r;
+  return out;
+}
+
 void add_features(CLI::App& root) {
   auto* sub = root.add_subcommand(
       "features",
-      "Primitive response at a pixel (--at) or a feature's match on an image (--match)");
+      "Primitive response at a pixel (--at), a feature's match on an image (--match), or a "
+      "learned model's recommendation on an image (--model)");
   auto opts = std::make_shared<FeaturesArgs>();
   sub->add_option("--image", opts->image, "grey or colour image (PNG, JPEG, ...)")->required();
   sub->add_option("--at", opts->at, "pixel X,Y (column, row; row 0 at the top)");
   sub->add_option("--kind", opts->kind, "edgel or texel (with --at)");
   sub->add_option("--match", opts->match,
                   "feature JSON (from features --at --json, or a model's feature)");
+  sub->add_option("--model", opts->model,
+                  "a learned model (a run's .state/train-foldK.json, or a saved learner)");
+  sub->add_option("--fingers", opts->fingers, "which of the model's finger counts (2 or 3)");
   sub->add_flag("--json", opts->json, "print one JSON object on stdout");
   sub->callback([opts] {
-    const bool at = !opts->at.empty(), match = !opts->match.empty();
-    if (at == match)
-      throw BadInput("features: give exactly one of --at X,Y and --match FEATURE.json");
+    const bool at = !opts->at.empty(), match = !opts->match.empty(),
+               with_model = !opts->model.empty();
+    if (int{at} + int{match} + int{with_model} != 1) {
+      throw BadInput(
+          "features: give exactly one of --at X,Y, --match FEATURE.json and --model MODEL.json");
+    }
+    if (with_model && opts->fingers != 2 && opts->fingers != 3) {
+      throw BadInput("--fingers: required with --model, 2 or 3 (got " +
+                     std::to_string(opts->fingers) + ")");
+    }
+    if (!with_model && opts->fingers != 0) {
+      throw BadInput("--fingers: only applies to --model");
+    }
     vision::PrimitiveKind kind = vision::PrimitiveKind::kTexel;
     int x = 0, y = 0;
     vision::Feature feature;
@@ -128,11 +215,12 @@ void add_features(CLI::App& root) {
       if (opts->kind.empty()) throw BadInput("--kind: required with --at (edgel or texel)");
       kind = vision::parse_kind(opts->kind, "--kind");
       parse_pixel(opts->at, &x, &y);
-    } else {
-      if (!opts->kind.empty())
-        throw BadInput("--kind: only applies to --at (a feature file names its kinds)");
-      feature = read_feature(opts->match);
+    } else if (!opts->kind.empty()) {
+      throw BadInput("--kind: only applies to --at (a feature file names its kinds)");
     }
+    if (match) feature = read_feature(opts->match);
+    std::optional<learning::Learner> learner;
+    if (with_model) learner = read_model(opts->model);
     const Image8 image = read_image8(opts->image, "--image", 1);
     const vision::VisionOptions options;
     if (at && (x < 0 || y < 0 || x >= image.width || y >= image.height)) {
@@ -142,7 +230,9 @@ void add_features(CLI::App& root) {
     }
     const vision::ImagePlanes planes = vision::compute_planes(to_grey(image), options);
     const nlohmann::json out =
-        at ? response_json(planes, x, y, kind) : match_json(feature, planes, options);
+        at      ? response_json(planes, x, y, kind)
+        : match ? match_json(feature, planes, options)
+                : model_json(*learner, opts->fingers, planes, options, image, opts->image);
     emit_result(out, opts->json);
   });
 }

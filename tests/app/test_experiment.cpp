@@ -266,6 +266,49 @@ const std::vector<std::string> kSmall = {"--set", "scene.objects=[\"box\",\"tria
                                          "--set", "render.height=120",
                                          "--set", "render.view_width_m=0.16"};
 
+// `features --model`: the learned model's recommendation on a new image of the box (rendered at
+// (1 cm, -0.5 cm, 25 deg)). Its orientation is the recommending feature's match orientation plus
+// its mode's offset, read from the model file; the configuration's hand position lies on the table
+// near the box (within 3 cm of its centre: metres, not pixels, and the feature frame turned the
+// right way) and projects inside the image.
+void check_features_recommend_from_the_model(const fs::path& out) {
+  const fs::path model = out / ".state" / "train-fold0.json";
+  ASSERT_TRUE(fs::exists(model));
+  const fs::path image = out / "box25.png";
+  ASSERT_EQ(run_binary({"-q", "render", "--object", "box", "--pose", "0.01,-0.005,25", "--out",
+                        image.string()})
+                .code,
+            0);
+  const ProcessResult r = run_binary({"features", "--image", image.string(), "--model",
+                                      model.string(), "--fingers", "2", "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_FALSE(j.at("recommendation").is_null()) << r.out;
+  const auto& rec = j.at("recommendation");
+  const auto learner = nlohmann::json::parse(slurp(model)).at("learner");
+  const nlohmann::json* feature = nullptr;
+  for (const auto& m : learner.at("models")) {
+    if (m.at("fingers") != 2) continue;
+    for (const auto& f : m.at("features")) {
+      if (f.at("id") == rec.at("feature_id")) feature = &f;
+    }
+  }
+  ASSERT_NE(feature, nullptr);
+  const double mu = (*feature)["mixture"]["components"][rec.at("mode").get<int>()]["mu_deg"];
+  const double expected = std::fmod(rec.at("orientation_deg").get<double>() + mu, 360.0);
+  EXPECT_NEAR(rec.at("theta_hand_deg").get<double>(), expected, 1e-6);
+  ASSERT_FALSE(rec.at("configuration").is_null()) << r.out;
+  const auto& c = rec.at("configuration");
+  EXPECT_LT(
+      std::hypot(c["hand_xy_m"][0].get<double>() - 0.01, c["hand_xy_m"][1].get<double>() + 0.005),
+      0.03);
+  EXPECT_EQ(c.at("finger_azimuths_deg").size(), 2u);
+  EXPECT_GE(c["hand_px"][0].get<double>(), 0.0);
+  EXPECT_LT(c["hand_px"][0].get<double>(), 320.0);
+  EXPECT_GE(c["hand_px"][1].get<double>(), 0.0);
+  EXPECT_LT(c["hand_px"][1].get<double>(), 240.0);
+}
+
 // learning.recommend = "configuration" (docs/learning.md, "The configuration"): a vision grasp
 // whose recommendation has a configuration starts from its hand position (held to the region's
 // extent); with the wrist and the lift test off the hand never moves, so it ends there, and every
@@ -300,6 +343,7 @@ TEST(Experiment, TheRecommendedConfigurationIsWhereTheHandStarts) {
       EXPECT_GT(with_configuration, 0);
       // The report's example image draws the recommended hand (its caption says where).
       EXPECT_NE(slurp(out / "report.html").find("White: the recommended hand"), std::string::npos);
+      check_features_recommend_from_the_model(out);
     }
   }
 }

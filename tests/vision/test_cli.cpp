@@ -203,6 +203,16 @@ TEST_F(FeaturesCli, BadInputIsExitTwoWithOneLine) {
   expect_bad("--image " + image_ + " --match " + good_feature + " --at 1,1 --kind edgel");
   expect_bad("--image " + image_);
   expect_bad("--at 1,1 --kind edgel");
+  // --model: not a model, a model with a wrong schema, no or a wrong finger count, mixed modes.
+  expect_bad("--image " + image_ + " --model " + write("m.json", "{\"models\": ["));
+  expect_bad("--image " + image_ + " --model " + write("s.json", "{\"schema\": \"other\"}") +
+             " --fingers 2");
+  expect_bad("--image " + image_ + " --model " + (dir_ / "none.json").string() + " --fingers 2");
+  expect_bad("--image " + image_ + " --model " + good_feature);
+  expect_bad("--image " + image_ + " --model " + good_feature + " --fingers 4");
+  expect_bad("--image " + image_ + " --match " + good_feature + " --fingers 2");
+  expect_bad("--image " + image_ + " --model " + good_feature + " --fingers 2 --match " +
+             good_feature);
 }
 
 }  // namespace
