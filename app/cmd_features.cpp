@@ -9,8 +9,8 @@
 #include <string>
 
 #include "app/command.h"
+#include "app/lib/json_file.h"
 #include "app/trial/perceive.h"
-#include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/image.h"
 #include "learning/learner.h"
@@ -54,13 +54,7 @@ void parse_pixel(const std::string& text, int* x, int* y) {
 
 // The feature of a --match file.
 vision::Feature read_feature(const std::string& path) {
-  const std::string text = read_file(path, "--match");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw BadInput("--match: " + path + ": not valid JSON (" + e.what() + ")");
-  }
+  const nlohmann::json j = read_json_file(path, "--match");
   try {
     return vision::Feature::from_json(j);
   } catch (const BadInput& e) {
@@ -116,15 +110,10 @@ nlohmann::json match_json(const vision::Feature& feature, const vision::ImagePla
 // --model: a learner's model file (the JSON Learner::save writes, or a run's checkpoint, which
 // holds one under "learner").
 learning::Learner read_model(const std::string& path) {
-  const std::string text = read_file(path, "--model");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw BadInput("--model: " + path + ": not valid JSON (" + e.what() + ")");
-  }
+  nlohmann::json j = read_json_file(path, "--model");
   if (j.is_object() && j.contains("learner")) j = j["learner"];
-  return learning::Learner::from_json(j, learning::LearnerOptions{}, "--model: " + path);
+  const std::string what = "--model: " + path;
+  return learning::Learner::from_json(j, learning::Learner::stored_options(j, what), what);
 }
 
 // --model: the model's recommendation on the image (docs/learning.md, "The configuration"). The

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "app/command.h"
-#include "core/atomic_file.h"
+#include "app/lib/json_file.h"
 #include "core/errors.h"
 #include "physics/mu0.h"
 
@@ -37,19 +37,7 @@ Eigen::Vector3d read_vector(const nlohmann::json& contact, const char* key, size
 
 std::vector<physics::ContactPoint> read_contacts(const std::string& path) {
   const std::string where = "--contacts: " + path + ": ";
-  const std::string text = read_file(path, "--contacts");
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range for 1e400
-    // e.what() is "[json.exception.parse_error.101] parse error at line 1, column 7: ...".
-    std::string what = e.what();
-    const size_t close = what.find("] ");
-    if (what.rfind("[json.exception", 0) == 0 && close != std::string::npos) {
-      what = what.substr(close + 2);
-    }
-    throw BadInput(where + "invalid JSON: " + what);
-  }
+  const nlohmann::json doc = read_json_file(path, "--contacts");
   if (!doc.is_object()) throw BadInput(where + "expected a JSON object with \"contacts\"");
   if (!doc.contains("contacts")) throw BadInput(where + "\"contacts\" is missing");
   const nlohmann::json& list = doc["contacts"];

@@ -92,12 +92,56 @@ MixtureFit mixture_from_json(const nlohmann::json& j) {
   return m;
 }
 
-// Writes LearnerOptions fields into JSON (the options protocol's visitor).
+// Writes LearnerOptions fields into JSON (the options protocol's visitor); enums by name.
 struct OptionsToJson {
   nlohmann::json* out;
   template <class T, class... Rest>
   void field(const char* key, T& value, const char* /*doc*/, Rest&&... /*range*/) {
     (*out)[key] = value;
+  }
+  template <class E>
+  void field(const char* key, E& value, const char* /*doc*/, const EnumNames<E>& names) {
+    const char* name = enum_name(names, value);
+    (*out)[key] = name != nullptr ? nlohmann::json(name) : nlohmann::json(nullptr);
+  }
+};
+
+// Reads the fields a model file stores back into LearnerOptions. A field the file lacks keeps its
+// default: it was added after the file was written, and its default is the behaviour of the
+// program that wrote it. A field of the wrong type throws BadInput naming it.
+struct OptionsFromJson {
+  const nlohmann::json* in;
+  std::string what;
+  template <class T, class... Rest>
+  void field(const char* key, T& value, const char* /*doc*/, Rest&&... /*range*/) {
+    if (!in->contains(key)) return;
+    const nlohmann::json& v = (*in)[key];
+    bool ok = false;
+    if constexpr (std::is_same_v<T, bool>) {
+      ok = v.is_boolean();
+    } else if constexpr (std::is_integral_v<T>) {
+      ok = v.is_number_integer();
+    } else {
+      ok = v.is_number();
+    }
+    if (!ok) throw BadInput(what + ": options." + key + ": " + v.dump() + " has the wrong type");
+    value = v.get<T>();
+  }
+  template <class E>
+  void field(const char* key, E& value, const char* /*doc*/, const EnumNames<E>& names) {
+    if (!in->contains(key)) return;
+    const nlohmann::json& v = (*in)[key];
+    if (v.is_number_integer()) {  // files written before enums were stored by name
+      const E e = static_cast<E>(v.get<int>());
+      if (enum_name(names, e) != nullptr) {
+        value = e;
+        return;
+      }
+    }
+    if (!v.is_string() || !enum_parse(names, v.get<std::string>(), &value)) {
+      throw BadInput(what + ": options." + key + ": " + v.dump() +
+                     " is not one of: " + join_choices(enum_choices(names)));
+    }
   }
 };
 
@@ -728,6 +772,18 @@ Learner Learner::from_json(const nlohmann::json& j, const LearnerOptions& option
     throw BadInput(what + ": malformed model: " + e.what());
   }
   return l;
+}
+
+LearnerOptions Learner::stored_options(const nlohmann::json& j, const std::string& what) {
+  LearnerOptions o;
+  if (!j.is_object() || !j.contains("options")) return o;
+  const nlohmann::json& stored = j["options"];
+  if (!stored.is_object()) throw BadInput(what + ": \"options\" must be an object");
+  OptionsFromJson r{&stored, what};
+  o.visit(r);
+  std::string why;
+  if (!o.IsValid(&why, "options.")) throw BadInput(what + ": " + why);
+  return o;
 }
 
 void Learner::save(const std::filesystem::path& path) const {

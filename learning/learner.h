@@ -263,6 +263,10 @@ class Learner {
   // Throws BadInput naming `what` on a wrong schema, an unknown version or malformed content.
   static Learner from_json(const nlohmann::json& j, const LearnerOptions& options,
                            const std::string& what = "model");
+  // The options a model file stores (what the run that learned it used): what a model read on
+  // its own (`graspcue features --model`) runs with. Fields the file lacks keep their defaults;
+  // BadInput naming `what` and the field for a wrong type or a value out of range.
+  static LearnerOptions stored_options(const nlohmann::json& j, const std::string& what = "model");
   void save(const std::filesystem::path& path) const;  // atomic; RunFailure on I/O errors
   static Learner load(const std::filesystem::path& path, const LearnerOptions& options);
 

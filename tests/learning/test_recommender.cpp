@@ -397,6 +397,70 @@ TEST(ModelFile, RoundTripsAndRejectsForeignFiles) {
   EXPECT_THROW(Learner::load("/nonexistent/model.json", LearnerOptions{}), BadInput);
 }
 
+// A model read on its own runs with the options of the run that learned it: every field comes
+// back from the file, a field the file lacks keeps its default, and a wrong one is bad input.
+TEST(ModelFile, StoresTheOptionsItWasLearnedWith) {
+  LearnerOptions o;
+  o.error_threshold_deg = 7.5;
+  o.kappa_min = 30;
+  o.kappa_max = 800;
+  o.kmax = 3;
+  o.min_points_per_mode = 4;
+  o.mixture_restarts = 2;
+  o.mixture_stop_after_worse = 0;
+  o.em_passes = 2;
+  o.require_correct_above = false;
+  o.prune_every = 10;
+  o.prune_unused_after = 50;
+  o.max_features = 77;
+  o.finger_neighbours = 0;
+  o.recommend = RecommendWhat::kConfiguration;
+  const nlohmann::json j = Learner(o).to_json();
+  EXPECT_EQ(j["options"]["recommend"], "configuration");
+  const LearnerOptions back = Learner::stored_options(j);
+  EXPECT_EQ(back.error_threshold_deg, 7.5);
+  EXPECT_EQ(back.kappa_min, 30);
+  EXPECT_EQ(back.kappa_max, 800);
+  EXPECT_EQ(back.kmax, 3);
+  EXPECT_EQ(back.min_points_per_mode, 4);
+  EXPECT_EQ(back.mixture_restarts, 2);
+  EXPECT_EQ(back.mixture_stop_after_worse, 0);
+  EXPECT_EQ(back.em_passes, 2);
+  EXPECT_FALSE(back.require_correct_above);
+  EXPECT_EQ(back.prune_every, 10);
+  EXPECT_EQ(back.prune_unused_after, 50);
+  EXPECT_EQ(back.max_features, 77);
+  EXPECT_EQ(back.finger_neighbours, 0);
+  EXPECT_EQ(back.recommend, RecommendWhat::kConfiguration);
+  EXPECT_EQ(Learner::from_json(j, back).to_json(), j);
+  // Older files: no "recommend" (it keeps its default), or the enum as its number.
+  nlohmann::json old = j;
+  old["options"].erase("recommend");
+  EXPECT_EQ(Learner::stored_options(old).recommend, RecommendWhat::kOrientation);
+  EXPECT_EQ(Learner::stored_options(old).kmax, 3);
+  old["options"]["recommend"] = 1;
+  EXPECT_EQ(Learner::stored_options(old).recommend, RecommendWhat::kConfiguration);
+  // Wrong types, values out of range, broken rules between fields.
+  for (const auto& [key, value] :
+       std::vector<std::pair<std::string, nlohmann::json>>{{"kappa_min", "x"},
+                                                           {"kmax", 2.5},
+                                                           {"require_correct_above", 1},
+                                                           {"kmax", 0},
+                                                           {"kappa_min", 900.0},
+                                                           {"recommend", "everything"},
+                                                           {"recommend", 7}}) {
+    nlohmann::json wrong = j;
+    wrong["options"][key] = value;
+    try {
+      Learner::stored_options(wrong, "m.json");
+      ADD_FAILURE() << key << " = " << value.dump() << " was accepted";
+    } catch (const BadInput& e) {
+      EXPECT_NE(std::string(e.what()).find("m.json: options." + key), std::string::npos)
+          << e.what();
+    }
+  }
+}
+
 TEST(Pruning, DropsFeaturesUnusedForAWhile) {
   LearnerOptions o;
   o.prune_every = 10;

@@ -210,6 +210,18 @@ TEST_F(FeaturesCli, BadInputIsExitTwoWithOneLine) {
   expect_bad("--image " + image_ + " --model " + (dir_ / "none.json").string() + " --fingers 2");
   expect_bad("--image " + image_ + " --model " + good_feature);
   expect_bad("--image " + image_ + " --model " + good_feature + " --fingers 4");
+  // A model whose stored options are of the wrong type or out of range: the model runs with
+  // them, so they are checked like a config (the line names the field).
+  for (const char* options : {R"({"kappa_min": "x"})", R"({"kappa_min": 600, "kappa_max": 500})",
+                              R"({"recommend": "everything"})"}) {
+    const std::string m =
+        write("o.json", std::string(R"({"schema": "graspcue-learner", )") +
+                            R"("version": 1, "options": )" + options + R"(, "models": []})");
+    const CliRun r = run("--image " + image_ + " --model " + m + " --fingers 2");
+    EXPECT_EQ(r.code, 2) << options;
+    EXPECT_NE(r.err.find("options."), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r.err;
+  }
   expect_bad("--image " + image_ + " --match " + good_feature + " --fingers 2");
   expect_bad("--image " + image_ + " --model " + good_feature + " --fingers 2 --match " +
              good_feature);
