@@ -45,4 +45,27 @@ struct ConfigurationModel {
 ConfigurationModel fit_configuration(const std::vector<ConfigurationRecord>& records,
                                      const std::vector<double>& weights, double kappa_max);
 
+// A mode's prediction of the configuration on one image, world frame: the mode's Gaussian turned
+// to the feature's location and orientation theta_f (mean and covariance), and per finger the
+// mean azimuth with its concentration.
+struct ConfigurationPrediction {
+  double x_m = 0, y_m = 0;
+  double var_xx = 0, var_xy = 0, var_yy = 0;
+  std::vector<double> azimuth_deg;
+  std::vector<double> azimuth_kappa;
+};
+
+ConfigurationPrediction predict_configuration(const ConfigurationModel& m, double feature_x_m,
+                                              double feature_y_m, double theta_f_deg);
+
+// Several features' predictions as one (learning.configuration_combine = "precision";
+// docs/learning.md, "The configuration"): the product of their Gaussians, i.e. the mean weighted
+// by each covariance's inverse, each covariance first widened by position_floor_m^2 on the
+// diagonal (a fit of a few identical records must not outweigh everything); per finger the
+// direction of the kappa-weighted sum of unit vectors (the product of the von Mises densities).
+// All predictions must have the same finger count; throws std::invalid_argument otherwise or when
+// `predictions` is empty.
+GraspConfiguration combine_predictions(const std::vector<ConfigurationPrediction>& predictions,
+                                       double position_floor_m);
+
 }  // namespace graspcue::learning

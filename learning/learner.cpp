@@ -321,12 +321,16 @@ Recommendation FingerModel::recommend(const Responses& by_id) const {
   if (std::isfinite(at.x_m) && std::isfinite(at.y_m)) {
     const ConfigurationModel m = mode_configuration(f, f.best_mode);
     if (m.valid) {
-      ConfigurationRecord mean;
-      mean.offset_x_m = m.mean_x_m;
-      mean.offset_y_m = m.mean_y_m;
-      mean.azimuths_deg = m.azimuth_mean_deg;
       rec.has_configuration = true;
-      rec.configuration = configuration_from_record(mean, at.x_m, at.y_m, at.orientation_deg);
+      if (options_.configuration_combine == ConfigurationCombine::kPrecision) {
+        rec.configuration = combined_configuration(responses, best, rec.theta_hand_deg, m);
+      } else {
+        ConfigurationRecord mean;
+        mean.offset_x_m = m.mean_x_m;
+        mean.offset_y_m = m.mean_y_m;
+        mean.azimuths_deg = m.azimuth_mean_deg;
+        rec.configuration = configuration_from_record(mean, at.x_m, at.y_m, at.orientation_deg);
+      }
     }
   }
   if (options_.finger_neighbours > 0) {
@@ -413,6 +417,32 @@ void FingerModel::reestimate_feature(Feature* f) const {
     f->best_mode = choose_mode(f->mixture, o);
     if (!has_unlabelled) break;  // labels do not depend on the model: one pass is exact
   }
+}
+
+GraspConfiguration FingerModel::combined_configuration(
+    const std::vector<FeatureResponse>& responses, size_t winner, double theta_hand_deg,
+    const ConfigurationModel& winner_model) const {
+  // Widens every covariance (docs/learning.md, "The configuration"): the table is mapped from
+  // pixels of about a millimetre, so no feature knows the position better than that.
+  constexpr double kPositionFloorM = 1e-3;
+  std::vector<ConfigurationPrediction> predictions;
+  const FeatureResponse& at = responses[winner];
+  predictions.push_back(predict_configuration(winner_model, at.x_m, at.y_m, at.orientation_deg));
+  for (size_t i = 0; i < features_.size(); ++i) {
+    if (i == winner) continue;
+    const Feature& g = features_[i];
+    const FeatureResponse& r = responses[i];
+    if (!g.has_threshold || g.best_mode < 0) continue;
+    if (options_.require_correct_above && !g.correct_above) continue;
+    if (!(r.strength > g.threshold) || !std::isfinite(r.x_m) || !std::isfinite(r.y_m)) continue;
+    // Only features that predict the same grasp: another mode's configuration is another grasp.
+    const double theta_h = r.orientation_deg + g.mixture.components[g.best_mode].mu_deg;
+    if (!(dist_deg(theta_h, theta_hand_deg) < options_.error_threshold_deg)) continue;
+    const ConfigurationModel m = mode_configuration(g, g.best_mode);
+    if (!m.valid || m.azimuth_mean_deg.size() != winner_model.azimuth_mean_deg.size()) continue;
+    predictions.push_back(predict_configuration(m, r.x_m, r.y_m, r.orientation_deg));
+  }
+  return combine_predictions(predictions, kPositionFloorM);
 }
 
 ConfigurationModel FingerModel::mode_configuration(const Feature& f, int mode) const {

@@ -215,6 +215,11 @@ class FingerModel {
   // component's posterior probability of its offset. Computed from the current instance list
   // when asked (at a recommendation), so that it is the same after a model file's round trip.
   ConfigurationModel mode_configuration(const Feature& f, int mode) const;
+  // learning.configuration_combine = "precision": the winner's prediction combined with those of
+  // the other firing features whose theta_h lies within t_e of theta_hand_deg.
+  GraspConfiguration combined_configuration(const std::vector<FeatureResponse>& responses,
+                                            size_t winner, double theta_hand_deg,
+                                            const ConfigurationModel& winner_model) const;
   // The responses in the order of features_, after checking there is exactly one per feature.
   std::vector<FeatureResponse> aligned(const Responses& responses) const;
   int find_index(int id) const;

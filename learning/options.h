@@ -19,6 +19,17 @@ inline const EnumNames<RecommendWhat>& recommend_what_names() {
   return names;
 }
 
+// How the features that fire give one configuration (learning.configuration_combine;
+// docs/learning.md, "The configuration"): the recommending feature's mode alone, or the product of
+// the Gaussians of every firing feature whose theta_h agrees with the recommended one.
+enum class ConfigurationCombine { kWinner, kPrecision };
+
+inline const EnumNames<ConfigurationCombine>& configuration_combine_names() {
+  static const EnumNames<ConfigurationCombine> names = {
+      {ConfigurationCombine::kWinner, "winner"}, {ConfigurationCombine::kPrecision, "precision"}};
+  return names;
+}
+
 struct LearnerOptions {
   double error_threshold_deg = 15.0;  // t_e: a prediction with error < t_e is correct
   double kappa_min = 15.0;            // a mode is usable only with kappa >= kappa_min
@@ -39,6 +50,7 @@ struct LearnerOptions {
   int finger_neighbours = 20;
   // Orientation until the experiments of docs/reproduction.md, "Beyond the paper", decide.
   RecommendWhat recommend = RecommendWhat::kOrientation;
+  ConfigurationCombine configuration_combine = ConfigurationCombine::kWinner;
 
   template <class V>
   void visit(V& v) {
@@ -79,6 +91,12 @@ struct LearnerOptions {
             "what a grasp starts from: the recommended orientation, or the whole recommended "
             "configuration (hand position and finger azimuths too)",
             recommend_what_names());
+    v.field("configuration_combine", configuration_combine,
+            "how the firing features give the recommended configuration: the recommending "
+            "feature's mode alone (winner), or the precision-weighted product of the Gaussians of "
+            "every firing feature whose theta_h agrees with the recommended one within t_e "
+            "(precision)",
+            configuration_combine_names());
   }
 
   // The ranges of visit() and the rule kappa_min <= kappa_max (above the cap no mode could ever be

@@ -282,7 +282,8 @@ TEST(Config, EnumKeysKeepTheirNames) {
 // learning.sample_window_px, grasp.open_radius_m, grasp.tip_height_m, crossval.train_scenes,
 // crossval.train_passes, crossval.test_outliers, the [dataset] section and
 // scene.objects_per_scene, grasp.wrist_moves, grasp.wrist_depth_m, grasp.lift_tests,
-// grasp.lift_test_m, grasp.lift_tolerance_m and learning.recommend (written by hand with their
+// grasp.lift_test_m, grasp.lift_tolerance_m, learning.recommend and
+// learning.configuration_combine (written by hand with their
 // documented defaults). The test data is not
 // produced by the code under test.
 TEST(Config, ShowOfTheDefaultExperimentIsUnchanged) {

@@ -181,5 +181,159 @@ TEST(ConfigurationRecommendation, SurvivesTheModelFilesRoundTrip) {
   EXPECT_EQ(m.to_json(), back.to_json());
 }
 
+// --- Combining the firing features (learning.configuration_combine = "precision").
+
+TEST(ConfigurationPrediction, TurnsTheModesGaussianIntoTheWorld) {
+  ConfigurationModel m;
+  m.valid = true;
+  m.mean_x_m = 0.02;
+  m.var_xx = 4e-4;
+  m.var_yy = 1e-4;
+  m.azimuth_mean_deg = {10.0, 190.0};
+  m.azimuth_kappa = {50.0, 60.0};
+  // Turned 90 deg at (0.1, 0): the mean 2 cm along +y, the axes' variances swapped.
+  const ConfigurationPrediction p = predict_configuration(m, 0.1, 0.0, 90.0);
+  EXPECT_NEAR(p.x_m, 0.1, 1e-12);
+  EXPECT_NEAR(p.y_m, 0.02, 1e-12);
+  EXPECT_NEAR(p.var_xx, 1e-4, 1e-15);
+  EXPECT_NEAR(p.var_yy, 4e-4, 1e-15);
+  EXPECT_NEAR(p.var_xy, 0.0, 1e-15);
+  EXPECT_NEAR(p.azimuth_deg[0], 100.0, 1e-9);
+  EXPECT_NEAR(p.azimuth_deg[1], 280.0, 1e-9);
+  EXPECT_EQ(p.azimuth_kappa, m.azimuth_kappa);
+  // Turned 45 deg: var_xy = (4e-4 - 1e-4) / 2, the trace kept.
+  const ConfigurationPrediction q = predict_configuration(m, 0.0, 0.0, 45.0);
+  EXPECT_NEAR(q.var_xy, 1.5e-4, 1e-15);
+  EXPECT_NEAR(q.var_xx + q.var_yy, 5e-4, 1e-15);
+}
+
+ConfigurationPrediction at(double x, double y, double vxx, double vyy, double vxy,
+                           std::vector<double> az, std::vector<double> kappa) {
+  ConfigurationPrediction p;
+  p.x_m = x;
+  p.y_m = y;
+  p.var_xx = vxx;
+  p.var_yy = vyy;
+  p.var_xy = vxy;
+  p.azimuth_deg = std::move(az);
+  p.azimuth_kappa = std::move(kappa);
+  return p;
+}
+
+TEST(ConfigurationCombine, IsTheProductOfTheGaussiansAndOfTheVonMises) {
+  // Isotropic variances 1e-4 and 4e-4 at x = 0 and 1 cm: the mean is (4 * 0 + 1 * 0.01) / 5.
+  const GraspConfiguration iso = combine_predictions(
+      {at(0, 0, 1e-4, 1e-4, 0, {0.0}, {1.0}), at(0.01, 0, 4e-4, 4e-4, 0, {90.0}, {1.0})}, 0.0);
+  EXPECT_NEAR(iso.hand_x_m, 0.002, 1e-12);
+  EXPECT_NEAR(iso.hand_y_m, 0.0, 1e-12);
+  EXPECT_NEAR(iso.finger_azimuths_deg[0], 45.0, 1e-9);  // equal kappa: the bisector
+  // One knows x well, the other y: the combination takes each from the one that knows it.
+  const GraspConfiguration cross = combine_predictions(
+      {at(0.03, 0.5, 1e-8, 1.0, 0, {350.0}, {3.0}), at(0.5, -0.02, 1.0, 1e-8, 0, {170.0}, {1.0})},
+      0.0);
+  EXPECT_NEAR(cross.hand_x_m, 0.03, 1e-6);
+  EXPECT_NEAR(cross.hand_y_m, -0.02, 1e-6);
+  EXPECT_NEAR(cross.finger_azimuths_deg[0], 350.0, 1e-9);  // 3 against 1 the opposite way
+  // A correlated Gaussian against an isotropic one, worked by hand: S1 = [[2, 1], [1, 2]] e-4
+  // (precision [[2, -1], [-1, 2]] / 3e-4) at (0, 0), S2 = 1e-4 I at (0.01, 0). Sum of precisions
+  // [[5, -1], [-1, 5]] / 3e-4, right side (0.03, 0) / 3e-4: mean = [[5, 1], [1, 5]] / 24 * (0.03,
+  // 0) = (0.00625, 0.00125).
+  const GraspConfiguration corr = combine_predictions(
+      {at(0, 0, 2e-4, 2e-4, 1e-4, {0.0}, {1.0}), at(0.01, 0, 1e-4, 1e-4, 0, {0.0}, {1.0})}, 0.0);
+  EXPECT_NEAR(corr.hand_x_m, 0.00625, 1e-12);
+  EXPECT_NEAR(corr.hand_y_m, 0.00125, 1e-12);
+  // Two exact fits (variance 0) are kept finite by the floor and meet halfway.
+  const GraspConfiguration exact = combine_predictions(
+      {at(0, 0, 0, 0, 0, {0.0}, {1.0}), at(0.02, 0.01, 0, 0, 0, {0.0}, {1.0})}, 1e-3);
+  EXPECT_NEAR(exact.hand_x_m, 0.01, 1e-12);
+  EXPECT_NEAR(exact.hand_y_m, 0.005, 1e-12);
+  // One prediction is itself.
+  const GraspConfiguration one =
+      combine_predictions({at(0.07, -0.03, 1e-4, 2e-4, 5e-5, {12.0, 250.0}, {5.0, 9.0})}, 1e-3);
+  EXPECT_NEAR(one.hand_x_m, 0.07, 1e-12);
+  EXPECT_NEAR(one.hand_y_m, -0.03, 1e-12);
+  EXPECT_NEAR(one.finger_azimuths_deg[1], 250.0, 1e-9);
+  EXPECT_THROW(combine_predictions({}, 1e-3), std::invalid_argument);
+  EXPECT_THROW(combine_predictions({at(0, 0, 1e-4, 1e-4, 0, {0.0}, {1.0}),
+                                    at(0, 0, 1e-4, 1e-4, 0, {0.0, 180.0}, {1.0, 1.0})},
+                                   1e-3),
+               std::invalid_argument);
+}
+
+// Two features fire on the same grasp, each matching 4 mm (per axis) off its true place on the
+// object, independently. The winner's prediction is off by its own noise; the product of the two
+// features' Gaussians averages two independent errors, so its mean squared error is about half
+// (the variance of the precision-weighted mean of two equal-variance estimates). The other
+// features fire at random and predict other orientations, so the combination leaves them out.
+TEST(ConfigurationCombine, TwoFeaturesThatFireTogetherHalveTheWinnersSquaredError) {
+  constexpr double kSigma = 0.004;
+  const double offsets[2][2] = {{0.03, 0.0}, {-0.01, 0.02}};  // hand - match, feature frame
+  const double deltas[2] = {40.0, 130.0};                     // theta_H - theta_f
+  auto scene = [&](Rng& rng, bool object, double hx, double hy, double theta_hand) {
+    std::vector<FeatureResponse> resp;
+    for (int f = 0; f < 4; ++f) {
+      resp.push_back({0.6 * rng.uniform(), 360 * rng.uniform(), 0.2 * rng.uniform() - 0.1,
+                      0.2 * rng.uniform() - 0.1});
+    }
+    for (int f = 0; f < 2; ++f) {
+      if (!object) {
+        resp.push_back({0.5 * rng.uniform(), 360 * rng.uniform(), 0.0, 0.0});
+        continue;
+      }
+      const double theta_f = sample_von_mises_deg(rng, theta_hand - deltas[f], 2000.0);
+      const double a = deg_to_rad(theta_f);
+      // The match lies where the hand minus the turned offset is, plus the match's noise.
+      const double mx =
+          hx - (std::cos(a) * offsets[f][0] - std::sin(a) * offsets[f][1]) + kSigma * rng.normal();
+      const double my =
+          hy - (std::sin(a) * offsets[f][0] + std::cos(a) * offsets[f][1]) + kSigma * rng.normal();
+      resp.push_back({0.8 + 0.2 * rng.uniform(), theta_f, mx, my});
+    }
+    return resp;
+  };
+  LearnerOptions o;
+  o.prune_unused_after = 10000000;
+  FingerModel m(2, o);
+  for (int f = 0; f < 6; ++f) m.add_feature({{"synthetic", f}});
+  for (int t = 0; t < 300; ++t) {
+    Rng rng(11, t, Purpose::kTest, 0);
+    const double theta_hand = 360 * rng.uniform();
+    const double hx = 0.1 * rng.uniform() - 0.05, hy = 0.1 * rng.uniform() - 0.05;
+    const bool object = rng.uniform() < 0.7;
+    const GraspConfiguration config{hx, hy, {theta_hand, theta_hand + 180.0}};
+    Recommendation exact;
+    exact.has_value = true;
+    exact.theta_hand_deg = theta_hand;
+    m.learn(by_id(m, scene(rng, object, hx, hy, theta_hand)), theta_hand, 0.1, exact, rng,
+            std::nullopt, config);
+  }
+  m.reestimate_all();
+  LearnerOptions po = m.options();
+  po.configuration_combine = ConfigurationCombine::kPrecision;
+  const FingerModel p = FingerModel::from_json(m.to_json(), po);
+  double se_winner = 0, se_combined = 0;
+  int n = 0;
+  for (int t = 0; t < 200; ++t) {
+    Rng rng(12, t, Purpose::kTest, 0);
+    const double theta_hand = 360 * rng.uniform();
+    const double hx = 0.1 * rng.uniform() - 0.05, hy = 0.1 * rng.uniform() - 0.05;
+    const std::vector<FeatureResponse> resp = scene(rng, true, hx, hy, theta_hand);
+    const Recommendation w = m.recommend(by_id(m, resp));
+    const Recommendation c = p.recommend(by_id(p, resp));
+    ASSERT_TRUE(w.has_configuration && c.has_configuration);
+    ASSERT_EQ(w.feature_id, c.feature_id);  // the orientation is the winner's either way
+    ASSERT_EQ(w.theta_hand_deg, c.theta_hand_deg);
+    se_winner +=
+        std::pow(w.configuration.hand_x_m - hx, 2) + std::pow(w.configuration.hand_y_m - hy, 2);
+    se_combined +=
+        std::pow(c.configuration.hand_x_m - hx, 2) + std::pow(c.configuration.hand_y_m - hy, 2);
+    ++n;
+  }
+  // Expected: 2 sigma^2 = 3.2e-5 m^2 per grasp for the winner, half of it combined.
+  const double mse_winner = se_winner / n, mse_combined = se_combined / n;
+  EXPECT_NEAR(mse_winner, 2 * kSigma * kSigma, 0.5 * kSigma * kSigma);
+  EXPECT_NEAR(mse_combined / mse_winner, 0.5, 0.15);
+}
+
 }  // namespace
 }  // namespace graspcue::learning
