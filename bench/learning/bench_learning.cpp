@@ -127,9 +127,14 @@ void BM_Reestimate500x200(benchmark::State& state) {
 }
 // One recommendation of the re-estimated model on an image where every consistent feature fires;
 // argument 1: with locations and configurations, so that the recommending mode's configuration
-// is fitted too (docs/learning.md, "The configuration").
+// is fitted too (docs/learning.md, "The configuration"); 2: the same, combining every firing
+// feature's configuration (learning.configuration_combine = "precision"): all 125 consistent
+// features predict the same theta_h here, so all 125 are fitted, the worst case.
 void BM_Recommend500x200(benchmark::State& state) {
-  gl::FingerModel m = make_model(500, 200, state.range(0) != 0);
+  gl::FingerModel built = make_model(500, 200, state.range(0) != 0);
+  gl::LearnerOptions o = built.options();
+  if (state.range(0) == 2) o.configuration_combine = gl::ConfigurationCombine::kPrecision;
+  gl::FingerModel m = gl::FingerModel::from_json(built.to_json(), o);
   m.reestimate_all();
   std::vector<gl::FeatureResponse> r(500, {0.1, 0.0, 0.0, 0.0});
   for (int f = 0; f < 500; f += 4) r[f] = {0.95, 10.0 * f, 0.01, 0.02};
@@ -139,7 +144,7 @@ void BM_Recommend500x200(benchmark::State& state) {
     benchmark::DoNotOptimize(rec.theta_hand_deg);
   }
 }
-BENCHMARK(BM_Recommend500x200)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Recommend500x200)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
 
 BENCHMARK(BM_Reestimate500x200)
     ->Args({1, 0})
