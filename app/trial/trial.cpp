@@ -29,6 +29,11 @@ TrialResult run_training_trial(const TrialSetup& setup, const TrialScene& scene,
   TrialResult t;
   t.model_features = mf.model->num_features();
   t.decision = recommend(*mf.model, responses, obs, scene);
+  // A training grasp starts from the recommended orientation only, its hand on the servoing
+  // centre (docs/learning.md, "The configuration"): the configuration it records must be what the
+  // haptic controller found, and a controller that seldom moves the hand would otherwise record
+  // the recommendation it started from and learn it back.
+  t.decision.start_from_configuration = false;
   t.grasp = act(scene, obs, t.decision, setup.grasp);
   // A grasp whose simulation failed a health check teaches nothing (docs/physics.md).
   if (!t.grasp.health_warning.empty()) return t;

@@ -326,7 +326,10 @@ TEST(Experiment, TheRecommendedConfigurationIsWhereTheHandStarts) {
       const std::string& rx = row.at("recommended_offset_x_m");
       const double fx = std::stod(row.at("final_offset_x_m"));
       const double fy = std::stod(row.at("final_offset_y_m"));
-      if (rx.empty() || what == "orientation" || row.at("controller") != "vision") {
+      // Training grasps start on the servoing centre either way (the position they record is
+      // the controller's own, docs/learning.md); on the box nothing moves the hand from there.
+      if (rx.empty() || what == "orientation" || row.at("controller") != "vision" ||
+          row.at("phase") == "train") {
         EXPECT_EQ(fx, 0.0) << row.at("trial");
         EXPECT_EQ(fy, 0.0) << row.at("trial");
         continue;
