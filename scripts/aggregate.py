@@ -6,6 +6,7 @@ orientation is optimal (null statistics, docs/evaluation.md) are listed as such,
 
   aggregate.py [DIR]      (default runs/reproduce)
   aggregate.py --clutter [DIR]   (default runs/clutter: scripts/clutter.sh's table)
+  aggregate.py --beyond [DIR]    (default runs/beyond: scripts/beyond.sh's table)
   aggregate.py --self-test
 """
 import csv
@@ -317,6 +318,49 @@ def clutter_report(root):
     return "\n".join(out) + "\n"
 
 
+BEYOND_STATS = [("probes_median", "probes median", 1), ("single_probe_fraction", "single probe", 1),
+                ("mu0_median", "mu0 median", 1), ("stable_fraction", "stable", 1),
+                ("final_hand_error_median_m", "hand error (mm)", 1000),
+                ("recommended_hand_error_median_m", "recommended (mm)", 1000)]
+
+
+def beyond_report(root):
+    """scripts/beyond.sh's table: runs beyond-MODE-sSEED, per object and controller (test grasps
+    of cross-validation, results.json), the mean over seeds [95% bootstrap interval] of each
+    run's statistic. The native rows of every mode are the same grasps (the setting changes only
+    vision grasps), so they are listed once, from the first mode."""
+    groups = {k: v for k, v in load(root).items() if k.startswith("beyond-")}
+    out = ["Mean over seeds [95% bootstrap interval of the mean] (n = seeds); per object and "
+           "controller; hand error: median distance of the palm axis at the end from the best "
+           "position (the point under the centre of mass), recommended: the same for the "
+           "recommended position.", ""]
+    out.append("| object | controller | seeds | " + " | ".join(h for _, h, _ in BEYOND_STATS) + " |")
+    out.append("|---|---|---|" + "---|" * len(BEYOND_STATS))
+    objects = sorted({o for runs in groups.values() for _, r in runs
+                      for c in r["controllers"].values() for o in c.get("per_object", {})})
+    keys = sorted(groups)
+    for o in objects:
+        rows = []
+        for i, key in enumerate(keys):
+            for c in ["native2", "native3", "vision"]:
+                if c != "vision" and i > 0:
+                    continue
+                st = [(seed, r["controllers"][c]["per_object"][o]) for seed, r in groups[key]
+                      if c in r["controllers"] and o in r["controllers"][c].get("per_object", {})]
+                if not st:
+                    continue
+                name = c if c != "vision" else f"vision, {key[len('beyond-'):]}"
+                seeds = ",".join(str(seed) for seed, _ in sorted(st, key=lambda x: (x[0] is None, x[0])))
+                cells = []
+                for stat, _, scale in BEYOND_STATS:
+                    vals = [x.get(stat) for _, x in st]
+                    vals = [None if v is None else scale * v for v in vals]
+                    cells.append(cell(vals) if any(v is not None for v in vals) else "")
+                rows.append(f"| {o} | {name} | {seeds} | " + " | ".join(cells) + " |")
+        out += rows
+    return "\n".join(out) + "\n"
+
+
 def self_test():
     # Known answers: a constant sample has a zero-width interval at its value; the mean is exact;
     # the interval of a spread sample contains the mean and lies within the sample's range; a
@@ -359,12 +403,33 @@ def self_test():
     assert f["probes_median"] == 3 and abs(f["single_probe"] - 1 / 3) < 1e-12, f
     assert abs(f["met_neighbour"] - 2 / 3) < 1e-12 and abs(f["never_started"] - 1 / 3) < 1e-12, f
     assert abs(f["stable"] - 1 / 3) < 1e-12 and f["centring_mm"] == 2.0, f
+    # The beyond table, from two seeds' results.json written here: the mean of 2 and 4 probes is
+    # 3, the hand error is shown in mm, and a native row is listed once although two modes hold it.
+    import tempfile
+    with tempfile.TemporaryDirectory() as root:
+        for mode in ("configuration", "orientation"):
+            for seed, probes in ((101, 2), (102, 4)):
+                d = os.path.join(root, f"beyond-{mode}-s{seed}")
+                os.makedirs(d)
+                stats = {"probes_median": probes, "single_probe_fraction": 0.5, "mu0_median": 0.02,
+                         "stable_fraction": 1.0, "final_hand_error_median_m": 0.003}
+                ctrl = {c: {"per_object": {"hammer": dict(stats)}} for c in ("native2", "vision")}
+                with open(os.path.join(d, "results.json"), "w") as f:
+                    json.dump({"controllers": ctrl, "summary": {}}, f)
+        lines = beyond_report(root).splitlines()
+        native = [l for l in lines if "| native2 |" in l]
+        vision = [l for l in lines if "| vision," in l]
+        assert len(native) == 1 and len(vision) == 2, lines
+        assert "| 3 [2, 4] (n=2) |" in native[0] and "| 3 [3, 3] (n=2) |" in native[0], native
+        assert vision[0].startswith("| hammer | vision, configuration | 101,102 |"), vision
     print("aggregate self-test: passed")
 
 
 if __name__ == "__main__":
     if sys.argv[1:] == ["--self-test"]:
         self_test()
+    elif sys.argv[1:2] == ["--beyond"]:
+        sys.stdout.write(beyond_report(sys.argv[2] if len(sys.argv) > 2 else "runs/beyond"))
     elif sys.argv[1:2] == ["--clutter"]:
         sys.stdout.write(clutter_report(sys.argv[2] if len(sys.argv) > 2 else "runs/clutter"))
     else:
