@@ -137,7 +137,10 @@ nlohmann::json model_json(const learning::Learner& learner, int fingers,
   trial::FeatureStore store;
   store.sync(model);
   const trial::ModelResponses responses = trial::respond(store, planes, options);
-  const learning::Recommendation rec = model.recommend(responses.for_learner(&obs));
+  // Without the empty table there is no segmentation here, so a model anchored at the region
+  // (learning.configuration_anchor = "region") gives no configuration, only the orientation.
+  const learning::Recommendation rec =
+      model.recommend(responses.for_learner(&obs, model.options().configuration_anchor));
   nlohmann::json out;
   out["fingers"] = fingers;
   out["features"] = model.num_features();

@@ -30,6 +30,17 @@ inline const EnumNames<ConfigurationCombine>& configuration_combine_names() {
   return names;
 }
 
+// Where a configuration record is anchored (learning.configuration_anchor; docs/learning.md, "The
+// configuration"): at the feature's match on the table, or at the segmented region's centroid on
+// the table (the servoing centre), in either case turned by the feature's theta_f.
+enum class ConfigurationAnchor { kMatch, kRegion };
+
+inline const EnumNames<ConfigurationAnchor>& configuration_anchor_names() {
+  static const EnumNames<ConfigurationAnchor> names = {{ConfigurationAnchor::kMatch, "match"},
+                                                       {ConfigurationAnchor::kRegion, "region"}};
+  return names;
+}
+
 struct LearnerOptions {
   double error_threshold_deg = 15.0;  // t_e: a prediction with error < t_e is correct
   double kappa_min = 15.0;            // a mode is usable only with kappa >= kappa_min
@@ -51,6 +62,7 @@ struct LearnerOptions {
   // Orientation until the experiments of docs/reproduction.md, "Beyond the paper", decide.
   RecommendWhat recommend = RecommendWhat::kOrientation;
   ConfigurationCombine configuration_combine = ConfigurationCombine::kWinner;
+  ConfigurationAnchor configuration_anchor = ConfigurationAnchor::kMatch;
 
   template <class V>
   void visit(V& v) {
@@ -97,6 +109,11 @@ struct LearnerOptions {
             "every firing feature whose theta_h agrees with the recommended one within t_e "
             "(precision)",
             configuration_combine_names());
+    v.field("configuration_anchor", configuration_anchor,
+            "where a configuration record is anchored before it is turned by theta_f: the "
+            "feature's match on the table (match), or the segmented region's centroid on the "
+            "table, the servoing centre (region)",
+            configuration_anchor_names());
   }
 
   // The ranges of visit() and the rule kappa_min <= kappa_max (above the cap no mode could ever be

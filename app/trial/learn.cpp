@@ -57,7 +57,8 @@ LearnStep learn(const ModelFeatures& mf, const ModelResponses& responses,
   // learner judges that start's correction as it would a recommendation's (learner.h).
   const std::optional<double> unrecommended_start =
       decision.recommendation.has_value ? std::nullopt : std::optional<double>(decision.start_deg);
-  step.outcome = model.learn(responses.for_learner(&obs), step.signal.recorded_deg, mu0,
+  const learning::ConfigurationAnchor anchor = model.options().configuration_anchor;
+  step.outcome = model.learn(responses.for_learner(&obs, anchor), step.signal.recorded_deg, mu0,
                              decision.recommendation, choice_rng, unrecommended_start,
                              final_configuration(grasp, decision.fingers));
   // Make every requested feature before adding any: an addition may evict the feature a later
@@ -76,7 +77,7 @@ LearnStep learn(const ModelFeatures& mf, const ModelResponses& responses,
   for (vision::Feature& f : made) {
     const vision::Match m = vision::evaluate(f, planes, vision);
     learning::FeatureResponse first{m.strength, m.orientation_deg};
-    locate_on_table(m, &obs, &first.x_m, &first.y_m);
+    anchor_on_table(m, &obs, anchor, &first.x_m, &first.y_m);
     const int id =
         model.add_feature(f.to_json(), learning::InstanceResponse{step.outcome.instance, first});
     mf.store->add(id, std::move(f));

@@ -1,5 +1,6 @@
 #include "app/trial/perceive.h"
 
+#include <cmath>
 #include <limits>
 #include <utility>
 
@@ -29,11 +30,24 @@ void locate_on_table(const vision::Match& m, const Observation* obs, double* x_m
   if (m.found && obs && obs->camera) obs->camera->pixel_to_table(m.x, m.y, x_m, y_m);
 }
 
-learning::Responses ModelResponses::for_learner(const Observation* obs) const {
+void anchor_on_table(const vision::Match& m, const Observation* obs,
+                     learning::ConfigurationAnchor anchor, double* x_m, double* y_m) {
+  locate_on_table(m, obs, x_m, y_m);
+  if (anchor == learning::ConfigurationAnchor::kMatch || !std::isfinite(*x_m)) return;
+  if (obs->segmentation.found) {
+    *x_m = obs->hand_center_xy.x();
+    *y_m = obs->hand_center_xy.y();
+  } else {
+    *x_m = *y_m = std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+learning::Responses ModelResponses::for_learner(const Observation* obs,
+                                                learning::ConfigurationAnchor anchor) const {
   learning::Responses out;
   for (const auto& [id, m] : matches) {
     learning::FeatureResponse r{m.found ? m.strength : 0.0, m.orientation_deg};
-    locate_on_table(m, obs, &r.x_m, &r.y_m);
+    anchor_on_table(m, obs, anchor, &r.x_m, &r.y_m);
     out.emplace(id, r);
   }
   return out;

@@ -33,12 +33,22 @@ class FeatureStore {
 // match was not found or there is no camera.
 void locate_on_table(const vision::Match& m, const Observation* obs, double* x_m, double* y_m);
 
+// The point a found match's configuration record is anchored at (learning.configuration_anchor;
+// docs/learning.md, "The configuration"): the match on the table, or the segmented region's
+// centroid on the table (Observation::hand_center_xy); NaN when the match was not found, or
+// without a camera, or (region) when nothing was segmented.
+void anchor_on_table(const vision::Match& m, const Observation* obs,
+                     learning::ConfigurationAnchor anchor, double* x_m, double* y_m);
+
 // How every feature of a model is present on one image, by feature id.
 struct ModelResponses {
   std::map<int, vision::Match> matches;
   // The learner's view: strength (0 when nothing could be evaluated) and orientation, and with
-  // `obs` (its camera) where each found match lies on the table (the configuration record).
-  learning::Responses for_learner(const Observation* obs = nullptr) const;
+  // `obs` (its camera) the table point the configuration record is anchored at.
+  // `anchor` says which point each response carries (anchor_on_table).
+  learning::Responses for_learner(
+      const Observation* obs = nullptr,
+      learning::ConfigurationAnchor anchor = learning::ConfigurationAnchor::kMatch) const;
 };
 
 // The filter bank on the observed image; in a scene with several objects the features are then

@@ -26,15 +26,17 @@ double random_start_deg(const TrialScene& scene, int fingers) {
 
 Decision recommend(const learning::FingerModel& model, const ModelResponses& responses,
                    const Observation& obs, const TrialScene& scene) {
-  return start_from(model.recommend(responses.for_learner(&obs)), model.fingers(), model.options(),
-                    scene);
+  const learning::ConfigurationAnchor anchor = model.options().configuration_anchor;
+  return start_from(model.recommend(responses.for_learner(&obs, anchor)), model.fingers(),
+                    model.options(), scene);
 }
 
 Decision choose_and_recommend(const learning::Learner& learner,
                               const std::map<int, ModelResponses>& responses, int fallback_fingers,
                               const Observation& obs, const TrialScene& scene) {
   const learning::FingerChoice choice =
-      learner.choose(responses.at(2).for_learner(&obs), responses.at(3).for_learner(&obs));
+      learner.choose(responses.at(2).for_learner(&obs, learner.options().configuration_anchor),
+                     responses.at(3).for_learner(&obs, learner.options().configuration_anchor));
   if (choice.fingers == 0) return start_from({}, fallback_fingers, learner.options(), scene);
   return start_from(choice.recommendation, choice.fingers, learner.options(), scene);
 }

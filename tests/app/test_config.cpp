@@ -283,7 +283,7 @@ TEST(Config, EnumKeysKeepTheirNames) {
 // crossval.train_passes, crossval.test_outliers, the [dataset] section and
 // scene.objects_per_scene, grasp.wrist_moves, grasp.wrist_depth_m, grasp.lift_tests,
 // grasp.lift_test_m, grasp.lift_tolerance_m, learning.recommend and
-// learning.configuration_combine (written by hand with their
+// learning.configuration_combine, learning.configuration_anchor (written by hand with their
 // documented defaults). The test data is not
 // produced by the code under test.
 TEST(Config, ShowOfTheDefaultExperimentIsUnchanged) {

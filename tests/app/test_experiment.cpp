@@ -351,6 +351,34 @@ TEST(Experiment, TheRecommendedConfigurationIsWhereTheHandStarts) {
   }
 }
 
+// learning.configuration_anchor = "region" (docs/learning.md, "The configuration"): a record is
+// the final hand position relative to the servoing centre, turned by theta_f. On the box nothing
+// moves a training grasp's hand from the centre (no wrist step or lift test is asked for), so
+// every record is the zero offset, and every recommended position is the servoing centre itself,
+// where the hand then stays.
+TEST(Experiment, ARegionAnchoredRecommendationOnTheBoxIsTheServoingCentre) {
+  const fs::path out = fresh_dir("recommend-region");
+  ProcessResult r = run_binary(with(
+      {"experiment", "--out", out.string(), "--jobs", "2", "--set",
+       "learning.recommend=\"configuration\"", "--set", "learning.configuration_anchor=\"region\""},
+      kLearnSet));
+  ASSERT_EQ(r.code, 0) << r.err;
+  int recommended = 0;
+  for (const auto& row : read_csv(out / "trials.csv")) {
+    if (row.at("controller") != "vision" || row.at("recommended_offset_x_m").empty()) continue;
+    ++recommended;
+    EXPECT_LT(std::hypot(std::stod(row.at("recommended_offset_x_m")),
+                         std::stod(row.at("recommended_offset_y_m"))),
+              1e-9)
+        << row.at("trial");
+    EXPECT_LT(
+        std::hypot(std::stod(row.at("final_offset_x_m")), std::stod(row.at("final_offset_y_m"))),
+        1e-9)
+        << row.at("trial");
+  }
+  EXPECT_GT(recommended, 10);
+}
+
 // The oracle's best hand position in trials.csv (docs/evaluation.md): the point under the centre
 // of mass. Known answers: the box's is its pose, so its offset's length is the servoing error
 // (hand_center_error_m); the hammer's lies 2.794 cm from its pose along the handle (13.12 cm from

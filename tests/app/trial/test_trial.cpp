@@ -230,6 +230,7 @@ TEST(Act, TheSameSceneTurnedAndShiftedGivesTheSameConfigurationRecord) {
   const ObjectPtr hammer = make_builtin_object("hammer");
   struct Seen {
     learning::ConfigurationRecord record;
+    learning::ConfigurationRecord region_record;  // learning.configuration_anchor = "region"
     vision::Match match;
   };
   std::optional<vision::Feature> feature;
@@ -261,6 +262,28 @@ TEST(Act, TheSameSceneTurnedAndShiftedGivesTheSameConfigurationRecord) {
     const std::optional<learning::GraspConfiguration> c = final_configuration(g, 2);
     EXPECT_TRUE(c.has_value());
     if (c) s.record = learning::record_in_feature_frame(*c, fx, fy, s.match.orientation_deg);
+    // The region anchor is the servoing centre, whatever the match: the record turns with the
+    // feature's orientation about the region's centroid.
+    double rx = 0, ry = 0;
+    anchor_on_table(s.match, &obs, learning::ConfigurationAnchor::kRegion, &rx, &ry);
+    EXPECT_EQ(rx, obs.hand_center_xy.x());
+    EXPECT_EQ(ry, obs.hand_center_xy.y());
+    double mx = 0, my = 0;
+    anchor_on_table(s.match, &obs, learning::ConfigurationAnchor::kMatch, &mx, &my);
+    EXPECT_EQ(mx, fx);
+    EXPECT_EQ(my, fy);
+    if (c) {
+      s.region_record = learning::record_in_feature_frame(*c, rx, ry, s.match.orientation_deg);
+    }
+    // Not found, or nothing segmented: no anchor.
+    vision::Match lost = s.match;
+    lost.found = false;
+    anchor_on_table(lost, &obs, learning::ConfigurationAnchor::kRegion, &rx, &ry);
+    EXPECT_TRUE(std::isnan(rx) && std::isnan(ry));
+    Observation unsegmented = obs;
+    unsegmented.segmentation.found = false;
+    anchor_on_table(s.match, &unsegmented, learning::ConfigurationAnchor::kRegion, &rx, &ry);
+    EXPECT_TRUE(std::isnan(rx) && std::isnan(ry));
     return s;
   };
   const Seen a = see({0.0, 0.0, 10.0}, 1);
@@ -272,6 +295,9 @@ TEST(Act, TheSameSceneTurnedAndShiftedGivesTheSameConfigurationRecord) {
   EXPECT_LT(dist_deg(b.match.orientation_deg, a.match.orientation_deg + 60.0), 3.0);
   EXPECT_LT(std::hypot(a.record.offset_x_m - b.record.offset_x_m,
                        a.record.offset_y_m - b.record.offset_y_m),
+            0.003);
+  EXPECT_LT(std::hypot(a.region_record.offset_x_m - b.region_record.offset_x_m,
+                       a.region_record.offset_y_m - b.region_record.offset_y_m),
             0.003);
   ASSERT_EQ(a.record.azimuths_deg.size(), 2u);
   ASSERT_EQ(b.record.azimuths_deg.size(), 2u);
