@@ -341,15 +341,16 @@ def beyond_report(root):
     keys = sorted(groups)
     for o in objects:
         rows = []
-        for i, key in enumerate(keys):
+        first = True
+        for key in keys:
             for c in ["native2", "native3", "vision"]:
-                if c != "vision" and i > 0:
+                if c != "vision" and not first:
                     continue
                 st = [(seed, r["controllers"][c]["per_object"][o]) for seed, r in groups[key]
                       if c in r["controllers"] and o in r["controllers"][c].get("per_object", {})]
                 if not st:
                     continue
-                name = c if c != "vision" else f"vision, {key[len('beyond-'):]}"
+                name = c if c != "vision" else f"vision, {key[len('beyond-'):].replace('meshes-', '')}"
                 seeds = ",".join(str(seed) for seed, _ in sorted(st, key=lambda x: (x[0] is None, x[0])))
                 cells = []
                 for stat, _, scale in BEYOND_STATS:
@@ -357,6 +358,8 @@ def beyond_report(root):
                     vals = [None if v is None else scale * v for v in vals]
                     cells.append(cell(vals) if any(v is not None for v in vals) else "")
                 rows.append(f"| {o} | {name} | {seeds} | " + " | ".join(cells) + " |")
+                if c == "vision":
+                    first = False
         out += rows
     return "\n".join(out) + "\n"
 

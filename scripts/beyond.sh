@@ -8,8 +8,8 @@
 # Usage: scripts/beyond.sh [BUILD_DIR] (default build/release); GRASPCUE_SEEDS="1 2" overrides
 # the seeds (tuning seeds are 1-5), GRASPCUE_BEYOND_SETS="KEY=VALUE ..." adds --set values to
 # every run (e.g. grasp.lift_tests=3), GRASPCUE_BEYOND_OUT names the folder (default runs/beyond),
-# GRASPCUE_BEYOND_MODES="orientation configuration" chooses the runs and GRASPCUE_JOBS the jobs
-# per run (default 2).
+# GRASPCUE_BEYOND_MODES="orientation configuration" chooses the runs, GRASPCUE_BEYOND_MESHES=0
+# leaves the meshes out, and GRASPCUE_JOBS sets the jobs per run (default 2).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build/release}
@@ -21,10 +21,17 @@ read -r -a extra <<< "${GRASPCUE_BEYOND_SETS:-}"
 read -r -a modes <<< "${GRASPCUE_BEYOND_MODES:-orientation configuration}"
 # shellcheck source=scripts/lib/runs.sh
 source scripts/lib/runs.sh
+# Two groups, each learned on its own: the built-in objects, and the two meshes of assets/meshes
+# (docs/objects.md, "Meshes for the experiments"), named by their paths from the project root.
 objects='scene.objects=["l_block","t_block","hammer"]'
+meshes='scene.objects=["assets/meshes/banana.obj","assets/meshes/tapered_bar.obj"]'
 for seed in "${seeds[@]}"; do
   for mode in "${modes[@]}"; do
     run "beyond-$mode" "$seed" "$objects" "learning.recommend=\"$mode\"" ${extra[@]+"${extra[@]}"}
+    if [[ "${GRASPCUE_BEYOND_MESHES:-1}" == "1" ]]; then
+      run "beyond-meshes-$mode" "$seed" "$meshes" "learning.recommend=\"$mode\"" \
+        ${extra[@]+"${extra[@]}"}
+    fi
   done
   seed_done "$seed"
 done

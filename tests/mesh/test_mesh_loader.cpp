@@ -416,3 +416,43 @@ TEST(MeshProperties, UnitCube) {
 
 }  // namespace
 }  // namespace graspcue::mesh
+
+namespace graspcue::mesh {
+namespace {
+
+// The meshes the experiments use (assets/meshes, written by scripts/make_meshes.py;
+// docs/objects.md, "Meshes for the experiments") load as closed surfaces with their analytic
+// volumes and centres of mass. The banana, a 110 degree torus section (centre line R = 5 cm, tube r
+// = 1.2 cm): volume pi r^2 R theta, centre of mass (R + r^2 / 4R) sin(theta/2) / (theta/2) from the
+// torus axis (20 sides and 32 segments fall short of the circle by under 2 %). The tapered bar, a
+// prism over a trapezoid 12 cm long, 5 and 2 cm wide, 2.5 cm tall: volume exactly (5 + 2) / 2 x 12
+// x 2.5 cm^3, centre of mass 8.571 mm from the middle towards the wide end (L (a - b) / (6 (a +
+// b))).
+TEST(AssetMeshes, LoadClosedWithTheirAnalyticVolumesAndCentresOfMass) {
+  const std::string dir = std::string(GRASPCUE_SOURCE_DIR) + "/assets/meshes/";
+  const ObjectPtr banana = resolve_object(dir + "banana.obj");
+  const MeshProperties b = measure_mesh(banana->mesh);
+  EXPECT_EQ(b.boundary_edges, 0u);
+  EXPECT_EQ(b.misoriented_edges, 0u);
+  const double R = 0.05, r = 0.012, half = 55.0 * M_PI / 180.0;
+  EXPECT_NEAR(b.signed_volume_m3, M_PI * r * r * R * 2 * half, 0.02 * M_PI * r * r * R * 2 * half);
+  // The loader centres the footprint's bounds on the origin; the torus axis lies at the bounds'
+  // inner x: R_inner cos(theta/2), the inner ends of the tube.
+  const double axis_x = b.min.x() - (R - r) * std::cos(half);
+  EXPECT_NEAR(b.volume_centroid.x() - axis_x, (R + r * r / (4 * R)) * std::sin(half) / half, 3e-4);
+  EXPECT_NEAR(b.volume_centroid.y(), 0.0, 1e-7);
+  const ObjectPtr bar = resolve_object(dir + "tapered_bar.obj");
+  const MeshProperties t = measure_mesh(bar->mesh);
+  EXPECT_EQ(t.boundary_edges, 0u);
+  EXPECT_EQ(t.misoriented_edges, 0u);
+  // The file holds 6 decimals and the importer single precision: a few 1e-8 m.
+  EXPECT_NEAR(t.signed_volume_m3, 0.035 * 0.12 * 0.025, 1e-5 * 0.035 * 0.12 * 0.025);
+  EXPECT_NEAR(t.extent().x(), 0.12, 1e-7);
+  EXPECT_NEAR(t.extent().y(), 0.05, 1e-7);
+  EXPECT_NEAR(t.extent().z(), 0.025, 1e-7);
+  const double middle_x = 0.5 * (t.min.x() + t.max.x());
+  EXPECT_NEAR(t.volume_centroid.x() - middle_x, -0.12 * 0.03 / (6 * 0.07), 1e-6);
+}
+
+}  // namespace
+}  // namespace graspcue::mesh
