@@ -441,6 +441,13 @@ TEST(AssetMeshes, LoadClosedWithTheirAnalyticVolumesAndCentresOfMass) {
   const double axis_x = b.min.x() - (R - r) * std::cos(half);
   EXPECT_NEAR(b.volume_centroid.x() - axis_x, (R + r * r / (4 * R)) * std::sin(half) / half, 3e-4);
   EXPECT_NEAR(b.volume_centroid.y(), 0.0, 1e-7);
+  // Seen from above it is the annular sector between R - r and R + r, whose area centroid lies
+  // (2/3) (R2^3 - R1^3) / (R2^2 - R1^2) sin(theta/2) / (theta/2) from the axis: within 0.3 mm of
+  // the centre of mass, so the image puts the hand over the mass (docs/objects.md).
+  const double r1 = R - r, r2 = R + r;
+  const double sector_x =
+      2.0 / 3.0 * (r2 * r2 * r2 - r1 * r1 * r1) / (r2 * r2 - r1 * r1) * std::sin(half) / half;
+  EXPECT_NEAR(b.volume_centroid.x() - axis_x, sector_x, 3e-4);
   const ObjectPtr bar = resolve_object(dir + "tapered_bar.obj");
   const MeshProperties t = measure_mesh(bar->mesh);
   EXPECT_EQ(t.boundary_edges, 0u);
