@@ -26,6 +26,7 @@ struct FeaturesArgs {
   std::string kind;
   std::string match;
   std::string model;
+  std::string empty;
   int fingers = 0;
   bool json = false;
 };
@@ -121,7 +122,8 @@ learning::Learner read_model(const std::string& path) {
 // image's size, as `graspcue render` takes it.
 nlohmann::json model_json(const learning::Learner& learner, int fingers,
                           const vision::ImagePlanes& planes, const vision::VisionOptions& options,
-                          const Image8& image, const std::string& image_path) {
+                          const Image8& image, const std::string& image_path,
+                          const std::optional<Image8>& empty) {
   render::RenderOptions ro;
   ro.width = image.width;
   ro.height = image.height;
@@ -131,8 +133,14 @@ nlohmann::json model_json(const learning::Learner& learner, int fingers,
                    std::to_string(image.height) + " image does not fit the default camera (" + why +
                    ")");
   }
+  // With --empty the region is segmented and servoed on as in a trial (the anchor of a model with
+  // learning.configuration_anchor = "region"); without it only the camera is known.
   trial::Observation obs;
-  obs.camera = render::Camera(ro);
+  if (empty) {
+    obs = trial::observe_images(image, *empty, render::Camera(ro), trial::ServoOptions{});
+  } else {
+    obs.camera = render::Camera(ro);
+  }
   const learning::FingerModel& model = learner.model(fingers);
   trial::FeatureStore store;
   store.sync(model);
@@ -144,6 +152,12 @@ nlohmann::json model_json(const learning::Learner& learner, int fingers,
   nlohmann::json out;
   out["fingers"] = fingers;
   out["features"] = model.num_features();
+  if (empty) {
+    out["servo_xy_m"] =
+        obs.segmentation.found
+            ? nlohmann::json::array({obs.hand_center_xy.x(), obs.hand_center_xy.y()})
+            : nlohmann::json(nullptr);
+  }
   if (!rec.has_value) {
     out["recommendation"] = nullptr;
     return out;
@@ -185,6 +199,9 @@ void add_features(CLI::App& root) {
   sub->add_option("--model", opts->model,
                   "a learned model (a run's .state/train-foldK.json, or a saved learner)");
   sub->add_option("--fingers", opts->fingers, "which of the model's finger counts (2 or 3)");
+  sub->add_option("--empty", opts->empty,
+                  "with --model: the empty table's image, to segment the object and servo on it "
+                  "as a trial does (the anchor of a region-anchored model)");
   sub->add_flag("--json", opts->json, "print one JSON object on stdout");
   sub->callback([opts] {
     const bool at = !opts->at.empty(), match = !opts->match.empty(),
@@ -200,6 +217,9 @@ void add_features(CLI::App& root) {
     if (!with_model && opts->fingers != 0) {
       throw BadInput("--fingers: only applies to --model");
     }
+    if (!with_model && !opts->empty.empty()) {
+      throw BadInput("--empty: only applies to --model");
+    }
     vision::PrimitiveKind kind = vision::PrimitiveKind::kTexel;
     int x = 0, y = 0;
     vision::Feature feature;
@@ -214,6 +234,15 @@ void add_features(CLI::App& root) {
     std::optional<learning::Learner> learner;
     if (with_model) learner = read_model(opts->model);
     const Image8 image = read_image8(opts->image, "--image", 1);
+    std::optional<Image8> empty;
+    if (!opts->empty.empty()) {
+      empty = read_image8(opts->empty, "--empty", 1);
+      if (empty->width != image.width || empty->height != image.height) {
+        throw BadInput("--empty: " + opts->empty + " is " + std::to_string(empty->width) + " x " +
+                       std::to_string(empty->height) + ", the --image " +
+                       std::to_string(image.width) + " x " + std::to_string(image.height));
+      }
+    }
     const vision::VisionOptions options;
     if (at && (x < 0 || y < 0 || x >= image.width || y >= image.height)) {
       throw BadInput("--at: pixel (" + std::to_string(x) + ", " + std::to_string(y) +
@@ -224,7 +253,7 @@ void add_features(CLI::App& root) {
     const nlohmann::json out =
         at      ? response_json(planes, x, y, kind)
         : match ? match_json(feature, planes, options)
-                : model_json(*learner, opts->fingers, planes, options, image, opts->image);
+                : model_json(*learner, opts->fingers, planes, options, image, opts->image, empty);
     emit_result(out, opts->json);
   });
 }

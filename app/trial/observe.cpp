@@ -113,6 +113,19 @@ Observation observe(const render::Renderer& renderer, const TrialScene& scene,
   return obs;
 }
 
+Observation observe_images(const Image8& scene_rgb, const Image8& empty_rgb,
+                           const render::Camera& camera, const ServoOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw BadInput(error);
+  Observation obs;
+  obs.grey = to_grey(scene_rgb);
+  std::vector<int> region;
+  const Segmentation segmentation =
+      segment_by_difference(obs.grey, to_grey(empty_rgb), options.rule(), &region);
+  servo_on(camera, segmentation, region, &obs);
+  return obs;
+}
+
 size_t SceneObservation::bytes() const {
   size_t total = 0;
   for (const Observation& o : stages) total += o.bytes();

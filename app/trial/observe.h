@@ -142,6 +142,11 @@ Observation observe(const render::Renderer& renderer, const TrialScene& scene,
                     const ServoOptions& options, bool keep_labels = false,
                     const std::optional<render::Camera>& image_camera = std::nullopt);
 
+// The servoing of observe() on two given images of the same size (the scene and the empty table,
+// RGB or grey), mapped through `camera`: what `graspcue features --model --empty` sees.
+Observation observe_images(const Image8& scene_rgb, const Image8& empty_rgb,
+                           const render::Camera& camera, const ServoOptions& options);
+
 // Every image of a scene (docs/physics.md, "Grasping in clutter"). With no further objects it is
 // observe() once. With further objects, stage k images the objects still on the table (two fresh
 // exposures keyed by TrialScene::image_key()), segments every region, and takes the largest (or

@@ -377,6 +377,38 @@ TEST(Experiment, ARegionAnchoredRecommendationOnTheBoxIsTheServoingCentre) {
         << row.at("trial");
   }
   EXPECT_GT(recommended, 10);
+  // `features --model` anchors the same way when it is given the empty table to segment on: the
+  // recommended position is the servoing centre, near the box's centre; without the empty table
+  // there is no region and so no configuration, only the orientation.
+  const fs::path model = out / ".state" / "train-fold0.json";
+  const fs::path image = out / "box25.png", empty = out / "empty.png";
+  for (const auto& [path, extra] : {std::pair<fs::path, const char*>{image, nullptr},
+                                    std::pair<fs::path, const char*>{empty, "--empty-table"}}) {
+    std::vector<std::string> args = {"-q",     "render",         "--object", "box",
+                                     "--pose", "0.01,-0.005,25", "--out",    path.string()};
+    if (extra) args.push_back(extra);
+    ASSERT_EQ(run_binary(args).code, 0);
+  }
+  const std::vector<std::string> ask = {
+      "features", "--image", image.string(), "--model", model.string(), "--fingers", "2", "--json"};
+  ProcessResult bare = run_binary(ask);
+  ASSERT_EQ(bare.code, 0) << bare.err;
+  const auto jb = nlohmann::json::parse(bare.out);
+  ASSERT_FALSE(jb.at("recommendation").is_null()) << bare.out;
+  EXPECT_TRUE(jb["recommendation"].at("configuration").is_null()) << bare.out;
+  EXPECT_FALSE(jb.contains("servo_xy_m"));
+  ProcessResult seg = run_binary(with(ask, {"--empty", empty.string()}));
+  ASSERT_EQ(seg.code, 0) << seg.err;
+  const auto js = nlohmann::json::parse(seg.out);
+  const auto& servo = js.at("servo_xy_m");
+  ASSERT_FALSE(servo.is_null()) << seg.out;
+  EXPECT_LT(std::hypot(servo[0].get<double>() - 0.01, servo[1].get<double>() + 0.005), 0.002);
+  ASSERT_FALSE(js["recommendation"].at("configuration").is_null()) << seg.out;
+  const auto& hand = js["recommendation"]["configuration"]["hand_xy_m"];
+  // The records hold where the arm ended, read back from the simulation in single precision:
+  // within a micrometre of the centre.
+  EXPECT_NEAR(hand[0].get<double>(), servo[0].get<double>(), 1e-6);
+  EXPECT_NEAR(hand[1].get<double>(), servo[1].get<double>(), 1e-6);
 }
 
 // The oracle's best hand position in trials.csv (docs/evaluation.md): the point under the centre

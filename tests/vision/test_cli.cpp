@@ -223,6 +223,10 @@ TEST_F(FeaturesCli, BadInputIsExitTwoWithOneLine) {
     EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r.err;
   }
   expect_bad("--image " + image_ + " --match " + good_feature + " --fingers 2");
+  // --empty: only with --model, readable, the image's size.
+  expect_bad("--image " + image_ + " --match " + good_feature + " --empty " + image_);
+  expect_bad("--image " + image_ + " --model " + good_feature + " --fingers 2 --empty " +
+             (dir_ / "none.png").string());
   expect_bad("--image " + image_ + " --model " + good_feature + " --fingers 2 --match " +
              good_feature);
 }
