@@ -62,7 +62,10 @@ struct LearnerOptions {
   // Orientation until the experiments of docs/reproduction.md, "Beyond the paper", decide.
   RecommendWhat recommend = RecommendWhat::kOrientation;
   ConfigurationCombine configuration_combine = ConfigurationCombine::kWinner;
-  ConfigurationAnchor configuration_anchor = ConfigurationAnchor::kMatch;
+  // Chosen on tuning seeds 1-2 (docs/reproduction.md, "Beyond the paper"): anchored at the
+  // matches, the recommended positions lay a median 1.2-4.4 cm from the best one; at the region,
+  // 0.5-0.7 mm on the L and the T (the hammer: its centroid, 2.8 cm).
+  ConfigurationAnchor configuration_anchor = ConfigurationAnchor::kRegion;
 
   template <class V>
   void visit(V& v) {

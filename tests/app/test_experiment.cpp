@@ -317,9 +317,12 @@ void check_features_recommend_from_the_model(const fs::path& out) {
 TEST(Experiment, TheRecommendedConfigurationIsWhereTheHandStarts) {
   for (const std::string what : {"configuration", "orientation"}) {
     const fs::path out = fresh_dir("recommend-" + what);
-    ProcessResult r = run_binary(with({"experiment", "--out", out.string(), "--jobs", "2", "--set",
-                                       "learning.recommend=\"" + what + "\""},
-                                      kLearnSet));
+    // Anchored at the matches, so that the recommended positions lie away from the centre (at
+    // the region they are the centre itself on the box: the test below).
+    ProcessResult r = run_binary(with(
+        {"experiment", "--out", out.string(), "--jobs", "2", "--set",
+         "learning.recommend=\"" + what + "\"", "--set", "learning.configuration_anchor=\"match\""},
+        kLearnSet));
     ASSERT_EQ(r.code, 0) << r.err;
     int with_configuration = 0;
     for (const auto& row : read_csv(out / "trials.csv")) {
