@@ -59,7 +59,8 @@ struct LearnerOptions {
   // "Tuning"): the right count for 70 % of box and triangle test scenes with Eq. 5, 89 % with 5
   // neighbours, 94 % with 10, 99 % with 20 and with 40.
   int finger_neighbours = 20;
-  // Orientation until the experiments of docs/reproduction.md, "Beyond the paper", decide.
+  // Orientation: on evaluation seeds 101-105 the whole configuration does not beat it
+  // (docs/reproduction.md, "Beyond the paper").
   RecommendWhat recommend = RecommendWhat::kOrientation;
   ConfigurationCombine configuration_combine = ConfigurationCombine::kWinner;
   // Chosen on tuning seeds 1-2 (docs/reproduction.md, "Beyond the paper"): anchored at the
