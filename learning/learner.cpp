@@ -295,14 +295,18 @@ int FingerModel::add_feature(nlohmann::json definition, std::optional<InstanceRe
   return features_.back().id;
 }
 
+bool FingerModel::may_recommend(const Feature& f, const FeatureResponse& r) const {
+  if (!f.has_threshold || f.best_mode < 0) return false;
+  if (options_.require_correct_above && !f.correct_above) return false;
+  return r.strength > f.threshold;
+}
+
 Recommendation FingerModel::recommend(const Responses& by_id) const {
   const std::vector<FeatureResponse> responses = aligned(by_id);
   int best = -1;
   for (size_t i = 0; i < features_.size(); ++i) {
     const Feature& f = features_[i];
-    if (!f.has_threshold || f.best_mode < 0) continue;
-    if (options_.require_correct_above && !f.correct_above) continue;
-    if (!(responses[i].strength > f.threshold)) continue;
+    if (!may_recommend(f, responses[i])) continue;
     if (best < 0 || f.ksd > features_[best].ksd) best = static_cast<int>(i);
   }
   Recommendation rec;
@@ -325,11 +329,9 @@ Recommendation FingerModel::recommend(const Responses& by_id) const {
       if (options_.configuration_combine == ConfigurationCombine::kPrecision) {
         rec.configuration = combined_configuration(responses, best, rec.theta_hand_deg, m);
       } else {
-        ConfigurationRecord mean;
-        mean.offset_x_m = m.mean_x_m;
-        mean.offset_y_m = m.mean_y_m;
-        mean.azimuths_deg = m.azimuth_mean_deg;
-        rec.configuration = configuration_from_record(mean, at.x_m, at.y_m, at.orientation_deg);
+        const ConfigurationPrediction p =
+            predict_configuration(m, at.x_m, at.y_m, at.orientation_deg);
+        rec.configuration = {p.x_m, p.y_m, p.azimuth_deg};
       }
     }
   }
@@ -432,9 +434,7 @@ GraspConfiguration FingerModel::combined_configuration(
     if (i == winner) continue;
     const Feature& g = features_[i];
     const FeatureResponse& r = responses[i];
-    if (!g.has_threshold || g.best_mode < 0) continue;
-    if (options_.require_correct_above && !g.correct_above) continue;
-    if (!(r.strength > g.threshold) || !std::isfinite(r.x_m) || !std::isfinite(r.y_m)) continue;
+    if (!may_recommend(g, r) || !std::isfinite(r.x_m) || !std::isfinite(r.y_m)) continue;
     // Only features that predict the same grasp: another mode's configuration is another grasp.
     const double theta_h = r.orientation_deg + g.mixture.components[g.best_mode].mu_deg;
     if (!(dist_deg(theta_h, theta_hand_deg) < options_.error_threshold_deg)) continue;

@@ -215,6 +215,10 @@ class FingerModel {
   // component's posterior probability of its offset. Computed from the current instance list
   // when asked (at a recommendation), so that it is the same after a model file's round trip.
   ConfigurationModel mode_configuration(const Feature& f, int mode) const;
+  // Whether `f` may recommend on a response `r` (the rule of recommend()): a threshold and a
+  // usable mode, enriched in correct predictions above it when require_correct_above, and
+  // s_f > t_f.
+  bool may_recommend(const Feature& f, const FeatureResponse& r) const;
   // learning.configuration_combine = "precision": the winner's prediction combined with those of
   // the other firing features whose theta_h lies within t_e of theta_hand_deg.
   GraspConfiguration combined_configuration(const std::vector<FeatureResponse>& responses,

@@ -102,14 +102,10 @@ Observation observe(const render::Renderer& renderer, const TrialScene& scene,
                     const std::optional<render::Camera>& image_camera) {
   std::string error;
   if (!options.IsValid(&error)) throw BadInput(error);
-  Observation obs;
   Exposures img = expose(renderer, scene, image_camera);
-  obs.grey = to_grey(img.scene.rgb);
-  std::vector<int> region;
-  const Segmentation segmentation =
-      segment_by_difference(obs.grey, to_grey(img.empty.rgb), options.rule(), &region);
+  Observation obs = observe_images(img.scene.rgb, img.empty.rgb,
+                                   image_camera ? *image_camera : renderer.camera(), options);
   take_exposures(&img, keep_labels, &obs);
-  servo_on(image_camera ? *image_camera : renderer.camera(), segmentation, region, &obs);
   return obs;
 }
 

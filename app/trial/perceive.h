@@ -44,11 +44,10 @@ void anchor_on_table(const vision::Match& m, const Observation* obs,
 struct ModelResponses {
   std::map<int, vision::Match> matches;
   // The learner's view: strength (0 when nothing could be evaluated) and orientation, and with
-  // `obs` (its camera) the table point the configuration record is anchored at.
-  // `anchor` says which point each response carries (anchor_on_table).
-  learning::Responses for_learner(
-      const Observation* obs = nullptr,
-      learning::ConfigurationAnchor anchor = learning::ConfigurationAnchor::kMatch) const;
+  // `obs` (its camera) the table point the configuration record is anchored at; `anchor` is the
+  // model's learning.configuration_anchor (anchor_on_table).
+  learning::Responses for_learner(const Observation* obs,
+                                  learning::ConfigurationAnchor anchor) const;
 };
 
 // The filter bank on the observed image; in a scene with several objects the features are then
