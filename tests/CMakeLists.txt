@@ -43,3 +43,7 @@ endforeach()
 add_test(NAME aggregate_self_test
          COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/aggregate.py --self-test)
 set_tests_properties(aggregate_self_test PROPERTIES LABELS unit TIMEOUT 60)
+# The configuration records of a run's models (scripts/records.py): a world of known records.
+add_test(NAME records_self_test
+         COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/records.py --self-test)
+set_tests_properties(records_self_test PROPERTIES LABELS unit TIMEOUT 60)
