@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -106,6 +108,19 @@ struct OptionsToJson {
   }
 };
 
+// Whether a JSON number is an integer that T holds exactly.
+template <class T>
+bool fits_in(const nlohmann::json& v) {
+  if (v.is_number_unsigned()) {
+    return v.get<uint64_t>() <= static_cast<uint64_t>(std::numeric_limits<T>::max());
+  }
+  if (!v.is_number_integer()) return false;
+  const int64_t i = v.get<int64_t>();
+  return i >= static_cast<int64_t>(std::numeric_limits<T>::min()) &&
+         (i < 0 ||
+          static_cast<uint64_t>(i) <= static_cast<uint64_t>(std::numeric_limits<T>::max()));
+}
+
 // Reads the fields a model file stores back into LearnerOptions. A field the file lacks keeps its
 // default: it was added after the file was written, and its default is the behaviour of the
 // program that wrote it. A field of the wrong type throws BadInput naming it.
@@ -120,7 +135,7 @@ struct OptionsFromJson {
     if constexpr (std::is_same_v<T, bool>) {
       ok = v.is_boolean();
     } else if constexpr (std::is_integral_v<T>) {
-      ok = v.is_number_integer();
+      ok = fits_in<T>(v);  // a larger stored integer must not wrap into range
     } else {
       ok = v.is_number();
     }
@@ -131,7 +146,7 @@ struct OptionsFromJson {
   void field(const char* key, E& value, const char* /*doc*/, const EnumNames<E>& names) {
     if (!in->contains(key)) return;
     const nlohmann::json& v = (*in)[key];
-    if (v.is_number_integer()) {  // files written before enums were stored by name
+    if (fits_in<int>(v)) {  // files written before enums were stored by name
       const E e = static_cast<E>(v.get<int>());
       if (enum_name(names, e) != nullptr) {
         value = e;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <vector>
 
@@ -448,7 +449,12 @@ TEST(ModelFile, StoresTheOptionsItWasLearnedWith) {
                                                            {"kmax", 0},
                                                            {"kappa_min", 900.0},
                                                            {"recommend", "everything"},
-                                                           {"recommend", 7}}) {
+                                                           {"recommend", 7},
+                                                           // 2^32 + 3 and 2^32 + 1 would wrap
+                                                           // to 3 and 1, both in range.
+                                                           {"kmax", int64_t{4294967299}},
+                                                           {"recommend", int64_t{4294967297}},
+                                                           {"em_passes", UINT64_MAX}}) {
     nlohmann::json wrong = j;
     wrong["options"][key] = value;
     try {
