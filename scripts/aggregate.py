@@ -328,7 +328,9 @@ def beyond_report(root):
     """scripts/beyond.sh's table: runs beyond-MODE-sSEED, per object and controller (test grasps
     of cross-validation, results.json), the mean over seeds [95% bootstrap interval] of each
     run's statistic. The native rows of every mode are the same grasps (the setting changes only
-    vision grasps), so they are listed once, from the first mode."""
+    vision grasps), so they are listed once, from the first mode. The recommended position is
+    shown for the configuration mode only: orientation-only grasps do not start from it.
+    Groups: beyond-MODE (built-ins), beyond-meshes-MODE and beyond-paper-MODE, learned apart."""
     groups = {k: v for k, v in load(root).items() if k.startswith("beyond-")}
     out = ["Mean over seeds [95% bootstrap interval of the mean] (n = seeds); per object and "
            "controller; hand error: median distance of the palm axis at the end from the best "
@@ -350,10 +352,14 @@ def beyond_report(root):
                       if c in r["controllers"] and o in r["controllers"][c].get("per_object", {})]
                 if not st:
                     continue
-                name = c if c != "vision" else f"vision, {key[len('beyond-'):].replace('meshes-', '')}"
+                mode = key[len('beyond-'):].replace('meshes-', '').replace('paper-', '')
+                name = c if c != "vision" else f"vision, {mode}"
                 seeds = ",".join(str(seed) for seed, _ in sorted(st, key=lambda x: (x[0] is None, x[0])))
                 cells = []
                 for stat, _, scale in BEYOND_STATS:
+                    if stat.startswith("recommended_") and name != "vision, configuration":
+                        cells.append("")
+                        continue
                     vals = [x.get(stat) for _, x in st]
                     vals = [None if v is None else scale * v for v in vals]
                     cells.append(cell(vals) if any(v is not None for v in vals) else "")
@@ -415,7 +421,8 @@ def self_test():
                 d = os.path.join(root, f"beyond-{mode}-s{seed}")
                 os.makedirs(d)
                 stats = {"probes_median": probes, "single_probe_fraction": 0.5, "mu0_median": 0.02,
-                         "stable_fraction": 1.0, "final_hand_error_median_m": 0.003}
+                         "stable_fraction": 1.0, "final_hand_error_median_m": 0.003,
+                         "recommended_hand_error_median_m": 0.007}
                 ctrl = {c: {"per_object": {"hammer": dict(stats)}} for c in ("native2", "vision")}
                 with open(os.path.join(d, "results.json"), "w") as f:
                     json.dump({"controllers": ctrl, "summary": {}}, f)
@@ -425,6 +432,9 @@ def self_test():
         assert len(native) == 1 and len(vision) == 2, lines
         assert "| 3 [2, 4] (n=2) |" in native[0] and "| 3 [3, 3] (n=2) |" in native[0], native
         assert vision[0].startswith("| hammer | vision, configuration | 101,102 |"), vision
+        # The recommended position only where the grasp started from it: 7 mm, in the last column.
+        assert vision[0].endswith("| 7 [7, 7] (n=2) |"), vision
+        assert vision[1].endswith("|  |") and native[0].endswith("|  |"), (vision, native)
     print("aggregate self-test: passed")
 
 
