@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 #include "core/angles.h"
 #include "physics/hand_sim.h"
@@ -113,8 +115,9 @@ bool OracleOptions::IsValid(std::string* error) const {
   return true;
 }
 
-std::optional<double> closing_mu0(const ObjectSurface& surface, const Pose2D& pose,
-                                  const OracleHand& hand, double orientation_deg) {
+std::optional<double> closing_mu0_at(const ObjectSurface& surface, const Pose2D& pose,
+                                     const OracleHand& hand,
+                                     const std::vector<double>& azimuths_deg) {
   // Object frame: the hand's centre and directions turned by -yaw.
   const double yaw = deg_to_rad(pose.yaw_deg);
   const double cy = std::cos(yaw), sy = std::sin(yaw);
@@ -122,10 +125,9 @@ std::optional<double> closing_mu0(const ObjectSurface& surface, const Pose2D& po
   const Eigen::Vector3d centre(cy * rel.x() + sy * rel.y(), -sy * rel.x() + cy * rel.y(),
                                hand.tip_height_m);
   const double reach = surface.footprint_radius() + rel.norm() + hand.fingertip_radius_m + 0.01;
-  const std::vector<double> azimuths_deg = nominal_azimuths_deg(hand.fingers);
   std::vector<ContactPoint> contacts;
   for (double azimuth : azimuths_deg) {
-    const double a = deg_to_rad(orientation_deg + azimuth) - yaw;
+    const double a = deg_to_rad(azimuth) - yaw;
     const Eigen::Vector3d out(std::cos(a), std::sin(a), 0);
     const auto c =
         close_finger(surface, centre + reach * out, -out, reach, hand.fingertip_radius_m);
@@ -135,6 +137,70 @@ std::optional<double> closing_mu0(const ObjectSurface& surface, const Pose2D& po
   const Mu0Result m = compute_mu0(contacts);
   if (!m.feasible) return std::nullopt;
   return m.mu0;
+}
+
+std::optional<double> closing_mu0(const ObjectSurface& surface, const Pose2D& pose,
+                                  const OracleHand& hand, double orientation_deg) {
+  return closing_mu0_at(surface, pose, hand, nominal_world_azimuths(hand.fingers, orientation_deg));
+}
+
+std::vector<double> nominal_world_azimuths(int fingers, double orientation_deg) {
+  std::vector<double> azimuths = nominal_azimuths_deg(fingers);
+  for (double& a : azimuths) a += orientation_deg;
+  return azimuths;
+}
+
+bool PlacementOptions::IsValid(std::string* error) const {
+  auto fail = [&](const char* what) {
+    if (error) *error = what;
+    return false;
+  };
+  if (!(min_step_deg > 0 && min_step_deg <= start_step_deg && start_step_deg <= 30)) {
+    return fail("placement steps must satisfy 0 < min_step_deg <= start_step_deg <= 30");
+  }
+  if (!(max_move_deg > 0 && max_move_deg <= 90))
+    return fail("placement max_move_deg must be in (0, 90]");
+  if (max_evaluations < 1) return fail("placement max_evaluations must be >= 1");
+  return true;
+}
+
+std::optional<FingerPlacement> best_finger_placement(const ObjectSurface& surface,
+                                                     const Pose2D& pose, const OracleHand& hand,
+                                                     double orientation_deg,
+                                                     const PlacementOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument(why);
+  const std::vector<double> start = nominal_world_azimuths(hand.fingers, orientation_deg);
+  FingerPlacement best{start, 0.0};
+  const std::optional<double> first = closing_mu0_at(surface, pose, hand, start);
+  if (!first) return std::nullopt;
+  best.mu0 = *first;
+  // Compass search: each finger in turn tries a step either way and keeps it when mu0 falls;
+  // when no finger can, the step halves. Deterministic, and the start is kept when nothing in
+  // reach is better (a zero-mu0 nominal grasp stays as it is).
+  int evaluations = 1;
+  for (double step = options.start_step_deg; step >= options.min_step_deg; step /= 2) {
+    bool improved = true;
+    while (improved && evaluations < options.max_evaluations) {
+      improved = false;
+      for (size_t k = 0; k < start.size() && evaluations < options.max_evaluations; ++k) {
+        for (const double sign : {1.0, -1.0}) {
+          std::vector<double> trial = best.azimuths_deg;
+          trial[k] += sign * step;
+          if (std::abs(trial[k] - start[k]) > options.max_move_deg) continue;
+          const std::optional<double> m = closing_mu0_at(surface, pose, hand, trial);
+          ++evaluations;
+          if (m && *m < best.mu0 - 1e-12) {
+            best = {trial, *m};
+            improved = true;
+            break;
+          }
+        }
+      }
+    }
+  }
+  for (double& a : best.azimuths_deg) a = wrap_deg(a);
+  return best;
 }
 
 std::optional<double> OrientationOracle::distance_deg(double orientation_deg) const {

@@ -40,6 +40,37 @@ struct OracleHand {
 std::optional<double> closing_mu0(const ObjectSurface& surface, const Pose2D& pose,
                                   const OracleHand& hand, double orientation_deg);
 
+// The same for fingers closing along any world azimuths (degrees, thumb first).
+std::optional<double> closing_mu0_at(const ObjectSurface& surface, const Pose2D& pose,
+                                     const OracleHand& hand,
+                                     const std::vector<double>& azimuths_deg);
+// The nominal finger directions of a hand turned to `orientation_deg`, world degrees, thumb first
+// (not wrapped).
+std::vector<double> nominal_world_azimuths(int fingers, double orientation_deg);
+
+// The configuration oracle's best finger placement (docs/evaluation.md, "The oracle"): from the
+// hand's centre, the finger azimuths whose closing contacts have the lowest mu0, found by a
+// compass search that starts from the nominal directions at `orientation_deg` (an orientation
+// optimum) and moves each finger at most max_move_deg from its start. A finger may leave its
+// nominal direction (the 3-finger box reaches mu0 0 only so), but the search stays with the
+// optimum it starts from.
+struct PlacementOptions {
+  double start_step_deg = 4.0;
+  double min_step_deg = 0.01;
+  double max_move_deg = 60.0;
+  int max_evaluations = 20000;
+  bool IsValid(std::string* error) const;
+};
+struct FingerPlacement {
+  std::vector<double> azimuths_deg;  // world, [0, 360), thumb first
+  double mu0 = 0;
+};
+// Empty when the start closes on nothing or cannot hold the object.
+std::optional<FingerPlacement> best_finger_placement(const ObjectSurface& surface,
+                                                     const Pose2D& pose, const OracleHand& hand,
+                                                     double orientation_deg,
+                                                     const PlacementOptions& options = {});
+
 struct OrientationOracle {
   // Every orientation is optimal (the scan is flat within the tolerance: the cylinder).
   bool all_optimal = false;

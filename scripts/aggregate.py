@@ -321,7 +321,8 @@ def clutter_report(root):
 BEYOND_STATS = [("probes_median", "probes median", 1), ("single_probe_fraction", "single probe", 1),
                 ("mu0_median", "mu0 median", 1), ("stable_fraction", "stable", 1),
                 ("final_hand_error_median_m", "hand error (mm)", 1000),
-                ("recommended_hand_error_median_m", "recommended (mm)", 1000)]
+                ("recommended_hand_error_median_m", "recommended (mm)", 1000),
+                ("recommended_azimuth_error_median_deg", "recommended azimuths (deg)", 1)]
 
 
 def beyond_report(root):
@@ -335,7 +336,8 @@ def beyond_report(root):
     out = ["Mean over seeds [95% bootstrap interval of the mean] (n = seeds); per object and "
            "controller; hand error: median distance of the palm axis at the end from the best "
            "position (the point under the centre of mass), recommended: the same for the "
-           "recommended position.", ""]
+           "recommended position; recommended azimuths: the median of each grasp's largest "
+           "distance between a recommended finger azimuth and the oracle's placement.", ""]
     out.append("| object | controller | seeds | " + " | ".join(h for _, h, _ in BEYOND_STATS) + " |")
     out.append("|---|---|---|" + "---|" * len(BEYOND_STATS))
     objects = sorted({o for runs in groups.values() for _, r in runs
@@ -422,7 +424,8 @@ def self_test():
                 os.makedirs(d)
                 stats = {"probes_median": probes, "single_probe_fraction": 0.5, "mu0_median": 0.02,
                          "stable_fraction": 1.0, "final_hand_error_median_m": 0.003,
-                         "recommended_hand_error_median_m": 0.007}
+                         "recommended_hand_error_median_m": 0.007,
+                         "recommended_azimuth_error_median_deg": 12.0}
                 ctrl = {c: {"per_object": {"hammer": dict(stats)}} for c in ("native2", "vision")}
                 with open(os.path.join(d, "results.json"), "w") as f:
                     json.dump({"controllers": ctrl, "summary": {}}, f)
@@ -432,9 +435,10 @@ def self_test():
         assert len(native) == 1 and len(vision) == 2, lines
         assert "| 3 [2, 4] (n=2) |" in native[0] and "| 3 [3, 3] (n=2) |" in native[0], native
         assert vision[0].startswith("| hammer | vision, configuration | 101,102 |"), vision
-        # The recommended position only where the grasp started from it: 7 mm, in the last column.
-        assert vision[0].endswith("| 7 [7, 7] (n=2) |"), vision
-        assert vision[1].endswith("|  |") and native[0].endswith("|  |"), (vision, native)
+        # The recommended position and azimuths only where the grasp started from them: 7 mm
+        # and 12 degrees, the last two columns.
+        assert vision[0].endswith("| 7 [7, 7] (n=2) | 12 [12, 12] (n=2) |"), vision
+        assert vision[1].endswith("|  |  |") and native[0].endswith("|  |  |"), (vision, native)
     print("aggregate self-test: passed")
 
 

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "core/angles.h"
 #include "core/errors.h"
 
 namespace graspcue::app {
@@ -58,6 +59,9 @@ const char* kColumns[] = {"fold",
                           "final_azimuth_0_deg",
                           "final_azimuth_1_deg",
                           "final_azimuth_2_deg",
+                          "best_azimuth_0_deg",
+                          "best_azimuth_1_deg",
+                          "best_azimuth_2_deg",
                           "sim_warning"};
 constexpr int kNumColumns = sizeof(kColumns) / sizeof(kColumns[0]);
 
@@ -149,6 +153,7 @@ std::string trials_csv_row(const TrialRecord& r) {
     << opt(r.best_offset_x_m, 6) << ',' << opt(r.best_offset_y_m, 6) << ',';
   for (const std::optional<double>& a : r.recommended_azimuth_deg) o << opt(a, 4) << ',';
   for (const std::optional<double>& a : r.final_azimuth_deg) o << opt(a, 4) << ',';
+  for (const std::optional<double>& a : r.best_azimuth_deg) o << opt(a, 4) << ',';
   o << field(r.sim_warning) << '\n';
   return o.str();
 }
@@ -254,6 +259,7 @@ TrialRecord parse_trials_csv_row(const std::string& line_in, const std::string& 
     const std::string n = std::to_string(k);
     r.recommended_azimuth_deg[k] = optional(column(("recommended_azimuth_" + n + "_deg").c_str()));
     r.final_azimuth_deg[k] = optional(column(("final_azimuth_" + n + "_deg").c_str()));
+    r.best_azimuth_deg[k] = optional(column(("best_azimuth_" + n + "_deg").c_str()));
   }
   r.sim_warning = f[at("sim_warning")];
   return r;
@@ -319,8 +325,22 @@ nlohmann::json error_stats(const std::vector<const TrialRecord*>& rows) {
   return j;
 }
 
+std::optional<double> recommended_azimuth_error_deg(const TrialRecord& r) {
+  double worst = -1;
+  for (size_t k = 0; k < r.best_azimuth_deg.size(); ++k) {
+    const bool has_best = r.best_azimuth_deg[k].has_value();
+    if (has_best != r.recommended_azimuth_deg[k].has_value()) return std::nullopt;
+    if (has_best) {
+      worst =
+          std::max(worst, dist_deg(*r.recommended_azimuth_deg[k], *r.best_azimuth_deg[k], 360.0));
+    }
+  }
+  if (worst < 0) return std::nullopt;
+  return worst;
+}
+
 nlohmann::json controller_stats(const std::vector<const TrialRecord*>& rows) {
-  std::vector<double> mu0s, probes, final_error_m, recommended_error_m;
+  std::vector<double> mu0s, probes, final_error_m, recommended_error_m, azimuth_error_deg;
   int single = 0, over20 = 0, stable = 0, stable_measured = 0, infeasible = 0, warnings = 0;
   size_t scored = 0;
   for (const TrialRecord* r : rows) {
@@ -339,6 +359,9 @@ nlohmann::json controller_stats(const std::vector<const TrialRecord*>& rows) {
     over20 += r->probes > 20;
     stable += r->stable_measured && r->stable;
     stable_measured += r->stable_measured;
+    if (const std::optional<double> e = recommended_azimuth_error_deg(*r)) {
+      azimuth_error_deg.push_back(*e);
+    }
     if (r->best_offset_x_m && r->best_offset_y_m) {
       const double bx = *r->best_offset_x_m, by = *r->best_offset_y_m;
       final_error_m.push_back(std::hypot(r->final_offset_x_m - bx, r->final_offset_y_m - by));
@@ -366,6 +389,9 @@ nlohmann::json controller_stats(const std::vector<const TrialRecord*>& rows) {
   // and where the recommendation put it (rows with a recommended configuration only); metres.
   j["final_hand_error_median_m"] = number_or_null(median(final_error_m));
   j["recommended_hand_error_median_m"] = number_or_null(median(recommended_error_m));
+  // The recommended finger azimuths against the oracle's placement: per row the largest circular
+  // distance over the fingers (degrees), the median over the rows that have both.
+  j["recommended_azimuth_error_median_deg"] = number_or_null(median(azimuth_error_deg));
   return j;
 }
 

@@ -72,6 +72,11 @@ struct TrialRecord {
   // learner or the controller. Empty when the scene carries no simulated surface.
   std::optional<double> best_offset_x_m, best_offset_y_m;
   std::array<std::optional<double>, 3> recommended_azimuth_deg, final_azimuth_deg;
+  // The oracle's finger placement (trial::Score::best_azimuths_deg: from its best hand position,
+  // at the best orientation nearest the recommended theta_h), world degrees, thumb first; scoring
+  // only. Only on rows whose grasp started from the recommended configuration (and K = 2 empty
+  // with two fingers).
+  std::array<std::optional<double>, 3> best_azimuth_deg;
   // The simulation's health warning (physics::GraspResult::health_warning; docs/physics.md,
   // "Health checks"), empty when healthy. Last column of trials.csv. A warned trial is counted
   // in results.json ("sim_warnings") and left out of the controller statistics.
@@ -97,6 +102,9 @@ nlohmann::json error_stats(const std::vector<const TrialRecord*>& rows);
 //  "trials", "stable_fraction", "infeasible_fraction", "sim_warnings"}: rows with a sim_warning
 // are only counted in "sim_warnings"; every other statistic, "trials" included, is over the rest.
 nlohmann::json controller_stats(const std::vector<const TrialRecord*>& rows);
+// The recommended finger azimuths against the oracle's placement (best_azimuth_deg): the largest
+// circular distance over the fingers, degrees; empty unless the row has both for the same fingers.
+std::optional<double> recommended_azimuth_error_deg(const TrialRecord& r);
 
 double median(std::vector<double> v);
 // A statistic for results.json: rounded to 1e-9, null when not finite.

@@ -87,6 +87,9 @@ void set_score(TrialRecord* r, const RunModel& model, const trial::TrialScene& s
   r->oracle_all_optimal = score.all_optimal;
   if (!score.all_optimal) r->oracle_optima = score.optima;
   r->oracle_mu0 = score.oracle_mu0;
+  for (size_t k = 0; k < score.best_azimuths_deg.size() && k < 3; ++k) {
+    r->best_azimuth_deg[k] = score.best_azimuths_deg[k];
+  }
 }
 
 // The event loop of one training stream (the train fold(s) of fold k, or the online stream).

@@ -18,6 +18,31 @@ physics::OracleHand oracle_hand(const TrialScene& scene, const Observation& obs,
   return hand;
 }
 
+std::vector<double> best_placement(const TrialScene& scene, int fingers, double near_deg,
+                                   const physics::GraspOptions& grasp,
+                                   const physics::OracleOptions& oracle) {
+  if (!scene.surface) throw std::invalid_argument("score: the scene has no object surface");
+  physics::OracleHand hand;
+  hand.center_xy = physics::best_hand_xy(*scene.surface, scene.pose);
+  hand.fingers = fingers;
+  hand.fingertip_radius_m = grasp.fingertip_radius_m;
+  hand.tip_height_m = grasp.tip_height_m;
+  const physics::OrientationOracle o =
+      physics::orientation_oracle(*scene.surface, scene.pose, hand, oracle);
+  if (o.none) return {};
+  double start = near_deg;
+  if (!o.all_optimal) {
+    double nearest = 360;
+    for (const double opt : o.optima_deg) {
+      const double d = dist_deg(opt, near_deg, 360.0);
+      if (d < nearest) nearest = d, start = opt;
+    }
+  }
+  const std::optional<physics::FingerPlacement> p =
+      physics::best_finger_placement(*scene.surface, scene.pose, hand, start);
+  return p ? p->azimuths_deg : std::vector<double>{};
+}
+
 Score score_prediction(const TrialScene& scene, const Observation& obs, const Decision& decision,
                        const physics::GraspResult& grasp, const physics::GraspOptions& options,
                        double error_threshold_deg, const physics::OracleOptions& oracle) {
@@ -27,6 +52,10 @@ Score score_prediction(const TrialScene& scene, const Observation& obs, const De
   s.all_optimal = o.all_optimal;
   s.optima = static_cast<int>(o.optima_deg.size());
   s.oracle_mu0 = o.mu0_min;
+  if (decision.start_from_configuration) {
+    s.best_azimuths_deg = best_placement(scene, decision.fingers,
+                                         decision.recommendation.theta_hand_deg, options, oracle);
+  }
   if (o.all_optimal || o.none) return s;
   s.error_deg = o.distance_deg(decision.start_deg);
   s.correct = *s.error_deg < error_threshold_deg;

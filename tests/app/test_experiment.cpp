@@ -15,6 +15,7 @@
 #include <tuple>
 
 #include "../support/run_binary.h"
+#include "core/angles.h"
 #include "core/sha256.h"
 
 namespace {
@@ -335,10 +336,22 @@ TEST(Experiment, TheRecommendedConfigurationIsWhereTheHandStarts) {
           row.at("phase") == "train") {
         EXPECT_EQ(fx, 0.0) << row.at("trial");
         EXPECT_EQ(fy, 0.0) << row.at("trial");
+        // The oracle's placement scores only azimuths a grasp started from.
+        EXPECT_TRUE(row.at("best_azimuth_0_deg").empty()) << row.at("trial");
         continue;
       }
       ++with_configuration;
       EXPECT_FALSE(row.at("recommended_azimuth_0_deg").empty());
+      // The oracle's finger placement (docs/evaluation.md) on the box with two fingers, the hand
+      // at its centre of mass: across a pair of parallel faces, the thumb on a face normal
+      // (object yaw + k 90) and finger 1 opposite, where mu0 is already 0.
+      ASSERT_FALSE(row.at("best_azimuth_0_deg").empty()) << row.at("trial");
+      EXPECT_TRUE(row.at("best_azimuth_2_deg").empty());
+      const double b0 = std::stod(row.at("best_azimuth_0_deg"));
+      const double b1 = std::stod(row.at("best_azimuth_1_deg"));
+      EXPECT_NEAR(graspcue::dist_deg(b0, std::stod(row.at("object_yaw_deg")), 90.0), 0.0, 0.05)
+          << row.at("trial");
+      EXPECT_NEAR(graspcue::dist_deg(b1, b0 + 180.0, 360.0), 0.0, 1e-3) << row.at("trial");
       const double rxv = std::stod(rx), ryv = std::stod(row.at("recommended_offset_y_m"));
       // The hand started at the recommendation, or on the line to it at the region's extent.
       const double along = (fx * rxv + fy * ryv) / std::max(1e-12, std::hypot(rxv, ryv));

@@ -82,7 +82,8 @@ TEST(Records, SimWarningIsTheLastColumnAndRoundTrips) {
       "descents,recommended_offset_x_m,recommended_offset_y_m,final_offset_x_m,final_offset_y_m,"
       "best_offset_x_m,best_offset_y_m,recommended_azimuth_0_deg,recommended_azimuth_1_deg,"
       "recommended_azimuth_2_deg,final_"
-      "azimuth_0_deg,final_azimuth_1_deg,final_azimuth_2_deg,sim_warning\n";
+      "azimuth_0_deg,final_azimuth_1_deg,final_azimuth_2_deg,best_azimuth_0_deg,best_azimuth_1_"
+      "deg,best_azimuth_2_deg,sim_warning\n";
   ASSERT_GE(header.size(), tail.size());
   EXPECT_EQ(header.substr(header.size() - tail.size()), tail);
   TrialRecord r = sample();
@@ -90,7 +91,7 @@ TEST(Records, SimWarningIsTheLastColumnAndRoundTrips) {
   // new_features 0, no oracle, a test row (no pass), the scene's only object at its first grasp,
   // no neighbour met, no recommended configuration, the hand ended on the servoing centre with no
   // complete contacts, no oracle position, no warning
-  const std::string expected_tail = ",0,,,,0,0,0,,,0.000000,0.000000,,,,,,,,,\n";
+  const std::string expected_tail = ",0,,,,0,0,0,,,0.000000,0.000000,,,,,,,,,,,,\n";
   EXPECT_EQ(healthy.substr(healthy.size() - expected_tail.size()), expected_tail);
   r.phase = "train";
   r.train_pass = 2;
@@ -129,11 +130,12 @@ TEST(Records, ConfigurationColumnsRoundTrip) {
   r.best_offset_y_m = -0.0281;
   r.recommended_azimuth_deg = {10.0, 190.0, std::nullopt};
   r.final_azimuth_deg = {12.5, 191.25, std::nullopt};
+  r.best_azimuth_deg = {8.0, 187.5, std::nullopt};
   const std::string row = trials_csv_row(r);
   EXPECT_NE(
       row.find(
           ",0.012500,-0.003000,0.011000,-0.002500,0.000400,-0.028100,10.0000,190.0000,,12.5000,"
-          "191.2500,,"),
+          "191.2500,,8.0000,187.5000,,"),
       std::string::npos)
       << row;
   const TrialRecord back = parse_trials_csv_row(row, "test");
@@ -142,7 +144,31 @@ TEST(Records, ConfigurationColumnsRoundTrip) {
   EXPECT_EQ(back.best_offset_y_m, r.best_offset_y_m);
   EXPECT_EQ(back.recommended_azimuth_deg, r.recommended_azimuth_deg);
   EXPECT_EQ(back.final_azimuth_deg, r.final_azimuth_deg);
+  EXPECT_EQ(back.best_azimuth_deg, r.best_azimuth_deg);
   EXPECT_EQ(trials_csv_row(back), row);
+}
+
+// The recommended azimuths against the oracle's placement: the worst finger, across 0/360.
+TEST(Records, AzimuthErrorIsTheWorstFingersDistanceToThePlacement) {
+  TrialRecord r = sample();
+  EXPECT_FALSE(recommended_azimuth_error_deg(r));  // neither
+  r.recommended_azimuth_deg = {358.0, 170.0, std::nullopt};
+  EXPECT_FALSE(recommended_azimuth_error_deg(r));  // no placement
+  r.best_azimuth_deg = {3.0, 181.0, std::nullopt};
+  EXPECT_NEAR(*recommended_azimuth_error_deg(r), 11.0, 1e-12);  // 5 and 11 degrees
+  r.best_azimuth_deg[2] = 300.0;  // a third finger the recommendation lacks
+  EXPECT_FALSE(recommended_azimuth_error_deg(r));
+  std::vector<TrialRecord> rows(3, sample());
+  for (TrialRecord& x : rows) {
+    x.recommended_azimuth_deg = {10.0, 190.0, std::nullopt};
+    x.best_azimuth_deg = {10.0, 190.0, std::nullopt};
+  }
+  rows[1].best_azimuth_deg[0] = 14.0;   // 4
+  rows[2].best_azimuth_deg[1] = 170.0;  // 20
+  const auto c = controller_stats({&rows[0], &rows[1], &rows[2]});
+  EXPECT_NEAR(c["recommended_azimuth_error_median_deg"].get<double>(), 4.0, 1e-9);
+  EXPECT_EQ(controller_stats({&r})["recommended_azimuth_error_median_deg"],
+            nlohmann::json(nullptr));
 }
 
 TEST(Records, OracleColumnsRoundTrip) {

@@ -163,6 +163,67 @@ TEST(Oracle, LBlockTwoFingersOnTheLongArmMatchTheClosedForm) {
   }
 }
 
+// The configuration oracle's finger placement (best_finger_placement).
+TEST(OraclePlacement, TwoFingersOnABoxsFaceNormalKeepTheirNominalDirections) {
+  const ObjectSurface s(*make_builtin_object("box"));
+  const Pose2D pose{0.01, -0.02, 10.0};
+  const auto p = best_finger_placement(s, pose, hand_at(pose, 0, 0, 2), 10.0);
+  ASSERT_TRUE(p);
+  ASSERT_EQ(p->azimuths_deg.size(), 2u);
+  EXPECT_NEAR(p->mu0, 0.0, 1e-9);
+  EXPECT_NEAR(dist_deg(p->azimuths_deg[0], 10.0, 360.0), 0.0, 1e-9);
+  EXPECT_NEAR(dist_deg(p->azimuths_deg[1], 190.0, 360.0), 0.0, 1e-9);
+}
+
+// Started 22 degrees off the face normal, the fingers move until the line joining their contacts
+// on the +x and -x faces is along the normal. The fingertip centres (radius 5 mm) touch the faces
+// at x = +-4.5 cm, so the contacts lie at y = 4.5 tan(a) cm: the nominal grasp's line has slope
+// 4.5 tan 22 / 4 (its mu0), and the best has contacts at equal y, tan a0 = tan(180 - a1), i.e.
+// a0 + a1 = 180 (object frame).
+TEST(OraclePlacement, TwoFingersOffTheNormalMoveUntilTheirContactsFaceEachOther) {
+  const ObjectSurface s(*make_builtin_object("box"));
+  const Pose2D pose{0.0, 0.0, 0.0};
+  const OracleHand hand = hand_at(pose, 0, 0, 2);
+  ASSERT_NEAR(*closing_mu0(s, pose, hand, 22.0), 0.045 * std::tan(deg_to_rad(22.0)) / 0.04, 1e-9);
+  const auto p = best_finger_placement(s, pose, hand, 22.0);
+  ASSERT_TRUE(p);
+  EXPECT_LT(p->mu0, 2e-3);
+  EXPECT_NEAR(dist_deg(p->azimuths_deg[0] + p->azimuths_deg[1], 180.0, 360.0), 0.0, 0.15);
+  // Each finger stayed on its face: the thumb within the +x face's half-width seen from the
+  // centre (atan(2.5 / 4.5), 29.05 degrees), finger 1 within the -x face's.
+  EXPECT_LT(dist_deg(p->azimuths_deg[0], 0.0, 360.0), 29.05);
+  EXPECT_LT(dist_deg(p->azimuths_deg[1], 180.0, 360.0), 29.05);
+  // With a 5-degree reach the search stops short: mu0 above 0, no finger beyond 5 degrees.
+  PlacementOptions near;
+  near.max_move_deg = 5.0;
+  const auto q = best_finger_placement(s, pose, hand, 22.0, near);
+  ASSERT_TRUE(q);
+  EXPECT_GT(q->mu0, 0.05);
+  EXPECT_LE(dist_deg(q->azimuths_deg[0], 22.0, 360.0), 5.0 + 1e-9);
+  EXPECT_LE(dist_deg(q->azimuths_deg[1], 202.0, 360.0), 5.0 + 1e-9);
+}
+
+// Three equal forces are 120 degrees apart and a box's normals 90: one of them always deviates by
+// at least 30 degrees from the normal of its face, so no placement beats tan 30 (docs/objects.md,
+// "Grasp quality mu0"); the search must not report less.
+TEST(OraclePlacement, ThreeFingersOnABoxCannotBeatTan30) {
+  const ObjectSurface s(*make_builtin_object("box"));
+  const Pose2D pose{0.0, 0.0, 5.0};
+  const auto p = best_finger_placement(s, pose, hand_at(pose, 0, 0, 3), 5.0);
+  ASSERT_TRUE(p);
+  ASSERT_EQ(p->azimuths_deg.size(), 3u);
+  EXPECT_GE(p->mu0, std::tan(deg_to_rad(30)) - 1e-6);
+  EXPECT_NEAR(p->mu0, std::tan(deg_to_rad(30)), 0.01);
+}
+
+TEST(OraclePlacement, AHandBesideTheObjectHasNoPlacement) {
+  const ObjectSurface s(*make_builtin_object("box"));
+  EXPECT_FALSE(best_finger_placement(s, {}, hand_at({}, 0.3, 0, 2), 0.0));
+  PlacementOptions bad;
+  bad.min_step_deg = 0;
+  EXPECT_THROW(best_finger_placement(s, {}, hand_at({}, 0, 0, 2), 0.0, bad), std::invalid_argument);
+}
+
 TEST(Oracle, InvalidOptionsThrow) {
   const ObjectSurface s(*make_builtin_object("box"));
   OracleOptions bad;
