@@ -15,6 +15,9 @@
 //    parts, parts_volume (m^3), excess_pct.
 //  - BM_GraspDecomposedMesh: a grasp trial of that U block (r = 1), as BM_GraspTrial, with its
 //    surface (the decomposition) built once outside the loop, as a run does.
+//  - BM_OraclePlacement: the configuration oracle's finger placement (best_finger_placement)
+//    from the first best orientation, per built-in object and finger count: what scoring a grasp
+//    that started from a recommended configuration adds beside a second BM_Oracle scan.
 //  - BM_Oracle: the scoring oracle (oracle.h) of one prediction per built-in object and finger
 //    count, hand 1 mm off the object's centre: what scoring adds to a trial (compare with
 //    BM_GraspTrial of the same object and fingers).
@@ -164,7 +167,27 @@ void BM_Oracle(benchmark::State& state) {
   state.SetLabel(name + "/" + std::to_string(hand.fingers) + (o.all_optimal ? " all" : ""));
 }
 
+void BM_OraclePlacement(benchmark::State& state) {
+  const std::string name = kObjects[state.range(0)];
+  const ObjectSurface surface(*make_builtin_object(name));
+  const Pose2D pose{0.01, -0.005, 17.0};
+  OracleHand hand;
+  hand.center_xy = Eigen::Vector2d(pose.x + 0.001, pose.y);
+  hand.fingers = static_cast<int>(state.range(1));
+  const OrientationOracle o = orientation_oracle(surface, pose, hand);
+  const double start = o.optima_deg.empty() ? 0.0 : o.optima_deg.front();
+  double mu0 = 0;
+  for (auto _ : state) {
+    const std::optional<FingerPlacement> p = best_finger_placement(surface, pose, hand, start);
+    mu0 = p ? p->mu0 : -1;
+    benchmark::DoNotOptimize(mu0);
+  }
+  state.counters["mu0"] = mu0;
+  state.SetLabel(name + "/" + std::to_string(hand.fingers));
+}
+
 BENCHMARK(BM_GraspTrial)->Apply(ObjectsAndFingers)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OraclePlacement)->Apply(ObjectsAndFingers)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_GraspTrialNoHold)->Apply(ObjectsAndFingers)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Oracle)->Apply(ObjectsAndFingers)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RawStep)->Apply(ObjectsAndFingers)->Unit(benchmark::kMillisecond);
