@@ -151,13 +151,23 @@ void ObjectsAndFingers(benchmark::internal::Benchmark* b) {
   }
 }
 
-void BM_Oracle(benchmark::State& state) {
-  const std::string name = kObjects[state.range(0)];
-  const ObjectSurface surface(*make_builtin_object(name));
-  const Pose2D pose{0.01, -0.005, 17.0};
+// The scoring oracle's scene of both oracle benchmarks: the object of argument 0 at one pose, the
+// hand 1 mm off its centre with argument 1's fingers.
+struct OracleScene {
+  std::string name;
+  ObjectSurface surface;
+  Pose2D pose{0.01, -0.005, 17.0};
   OracleHand hand;
-  hand.center_xy = Eigen::Vector2d(pose.x + 0.001, pose.y);
-  hand.fingers = static_cast<int>(state.range(1));
+  explicit OracleScene(const benchmark::State& state)
+      : name(kObjects[state.range(0)]), surface(*make_builtin_object(name)) {
+    hand.center_xy = Eigen::Vector2d(pose.x + 0.001, pose.y);
+    hand.fingers = static_cast<int>(state.range(1));
+  }
+};
+
+void BM_Oracle(benchmark::State& state) {
+  const OracleScene scene(state);
+  const auto& [name, surface, pose, hand] = scene;
   OrientationOracle o;
   for (auto _ : state) {
     o = orientation_oracle(surface, pose, hand);
@@ -168,12 +178,8 @@ void BM_Oracle(benchmark::State& state) {
 }
 
 void BM_OraclePlacement(benchmark::State& state) {
-  const std::string name = kObjects[state.range(0)];
-  const ObjectSurface surface(*make_builtin_object(name));
-  const Pose2D pose{0.01, -0.005, 17.0};
-  OracleHand hand;
-  hand.center_xy = Eigen::Vector2d(pose.x + 0.001, pose.y);
-  hand.fingers = static_cast<int>(state.range(1));
+  const OracleScene scene(state);
+  const auto& [name, surface, pose, hand] = scene;
   const OrientationOracle o = orientation_oracle(surface, pose, hand);
   const double start = o.optima_deg.empty() ? 0.0 : o.optima_deg.front();
   double mu0 = 0;
