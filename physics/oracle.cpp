@@ -203,14 +203,22 @@ std::optional<FingerPlacement> best_finger_placement(const ObjectSurface& surfac
   return best;
 }
 
+std::optional<double> OrientationOracle::nearest_optimum_deg(double orientation_deg) const {
+  if (none || all_optimal || optima_deg.empty()) return std::nullopt;
+  double best = kInf, nearest = optima_deg.front();
+  for (double o : optima_deg) {
+    const double d = std::abs(wrap_deg(orientation_deg - o + 180.0) - 180.0);
+    if (d < best) best = d, nearest = o;
+  }
+  return nearest;
+}
+
 std::optional<double> OrientationOracle::distance_deg(double orientation_deg) const {
   if (none) return std::nullopt;
   if (all_optimal) return 0.0;
-  double best = kInf;
-  for (double o : optima_deg) {
-    best = std::min(best, std::abs(wrap_deg(orientation_deg - o + 180.0) - 180.0));
-  }
-  return best;
+  const std::optional<double> nearest = nearest_optimum_deg(orientation_deg);
+  if (!nearest) return kInf;
+  return std::abs(wrap_deg(orientation_deg - *nearest + 180.0) - 180.0);
 }
 
 OrientationOracle orientation_oracle(const ObjectSurface& surface, const Pose2D& pose,

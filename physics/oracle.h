@@ -79,6 +79,9 @@ struct OrientationOracle {
   double mu0_min = 0, mu0_max = 0;  // over the feasible scan samples
   // The best hand orientations, degrees in [0, 360), sorted (empty when all_optimal or none).
   std::vector<double> optima_deg;
+  // The optimum nearest `orientation_deg` (the first of equally near ones); empty when none,
+  // all_optimal or no optimum.
+  std::optional<double> nearest_optimum_deg(double orientation_deg) const;
   // Circular distance from `orientation_deg` to the nearest optimum (0 when all_optimal; empty
   // when none).
   std::optional<double> distance_deg(double orientation_deg) const;

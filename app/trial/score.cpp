@@ -7,37 +7,38 @@
 
 namespace graspcue::trial {
 
-physics::OracleHand oracle_hand(const TrialScene& scene, const Observation& obs, int fingers,
-                                const physics::GraspOptions& grasp) {
+namespace {
+
+// The hand as the oracle sees it, centred at `center_xy`.
+physics::OracleHand hand_at(const TrialScene& scene, const Eigen::Vector2d& center_xy, int fingers,
+                            const physics::GraspOptions& grasp) {
   if (!scene.surface) throw std::invalid_argument("score: the scene has no object surface");
   physics::OracleHand hand;
-  hand.center_xy = obs.hand_center_xy;
+  hand.center_xy = center_xy;
   hand.fingers = fingers;
   hand.fingertip_radius_m = grasp.fingertip_radius_m;
   hand.tip_height_m = grasp.tip_height_m;  // the set-up's configured height (physics/grasp.h)
   return hand;
 }
 
+}  // namespace
+
+physics::OracleHand oracle_hand(const TrialScene& scene, const Observation& obs, int fingers,
+                                const physics::GraspOptions& grasp) {
+  return hand_at(scene, obs.hand_center_xy, fingers, grasp);
+}
+
 std::vector<double> best_placement(const TrialScene& scene, int fingers, double near_deg,
                                    const physics::GraspOptions& grasp,
                                    const physics::OracleOptions& oracle) {
   if (!scene.surface) throw std::invalid_argument("score: the scene has no object surface");
-  physics::OracleHand hand;
-  hand.center_xy = physics::best_hand_xy(*scene.surface, scene.pose);
-  hand.fingers = fingers;
-  hand.fingertip_radius_m = grasp.fingertip_radius_m;
-  hand.tip_height_m = grasp.tip_height_m;
+  const physics::OracleHand hand =
+      hand_at(scene, physics::best_hand_xy(*scene.surface, scene.pose), fingers, grasp);
   const physics::OrientationOracle o =
       physics::orientation_oracle(*scene.surface, scene.pose, hand, oracle);
   if (o.none) return {};
-  double start = near_deg;
-  if (!o.all_optimal) {
-    double nearest = 360;
-    for (const double opt : o.optima_deg) {
-      const double d = dist_deg(opt, near_deg, 360.0);
-      if (d < nearest) nearest = d, start = opt;
-    }
-  }
+  // Every orientation optimal: the recommended one is as good as any.
+  const double start = o.nearest_optimum_deg(near_deg).value_or(near_deg);
   const std::optional<physics::FingerPlacement> p =
       physics::best_finger_placement(*scene.surface, scene.pose, hand, start);
   return p ? p->azimuths_deg : std::vector<double>{};

@@ -75,6 +75,7 @@ TEST(Oracle, CentredCylinderMakesEveryOrientationOptimal) {
     const OrientationOracle o = orientation_oracle(s, pose, hand_at(pose, 0.0005, 0.0, fingers));
     EXPECT_TRUE(o.all_optimal) << fingers;
     EXPECT_EQ(o.distance_deg(123.0), std::optional<double>(0.0));
+    EXPECT_FALSE(o.nearest_optimum_deg(123.0));
   }
 }
 
@@ -114,6 +115,8 @@ TEST(Oracle, APredictionTwoDegreesOffScoresTwoDegrees) {
   EXPECT_NEAR(*o.distance_deg(12.0), 2.0, 0.02);
   EXPECT_NEAR(*o.distance_deg(98.0), 2.0, 0.02);
   EXPECT_NEAR(*o.distance_deg(55.0), 45.0, 0.02);  // the worst case between two normals
+  EXPECT_NEAR(*o.nearest_optimum_deg(12.0), 10.0, 0.02);
+  EXPECT_NEAR(*o.nearest_optimum_deg(353.0), 10.0, 0.02);  // across 0/360
 }
 
 TEST(Oracle, AHandBesideTheObjectClosesOnNothing) {
