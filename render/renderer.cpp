@@ -243,11 +243,7 @@ struct Body {
     return true;
   }
 
-  // A cheap world-space reject before the exact test in the object frame: the part of the ray
-  // between the planes z = 0 and z = the tallest object's top (`span`) stays farther than `radius`
-  // from the object's vertical axis. Most rays (primary rays off the objects, shadow and bounce
-  // rays from the table) end here.
-  bool far_given(const Span& span) const;
+  bool far_given(const Span& span) const;  // the far test below, for this object alone
 };
 
 // The part of a ray between the planes z = 0 and z = top, clipped to [0, t_max]: its midpoint's
@@ -281,9 +277,33 @@ inline Span span_of(V3 o, V3 d, float top, float t_max) {
   return sp;
 }
 
+// A cheap world-space reject before the exact test in the object frame: the part of the ray
+// between the planes z = 0 and z = the tallest object's top (the Span) stays farther than an
+// object's bounding-cylinder radius from its vertical axis. Most rays (primary rays off the
+// objects, shadow and bounce rays from the table) end here. The test runs for four objects at once
+// (SSE, the x86-64 baseline): in a scene of several objects every ray would otherwise pay it once
+// per object. Its arithmetic is the scalar test's, operation for operation, so which objects it
+// keeps does not depend on how many share a group.
+struct CylinderLanes {
+  alignas(16) float x[4] = {0.0f, 0.0f, 0.0f, 0.0f};  // the axes' world x and y
+  alignas(16) float y[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+  alignas(16) float radius[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+  unsigned used = 0;  // bit j set: lane j holds an object
+};
+
+// Bit j set: the span may come within reach of lane j's object (the exact test decides).
+inline unsigned near_lanes(const Span& span, const CylinderLanes& g) {
+  if (span.exact) return g.used;
+  const __m128 mx = _mm_sub_ps(_mm_set1_ps(span.x), _mm_load_ps(g.x));
+  const __m128 my = _mm_sub_ps(_mm_set1_ps(span.y), _mm_load_ps(g.y));
+  const __m128 reach = _mm_add_ps(_mm_load_ps(g.radius), _mm_set1_ps(span.half));
+  const __m128 far =
+      _mm_cmpgt_ps(_mm_add_ps(_mm_mul_ps(mx, mx), _mm_mul_ps(my, my)), _mm_mul_ps(reach, reach));
+  return ~static_cast<unsigned>(_mm_movemask_ps(far)) & g.used;
+}
+
 inline bool Body::far_given(const Span& span) const {
   if (span.exact) return false;
-  if (span.empty) return true;
   const float mx = span.x - tx, my = span.y - ty;
   const float reach = radius + span.half;
   return mx * mx + my * my > reach * reach;
@@ -302,7 +322,20 @@ struct Scene {
   int max_bounces;
   // The objects, in hit-id order (bodies[k] has hit id k + 1); empty = the empty table.
   std::vector<Body> bodies;
-  float top = 0.0f;  // the tallest object's bounding-cylinder top (Body::top)
+  std::vector<CylinderLanes> cylinders;  // bodies[4 g + j] is lane j of cylinders[g]
+  float top = 0.0f;                      // the tallest object's bounding-cylinder top (Body::top)
+
+  void add_body(const Body& b) {
+    const size_t j = bodies.size() % 4;
+    if (j == 0) cylinders.emplace_back();
+    CylinderLanes& g = cylinders.back();
+    g.x[j] = b.tx;
+    g.y[j] = b.ty;
+    g.radius[j] = b.radius;
+    g.used |= 1u << j;
+    bodies.push_back(b);
+    top = std::max(top, b.top);
+  }
 
   // The primary ray through continuous image point (px, py) (pixel column + offset, row +
   // offset); the straight-down camera keeps the formula it always had.
@@ -317,26 +350,45 @@ struct Scene {
     return dot(p - cam_pos, cam_forward) * 1000.0f;
   }
 
+  // Object k's exact test (object frame) against the ray up to the nearest hit so far, which it
+  // replaces when it is nearer.
+  void nearer_hit(size_t k, V3 o, V3 d, float* t_best, int* best, detail::RayHit* best_rh) const {
+    const Body& b = bodies[k];
+    float oo[3], dd[3];
+    b.to_object(o, d, oo, dd);
+    detail::RayHit rh;
+    if (b.in_bounds(oo, dd, 0.0f, *t_best) && b.bvh->intersect(oo, dd, 0.0f, *t_best, &rh)) {
+      *t_best = rh.t;
+      *best = static_cast<int>(k);
+      *best_rh = rh;
+    }
+  }
+  // Does object k stand on the ray before t1?
+  bool blocks(size_t k, V3 o, V3 d, float t1) const {
+    const Body& b = bodies[k];
+    float oo[3], dd[3];
+    b.to_object(o, d, oo, dd);
+    return b.in_bounds(oo, dd, 0.0f, t1) && b.bvh->occluded(oo, dd, 0.0f, t1);
+  }
+
   // Closest hit; false when the ray escapes upwards (the room).
   // Each object is tested against the part of the ray before the nearest hit so far (the table's
   // or an earlier object's), so with one object the arithmetic is exactly the single-object one.
-  bool trace(V3 o, V3 d, Hit* hit) const {
+  [[gnu::always_inline]] bool trace(V3 o, V3 d, Hit* hit) const {
     float t_table = std::numeric_limits<float>::infinity();
     if (d.z < 0.0f && o.z > 0.0f) t_table = -o.z / d.z;
     float t_best = t_table;
     int best = -1;
     detail::RayHit best_rh;
     const Span span = bodies.empty() ? Span{false, true} : span_of(o, d, top, t_table);
-    for (size_t k = 0; k < bodies.size() && !span.empty; ++k) {
-      const Body& b = bodies[k];
-      if (b.far_given(span)) continue;
-      float oo[3], dd[3];
-      b.to_object(o, d, oo, dd);
-      detail::RayHit rh;
-      if (b.in_bounds(oo, dd, 0.0f, t_best) && b.bvh->intersect(oo, dd, 0.0f, t_best, &rh)) {
-        t_best = rh.t;
-        best = static_cast<int>(k);
-        best_rh = rh;
+    if (bodies.size() == 1) {
+      if (!span.empty && !bodies[0].far_given(span)) nearer_hit(0, o, d, &t_best, &best, &best_rh);
+    } else if (!span.empty) {
+      for (size_t g = 0; g < cylinders.size(); ++g) {
+        for (unsigned near = near_lanes(span, cylinders[g]); near != 0; near &= near - 1) {
+          nearer_hit(4 * g + static_cast<size_t>(__builtin_ctz(near)), o, d, &t_best, &best,
+                     &best_rh);
+        }
       }
     }
     if (best >= 0) {
@@ -367,11 +419,11 @@ struct Scene {
     const float t1 = dist * 0.9999f;
     const Span span = span_of(o, d, top, t1);
     if (span.empty) return false;
-    for (const Body& b : bodies) {
-      if (b.far_given(span)) continue;
-      float oo[3], dd[3];
-      b.to_object(o, d, oo, dd);
-      if (b.in_bounds(oo, dd, 0.0f, t1) && b.bvh->occluded(oo, dd, 0.0f, t1)) return true;
+    if (bodies.size() == 1) return !bodies[0].far_given(span) && blocks(0, o, d, t1);
+    for (size_t g = 0; g < cylinders.size(); ++g) {
+      for (unsigned near = near_lanes(span, cylinders[g]); near != 0; near &= near - 1) {
+        if (blocks(4 * g + static_cast<size_t>(__builtin_ctz(near)), o, d, t1)) return true;
+      }
     }
     return false;
   }
@@ -383,14 +435,18 @@ struct Scene {
 
   // BSDF value times pi-free terms: diffuse (1 - gloss) albedo / pi + normalised Phong lobe.
   std::array<float, 3> eval(const Material& m, V3 n, V3 wo, V3 wi) const {
+    if (!(m.gloss > 0.0f)) return eval_lobe(m, 0.0f, 0.0f);
+    const V3 r = (2.0f * dot(n, wo)) * n - wo;
+    const float cos_r = dot(r, wi);
+    return eval_lobe(m, cos_r, cos_r > 0.0f ? std::pow(cos_r, m.exponent) : 0.0f);
+  }
+  // The same given cos_r, the cosine between wi and the mirror direction of wo, and lobe =
+  // max(0, cos_r)^exponent (sample() needs the power for its pdf too: computed once).
+  static std::array<float, 3> eval_lobe(const Material& m, float cos_r, float lobe) {
     const float diffuse = (1.0f - m.gloss) * kInvPi;
     float spec = 0.0f;
-    if (m.gloss > 0.0f) {
-      const V3 r = (2.0f * dot(n, wo)) * n - wo;
-      const float cr = dot(r, wi);
-      if (cr > 0.0f)
-        spec = m.gloss * (m.exponent + 2.0f) * (0.5f * kInvPi) * std::pow(cr, m.exponent);
-    }
+    if (m.gloss > 0.0f && cos_r > 0.0f)
+      spec = m.gloss * (m.exponent + 2.0f) * (0.5f * kInvPi) * lobe;
     return {diffuse * m.albedo[0] + spec, diffuse * m.albedo[1] + spec,
             diffuse * m.albedo[2] + spec};
   }
@@ -433,11 +489,12 @@ struct Scene {
     }
     const float cos_n = dot(h.n, *wi);
     if (cos_n <= 0.0f) return false;
-    const float cr = std::max(0.0f, dot(r, *wi));
-    const float pdf = (1.0f - p_spec) * cos_n * kInvPi +
-                      p_spec * (m.exponent + 1.0f) * (0.5f * kInvPi) * std::pow(cr, m.exponent);
+    const float cos_r = dot(r, *wi);
+    const float lobe = std::pow(std::max(0.0f, cos_r), m.exponent);
+    const float pdf =
+        (1.0f - p_spec) * cos_n * kInvPi + p_spec * (m.exponent + 1.0f) * (0.5f * kInvPi) * lobe;
     if (!(pdf > 0.0f)) return false;
-    const auto f = eval(m, h.n, wo, *wi);
+    const auto f = eval_lobe(m, cos_r, lobe);
     for (int k = 0; k < 3; ++k) (*beta)[k] *= f[k] * cos_n / pdf;
     return true;
   }
@@ -641,8 +698,7 @@ LinearRender Renderer::trace_image(const SceneDesc& desc, uint64_t seed, uint32_
     b.ty = static_cast<float>(po.pose.y);
     b.material = {po.object->albedo, static_cast<float>(o.object_gloss),
                   static_cast<float>(o.object_gloss_exponent)};
-    sc.bodies.push_back(b);
-    sc.top = std::max(sc.top, b.top);
+    sc.add_body(b);
   }
   sc.texture = &impl_->texture;
   sc.light_x = static_cast<float>(o.light_x_m);

@@ -160,6 +160,69 @@ TEST(RenderMultiObject, TheCacheKeyNamesEveryObject) {
   EXPECT_NE(linear_cache_key(o, swapped, 1, 0, "salt"), two);
 }
 
+// Six objects: more than the four the tracer's far test takes at once (docs/rendering.md,
+// "Several objects"), in a 3 x 2 grid (cells 100 x 110 mm, the objects at most 80 mm long).
+struct SixObjects {
+  std::vector<ObjectPtr> objects;
+  std::vector<Pose2D> poses;
+  SixObjects() {
+    const char* names[6] = {"box", "cylinder", "triangle", "cube", "cylinder", "box"};
+    for (int k = 0; k < 6; ++k) {
+      objects.push_back(make_builtin_object(names[k]));
+      poses.push_back({-0.1 + 0.1 * (k % 3), k < 3 ? 0.055 : -0.055, 17.0 * k});
+    }
+  }
+  // The scene with the objects in the given order (order[i] is hit id i + 1).
+  SceneDesc scene(const std::vector<int>& order) const {
+    SceneDesc d(objects[order[0]], poses[order[0]]);
+    for (size_t i = 1; i < order.size(); ++i) {
+      d.further_objects.push_back({objects[order[i]], poses[order[i]]});
+    }
+    return d;
+  }
+};
+
+// Each pixel shows the nearest of the objects that cover it when each is rendered alone, at its
+// depth; pixels no object covers alone show the table.
+TEST(RenderMultiObject, SixObjectsLabelTheNearestOfEachObjectAlone) {
+  const Renderer r(testing::fast_options(1));
+  const SixObjects six;
+  const LabelRender all = r.render_labels(six.scene({0, 1, 2, 3, 4, 5}));
+  std::vector<LabelRender> alone;
+  for (int k = 0; k < 6; ++k) alone.push_back(r.render_labels({six.objects[k], six.poses[k]}));
+  int covered[6] = {0, 0, 0, 0, 0, 0};
+  for (size_t i = 0; i < all.hit_id.data.size(); ++i) {
+    int nearest = -1;
+    for (int k = 0; k < 6; ++k) {
+      if (alone[k].mask.data[i] == 0) continue;
+      if (nearest < 0 || alone[k].depth_mm.data[i] < alone[nearest].depth_mm.data[i]) nearest = k;
+    }
+    ASSERT_EQ(all.hit_id.data[i], nearest + 1) << "pixel " << i;
+    if (nearest >= 0) {
+      EXPECT_EQ(all.depth_mm.data[i], alone[nearest].depth_mm.data[i]);
+      ++covered[nearest];
+    }
+  }
+  for (int k = 0; k < 6; ++k) EXPECT_GT(covered[k], 1000) << "object " << k;
+}
+
+// Which object is nearest, and whether any object stands between a point and the light, do not
+// depend on the order the objects are listed in (nor so on which of the far test's groups of four
+// an object falls in): the same image in the reverse order, the hit ids relabelled.
+TEST(RenderMultiObject, SixObjectsRenderTheSameInAnyOrder) {
+  const Renderer r(testing::fast_options(2));
+  const SixObjects six;
+  const LinearRender forward = r.render_linear(six.scene({0, 1, 2, 3, 4, 5}), 7);
+  const LinearRender reverse = r.render_linear(six.scene({5, 4, 3, 2, 1, 0}), 7);
+  EXPECT_EQ(forward.rgb.data, reverse.rgb.data);
+  EXPECT_EQ(forward.depth_mm.data, reverse.depth_mm.data);
+  EXPECT_EQ(forward.rays, reverse.rays);
+  for (size_t i = 0; i < forward.hit_id.data.size(); ++i) {
+    const int id = forward.hit_id.data[i];
+    ASSERT_EQ(reverse.hit_id.data[i], id == 0 ? 0 : 7 - id) << "pixel " << i;
+  }
+}
+
 // A further object without its model is bad input for every kind of render.
 TEST(RenderMultiObject, AMissingFurtherObjectIsBadInput) {
   const Renderer r(testing::fast_options(1));
