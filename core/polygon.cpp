@@ -96,6 +96,27 @@ std::vector<int> merge_pieces(const std::vector<int>& a, const std::vector<int>&
 
 }  // namespace
 
+Polygon2 convex_hull(std::vector<Eigen::Vector2d> points) {
+  std::sort(points.begin(), points.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  points.erase(std::unique(points.begin(), points.end()), points.end());
+  if (points.size() < 3) return points;
+  Polygon2 hull(2 * points.size());
+  size_t k = 0;
+  for (const Eigen::Vector2d& p : points) {  // lower chain
+    while (k >= 2 && orient(hull[k - 2], hull[k - 1], p) <= 0) --k;
+    hull[k++] = p;
+  }
+  const size_t lower = k + 1;
+  for (size_t i = points.size() - 1; i-- > 0;) {  // upper chain
+    while (k >= lower && orient(hull[k - 2], hull[k - 1], points[i]) <= 0) --k;
+    hull[k++] = points[i];
+  }
+  hull.resize(k - 1);  // the last point is the first
+  return hull;
+}
+
 double polygon_signed_area(const Polygon2& p) {
   double a = 0;
   for (size_t i = 0; i < p.size(); ++i) a += cross(p[i], p[(i + 1) % p.size()]);

@@ -41,6 +41,10 @@ struct PolygonLimits {
 // than max_radius_m from the centroid. The text names vertices by 0-based index.
 std::string polygon_problem(const Polygon2& p, const PolygonLimits& limits = {});
 
+// The 2-D convex hull of points, counterclockwise, without collinear points (Andrew's monotone
+// chain); fewer than three distinct points give what is left of them.
+Polygon2 convex_hull(std::vector<Eigen::Vector2d> points);
+
 // The polygon without vertices that lie on the line through their neighbours (within a tolerance
 // relative to the polygon's size): the same region with only proper corners.
 Polygon2 drop_collinear_vertices(const Polygon2& p);

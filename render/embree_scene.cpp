@@ -6,6 +6,7 @@
 #include <pmmintrin.h>
 #include <xmmintrin.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -16,6 +17,7 @@
 #include "core/angles.h"
 #include "core/errors.h"
 #include "core/log.h"
+#include "core/polygon.h"
 #include "core/rng.h"
 #include "render/renderer.h"
 
@@ -91,6 +93,42 @@ void fill_ray(RTCRay* r, const float o[3], const float d[3], float t_near, float
 
 }  // namespace
 
+FootprintPlanes footprint_planes(const TriangleMesh& mesh) {
+  // The vertices as the BVH holds them (float), the support computed in double.
+  std::vector<Eigen::Vector2d> xy;
+  xy.reserve(mesh.vertices.size());
+  for (const auto& v : mesh.vertices) {
+    xy.emplace_back(static_cast<float>(v.x()), static_cast<float>(v.y()));
+  }
+  const Polygon2 hull = convex_hull(xy);
+  std::vector<Eigen::Vector2d> normals;
+  if (hull.size() >= 3 && hull.size() <= 8) {
+    for (size_t i = 0; i < hull.size(); ++i) {
+      const Eigen::Vector2d e = hull[(i + 1) % hull.size()] - hull[i];
+      normals.push_back(Eigen::Vector2d(e.y(), -e.x()).normalized());  // outward (counterclockwise)
+    }
+  } else {
+    const double h = std::sqrt(0.5);
+    normals = {{h, h}, {-h, h}, {-h, -h}, {h, -h}};
+  }
+  FootprintPlanes planes;
+  for (const Eigen::Vector2d& n : normals) {
+    if (std::abs(n.x()) < 1e-9 || std::abs(n.y()) < 1e-9) continue;  // a side of the box
+    const float nx = static_cast<float>(n.x()), ny = static_cast<float>(n.y());
+    double support = -std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector2d& p : xy) {
+      support =
+          std::max(support, static_cast<double>(nx) * p.x() + static_cast<double>(ny) * p.y());
+    }
+    const int k = planes.count++;
+    planes.nx[k] = nx;
+    planes.ny[k] = ny;
+    planes.c[k] = std::nextafter(static_cast<float>(support + kFootprintMarginM),
+                                 std::numeric_limits<float>::infinity());
+  }
+  return planes;
+}
+
 struct ObjectBvh::Impl {
   RTCScene scene = nullptr;
   ~Impl() {
@@ -119,6 +157,7 @@ ObjectBvh::ObjectBvh(const TriangleMesh& mesh) : impl_(std::make_unique<Impl>())
   }
   if (v.empty() || t.empty()) throw RunFailure("render: the object mesh is empty");
   impl_->scene = build_scene(v, t);
+  footprint_ = footprint_planes(mesh);
 }
 
 ObjectBvh::~ObjectBvh() = default;

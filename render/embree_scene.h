@@ -12,6 +12,20 @@ struct RayHit {
   std::array<float, 3> normal{};  // geometric normal (object frame), unit, not yet faced forward
 };
 
+// Up to eight vertical planes nx x + ny y <= c in the object frame that every vertex of a mesh lies
+// within, besides the sides of its bounding box: the edges of its footprint's convex hull when the
+// hull has at most eight (exact for a convex prism), else the box's four diagonal cuts (an
+// octagon); axis-parallel planes are left to the box. Each c carries kFootprintMarginM, far above
+// the rounding of the float test and of Embree's hit points (micrometres against a tenth of one),
+// so a ray the planes reject cannot hit the mesh; and far below the 10 um a ray leaving a surface
+// starts above it, so rays that leave a convex object outwards are rejected.
+struct FootprintPlanes {
+  int count = 0;
+  std::array<float, 8> nx{}, ny{}, c{};
+};
+inline constexpr double kFootprintMarginM = 2e-6;
+FootprintPlanes footprint_planes(const TriangleMesh& mesh);
+
 // A committed BVH over one triangle mesh in the object frame. Immutable after construction, so any
 // number of threads may trace against it at once.
 class ObjectBvh {
@@ -28,11 +42,13 @@ class ObjectBvh {
 
   const std::array<float, 3>& lo() const { return lo_; }
   const std::array<float, 3>& hi() const { return hi_; }
+  const FootprintPlanes& footprint() const { return footprint_; }
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::array<float, 3> lo_{}, hi_{};
+  FootprintPlanes footprint_;
 };
 
 }  // namespace graspcue::render::detail

@@ -216,9 +216,10 @@ struct Span;
 // One object of a scene at its pose: its BVH (object frame), bounds and material.
 struct Body {
   const detail::ObjectBvh* bvh = nullptr;
-  float c = 1.0f, s = 0.0f, tx = 0.0f, ty = 0.0f;  // object pose: world = R(yaw) p + t
-  std::array<float, 3> lo{}, hi{};                 // object-frame bounds
-  float radius = 0.0f, top = 0.0f;                 // bounding cylinder about the object's z axis
+  float c = 1.0f, s = 0.0f, tx = 0.0f, ty = 0.0f;      // object pose: world = R(yaw) p + t
+  std::array<float, 3> lo{}, hi{};                     // object-frame bounds
+  const detail::FootprintPlanes* footprint = nullptr;  // and the vertical planes about it
+  float radius = 0.0f, top = 0.0f;  // bounding cylinder about the object's z axis
   Material material;
 
   void to_object(V3 o, V3 d, float* oo, float* dd) const {
@@ -230,7 +231,8 @@ struct Body {
     dd[1] = -s * d.x + c * d.y;
     dd[2] = d.z;
   }
-  // Does o + t d, t in [t0, t1], touch the object's bounds? (object frame)
+  // Does o + t d, t in [t0, t1], touch the object's bounds: its box, then the footprint's planes
+  // (object frame)? Only rays that pass reach Embree.
   bool in_bounds(const float* o, const float* d, float t0, float t1) const {
     for (int k = 0; k < 3; ++k) {
       const float inv = 1.0f / d[k];
@@ -238,6 +240,19 @@ struct Body {
       if (a > b) std::swap(a, b);
       t0 = std::max(t0, a);  // NaN (o on a slab face, d parallel) keeps t0
       t1 = std::min(t1, b);
+      if (t0 > t1) return false;
+    }
+    const detail::FootprintPlanes& fp = *footprint;
+    for (int k = 0; k < fp.count; ++k) {
+      const float a = fp.c[k] - (fp.nx[k] * o[0] + fp.ny[k] * o[1]);  // o + t d inside: t b <= a
+      const float b = fp.nx[k] * d[0] + fp.ny[k] * d[1];
+      if (b > 0.0f) {
+        t1 = std::min(t1, a / b);
+      } else if (b < 0.0f) {
+        t0 = std::max(t0, a / b);
+      } else if (a < 0.0f) {
+        return false;
+      }
       if (t0 > t1) return false;
     }
     return true;
@@ -685,6 +700,7 @@ LinearRender Renderer::trace_image(const SceneDesc& desc, uint64_t seed, uint32_
     b.bvh = bvh;
     b.lo = bvh->lo();
     b.hi = bvh->hi();
+    b.footprint = &bvh->footprint();
     float r2 = 0.0f;
     for (const auto& v : po.object->mesh.vertices) {
       r2 = std::max(r2, static_cast<float>(v.x() * v.x() + v.y() * v.y()));

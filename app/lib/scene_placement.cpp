@@ -17,10 +17,6 @@
 namespace graspcue::app {
 namespace {
 
-double cross2(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-}
-
 // The projections of a polygon's vertices onto `axis`: [lo, hi].
 void project(const Polygon2& p, const Eigen::Vector2d& axis, double* lo, double* hi) {
   *lo = std::numeric_limits<double>::infinity();
@@ -68,32 +64,11 @@ double vertex_edge_distance(const Polygon2& a, const Polygon2& b) {
 
 }  // namespace
 
-Polygon2 convex_hull_2d(std::vector<Eigen::Vector2d> points) {
-  std::sort(points.begin(), points.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
-  points.erase(std::unique(points.begin(), points.end()), points.end());
-  if (points.size() < 3) return points;
-  Polygon2 hull(2 * points.size());
-  size_t k = 0;
-  for (const Eigen::Vector2d& p : points) {  // lower chain
-    while (k >= 2 && cross2(hull[k - 2], hull[k - 1], p) <= 0) --k;
-    hull[k++] = p;
-  }
-  const size_t lower = k + 1;
-  for (size_t i = points.size() - 1; i-- > 0;) {  // upper chain
-    while (k >= lower && cross2(hull[k - 2], hull[k - 1], points[i]) <= 0) --k;
-    hull[k++] = points[i];
-  }
-  hull.resize(k - 1);  // the last point is the first
-  return hull;
-}
-
 Polygon2 object_footprint(const ObjectModel& object) {
   std::vector<Eigen::Vector2d> points;
   points.reserve(object.mesh.vertices.size());
   for (const Eigen::Vector3d& v : object.mesh.vertices) points.emplace_back(v.x(), v.y());
-  return convex_hull_2d(std::move(points));
+  return convex_hull(std::move(points));
 }
 
 Polygon2 posed_polygon(const Polygon2& polygon, const Pose2D& pose) {

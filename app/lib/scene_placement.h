@@ -27,10 +27,6 @@ inline constexpr double kPlacementGapM = 0.002;
 // Pose draws per object before the placement gives up.
 inline constexpr int kPlacementDraws = 200;
 
-// The 2-D convex hull of points, counterclockwise, without collinear points (Andrew's monotone
-// chain); fewer than three distinct points give what is left of them.
-Polygon2 convex_hull_2d(std::vector<Eigen::Vector2d> points);
-
 // An object's footprint: the convex hull of its vertices projected onto the table (object frame).
 Polygon2 object_footprint(const ObjectModel& object);
 

@@ -101,6 +101,26 @@ TEST(Polygon, CollinearVerticesAreDropped) {
   EXPECT_NEAR(polygon_signed_area(q), polygon_signed_area(p), 1e-15);
 }
 
+// The hull of the L's corners and of the comb's is the polygon's bounding shape: the L's hull is
+// its corners less the reflex one, the comb's its bounding rectangle; inner, repeated and collinear
+// points are not corners of it.
+TEST(Polygon, ConvexHullKeepsOnlyTheOuterCornersCounterclockwise) {
+  const Polygon2 l_hull = convex_hull(kL);
+  ASSERT_EQ(l_hull.size(), 5u);
+  EXPECT_TRUE(polygon_is_convex(l_hull));
+  // The L less the triangle (0.08, 0.03), (0.03, 0.03), (0.03, 0.08) cut off by the reflex corner.
+  EXPECT_NEAR(polygon_signed_area(l_hull), 0.08 * 0.08 - 0.5 * 0.05 * 0.05, 1e-15);
+  for (const auto& v : l_hull) EXPECT_FALSE(v.x() == 0.03 && v.y() == 0.03);
+  Polygon2 points = comb();
+  points.push_back({0.035, 0.02});   // inside
+  points.push_back(points.front());  // repeated
+  points.push_back({0.0, 0.025});    // on the left edge
+  const Polygon2 comb_hull = convex_hull(points);
+  ASSERT_EQ(comb_hull.size(), 4u);
+  EXPECT_NEAR(polygon_signed_area(comb_hull), 0.07 * 0.05, 1e-15);
+  EXPECT_EQ(convex_hull({{0.0, 0.0}, {1.0, 1.0}, {0.0, 0.0}}).size(), 2u);
+}
+
 TEST(PolygonValidation, GoodFootprintsPass) {
   EXPECT_EQ(problem(kL), "");
   EXPECT_EQ(problem(comb()), "");

@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "app/lib/scene_placement.h"
 #include "core/angles.h"
 #include "core/errors.h"
 #include "core/object.h"
+#include "core/polygon.h"
 #include "render/linear_cache.h"
 #include "render/renderer.h"
 #include "tests/render/render_util.h"
@@ -31,7 +31,7 @@ Polygon2 silhouette(const Camera& cam, const ObjectModel& object, const Pose2D& 
     cam.project(w.x(), w.y(), w.z(), &u, &vv);
     pts.emplace_back(u, -vv);  // image y up, so the hull stays counterclockwise
   }
-  return app::convex_hull_2d(pts);
+  return convex_hull(pts);
 }
 
 // Signed distance of a point to a convex counterclockwise polygon's outline, as the largest
