@@ -11,3 +11,4 @@ graspcue_add_test(test_linear_cache SOURCES test_linear_cache.cpp LIBS graspcue_
 graspcue_add_test(test_render_camera_pose SOURCES test_render_camera_pose.cpp LIBS graspcue_render LABELS unit)
 graspcue_add_test(test_render_multi_object SOURCES test_render_multi_object.cpp
                   LIBS graspcue_render graspcue_app LABELS unit)
+graspcue_add_test(test_embree_scene SOURCES test_embree_scene.cpp LIBS graspcue_render LABELS unit)
