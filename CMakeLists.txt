@@ -38,6 +38,7 @@ find_package(TBB REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)                   # PNG masks (core/image.cpp)
 
 add_subdirectory(core)
 add_subdirectory(mesh)

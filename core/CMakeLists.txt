@@ -14,4 +14,4 @@ add_library(graspcue_core STATIC
 target_include_directories(graspcue_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(graspcue_core
   PUBLIC Eigen3::Eigen
-  PRIVATE graspcue_warnings opencv_core opencv_imgproc opencv_imgcodecs)
+  PRIVATE graspcue_warnings opencv_core opencv_imgproc opencv_imgcodecs ZLIB::ZLIB)

@@ -1,5 +1,7 @@
 #include "core/image.h"
 
+#include <zlib.h>
+
 #include <cstring>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -40,7 +42,59 @@ std::string encode(const cv::Mat& m) {
 }
 }  // namespace
 
+namespace {
+void put_u32(std::string* out, uint32_t v) {
+  for (int shift = 24; shift >= 0; shift -= 8)
+    out->push_back(static_cast<char>((v >> shift) & 0xFF));
+}
+
+void put_chunk(std::string* out, const char type[4], const std::string& data) {
+  put_u32(out, static_cast<uint32_t>(data.size()));
+  const size_t start = out->size();
+  out->append(type, 4);
+  out->append(data);
+  const auto* bytes = reinterpret_cast<const Bytef*>(out->data() + start);
+  put_u32(out, static_cast<uint32_t>(crc32(0L, bytes, static_cast<uInt>(out->size() - start))));
+}
+
+// A single-channel 8-bit image (the masks) as a greyscale PNG whose rows are not filtered: a mask
+// is runs of two values, which zlib's run-length strategy codes as well without libpng's per-row
+// filter search, at a tenth of the time (docs/performance.md, "Several objects per scene").
+std::string encode_grey_png(const Image8& img) {
+  std::string raw;
+  raw.reserve(static_cast<size_t>(img.height) * (img.width + 1));
+  for (int y = 0; y < img.height; ++y) {
+    raw.push_back('\0');  // filter type None
+    raw.append(reinterpret_cast<const char*>(&img.data[static_cast<size_t>(y) * img.width]),
+               static_cast<size_t>(img.width));
+  }
+  z_stream zs{};
+  if (deflateInit2(&zs, 1, Z_DEFLATED, 15, 8, Z_RLE) != Z_OK)
+    throw RunFailure("PNG encoding failed");
+  std::string idat(deflateBound(&zs, static_cast<uLong>(raw.size())), '\0');
+  zs.next_in = reinterpret_cast<Bytef*>(raw.data());
+  zs.avail_in = static_cast<uInt>(raw.size());
+  zs.next_out = reinterpret_cast<Bytef*>(idat.data());
+  zs.avail_out = static_cast<uInt>(idat.size());
+  const int rc = deflate(&zs, Z_FINISH);
+  idat.resize(zs.total_out);
+  deflateEnd(&zs);
+  if (rc != Z_STREAM_END) throw RunFailure("PNG encoding failed");
+  std::string png("\x89PNG\r\n\x1a\n", 8);
+  std::string ihdr;
+  put_u32(&ihdr, static_cast<uint32_t>(img.width));
+  put_u32(&ihdr, static_cast<uint32_t>(img.height));
+  ihdr += std::string("\x08\x00\x00\x00\x00",
+                      5);  // 8 bits, greyscale, deflate, no filter method, no interlace
+  put_chunk(&png, "IHDR", ihdr);
+  put_chunk(&png, "IDAT", idat);
+  put_chunk(&png, "IEND", "");
+  return png;
+}
+}  // namespace
+
 std::string encode_png(const Image8& img) {
+  if (img.channels == 1) return encode_grey_png(img);
   if (img.channels == 3) {
     cv::Mat rgb(img.height, img.width, CV_8UC3, const_cast<uint8_t*>(img.data.data()));
     cv::Mat bgr;

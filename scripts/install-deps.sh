@@ -7,7 +7,7 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config git python3
   libbullet-dev libembree-dev libeigen3-dev libopencv-dev libassimp-dev
   libnlopt-dev libnlopt-cxx-dev libcli11-dev libtbb-dev libtomlplusplus-dev nlohmann-json3-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  zlib1g-dev libgtest-dev libgmock-dev libbenchmark-dev
   clang clang-format clang-tidy libclang-rt-14-dev
   gnuplot-nox
 )

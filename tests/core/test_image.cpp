@@ -30,6 +30,38 @@ TEST(Image, PngRoundTrip8And16Bit) {
   fs::remove_all(d);
 }
 
+// Single-channel 8-bit images (masks) have their own writer: every value and size decodes back
+// exactly through OpenCV's reader (libpng), which also checks each chunk's CRC.
+TEST(Image, GreyPngRoundTripsEveryValueAndSize) {
+  fs::path d = fs::temp_directory_path() / ("graspcue_img3_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  const int sizes[][2] = {{1, 1}, {320, 240}, {317, 3}, {3, 317}, {256, 256}};
+  for (const auto& wh : sizes) {
+    Image8 grey(wh[0], wh[1], 1);
+    for (size_t i = 0; i < grey.data.size(); ++i) {
+      grey.data[i] = static_cast<uint8_t>((i * 131) >> (i % 3));  // every value, no long runs
+    }
+    for (int x = 0; x < wh[0] / 2; ++x) grey.at(x, 0) = 255;  // and a run
+    const std::string png = encode_png(grey);
+    EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+    write_file_atomic(d / "g.png", png);
+    const Image8 back = read_image8((d / "g.png").string(), "--image", 1);
+    ASSERT_EQ(back.width, wh[0]);
+    ASSERT_EQ(back.height, wh[1]);
+    EXPECT_EQ(back.data, grey.data) << wh[0] << " x " << wh[1];
+  }
+  // A damaged byte inside the compressed data is refused by the reader.
+  Image8 mask(40, 30, 1, 0);
+  for (int y = 10; y < 20; ++y) {
+    for (int x = 5; x < 25; ++x) mask.at(x, y) = 255;
+  }
+  std::string png = encode_png(mask);
+  png[png.size() - 20] = static_cast<char>(png[png.size() - 20] ^ 0x5A);
+  write_file_atomic(d / "bad.png", png);
+  EXPECT_THROW(read_image8((d / "bad.png").string(), "--image", 1), BadInput);
+  fs::remove_all(d);
+}
+
 TEST(Image, CorruptOrMissingImagesAreBadInput) {
   fs::path d = fs::temp_directory_path() / ("graspcue_img2_" + std::to_string(::getpid()));
   fs::create_directories(d);
