@@ -76,6 +76,14 @@ size_t best_of(const std::vector<Done>& grasps) {
   return best;
 }
 
+// A mask's bounding box (x, y, width, height) and pixel count; `any` false for an empty mask.
+struct MaskBox {
+  bool any = false;
+  int bbox[4] = {0, 0, 0, 0};
+  int64_t area = 0;
+  explicit MaskBox(const Image8& mask = Image8()) { any = mask_bbox(mask, bbox, &area); }
+};
+
 // One object instance of an image (docs/datasets.md, "Instances"): the scene's object, and with
 // scene.objects_per_scene > 1 the further objects placed beside it (scene_placement.h).
 struct Instance {
@@ -85,6 +93,7 @@ struct Instance {
   Pose2D pose;
   Image8 full;   // 255 where the instance alone would be seen (rendered alone)
   Image8 visib;  // 255 where it is seen in the image (the hit id of the scene render)
+  MaskBox full_box, visib_box;  // their boxes and pixel counts, found once
 };
 
 // 255 where `ids` holds `id`.
@@ -115,11 +124,9 @@ json coco_annotation(const Scene& scene, const Instance& in, const int bbox[4], 
   return a;
 }
 
-json bbox_json(const Image8& mask) {
-  int b[4] = {-1, -1, -1, -1};  // BOP's box of an empty mask
-  int64_t n = 0;
-  mask_bbox(mask, b, &n);
-  return {b[0], b[1], b[2], b[3]};
+json bbox_json(const MaskBox& box) {
+  if (!box.any) return {-1, -1, -1, -1};  // BOP's box of an empty mask
+  return {box.bbox[0], box.bbox[1], box.bbox[2], box.bbox[3]};
 }
 
 // As a JSON array, without negative zeros (x + 0.0 is +0 for x = -0).
@@ -138,11 +145,9 @@ std::string mu0_text(const physics::GraspResult& r) {
 std::string label_row(const ExperimentConfig& config, const Scene& scene, const std::string& stem,
                       const Instance& in, const trial::Observation& obs,
                       const std::vector<Done>& grasps, size_t best, const render::Camera& cam) {
-  int bbox[4] = {0, 0, 0, 0};
-  int64_t area = 0, full_area = 0;
-  const bool visible = mask_bbox(in.visib, bbox, &area);
-  int full_bbox[4];
-  mask_bbox(in.full, full_bbox, &full_area);
+  const int* bbox = in.visib_box.bbox;
+  const int64_t area = in.visib_box.area, full_area = in.full_box.area;
+  const bool visible = in.visib_box.any;
   std::vector<std::string> f = {
       std::to_string(scene.index),
       stem + ".png",
@@ -260,6 +265,8 @@ ImageRecord make_image(const Context& ctx, const Scene& scene) {
   for (Instance& in : instances) {
     in.visib = mask_of_id(obs.hit_id, static_cast<uint16_t>(in.index + 1));
     in.full = ctx.renderer->render_mask({ctx.objects[in.object_index], in.pose, camera});
+    in.visib_box = MaskBox(in.visib);
+    in.full_box = MaskBox(in.full);
   }
   rec.render_seconds = seconds_since(t0);
 
@@ -308,15 +315,16 @@ ImageRecord make_image(const Context& ctx, const Scene& scene) {
       gt.push_back({{"cam_R_m2c", array_of(pose.r)},
                     {"cam_t_m2c", {pose.t_mm[0] + 0.0, pose.t_mm[1] + 0.0, pose.t_mm[2] + 0.0}},
                     {"obj_id", in.obj_id}});
-      int64_t all = 0, valid = 0, visib = 0;
-      for (size_t i = 0; i < in.full.data.size(); ++i) {
-        if (in.full.data[i] == 0) continue;
-        ++all;
-        if (obs.depth_mm.data[i] > 0) ++valid;
+      const int64_t all = in.full_box.area, visib = in.visib_box.area;
+      int64_t valid = 0;  // of the full mask's pixels, those with a depth (within its box)
+      const int* b = in.full_box.bbox;
+      for (int y = b[1]; y < b[1] + b[3]; ++y) {
+        for (int x = b[0]; x < b[0] + b[2]; ++x) {
+          if (in.full.at(x, y) != 0 && obs.depth_mm.at(x, y) > 0) ++valid;
+        }
       }
-      for (uint8_t v : in.visib.data) visib += v != 0;
-      gt_info.push_back({{"bbox_obj", bbox_json(in.full)},
-                         {"bbox_visib", bbox_json(in.visib)},
+      gt_info.push_back({{"bbox_obj", bbox_json(in.full_box)},
+                         {"bbox_visib", bbox_json(in.visib_box)},
                          {"px_count_all", all},
                          {"px_count_valid", valid},
                          {"px_count_visib", visib},
@@ -329,10 +337,9 @@ ImageRecord make_image(const Context& ctx, const Scene& scene) {
   // COCO annotations (visible masks; none for an instance out of view) and the label rows.
   rec.meta["annotations"] = json::array();
   for (const Instance& in : instances) {
-    int bbox[4] = {0, 0, 0, 0};
-    int64_t area = 0;
-    if (mask_bbox(in.visib, bbox, &area)) {
-      rec.meta["annotations"].push_back(coco_annotation(scene, in, bbox, area));
+    if (in.visib_box.any) {
+      rec.meta["annotations"].push_back(
+          coco_annotation(scene, in, in.visib_box.bbox, in.visib_box.area));
     }
     rec.label_row += label_row(config, scene, stem, in, obs, grasps, best, cam);
   }
@@ -349,7 +356,14 @@ std::vector<uint32_t> mask_to_rle_counts(const Image8& mask) {
   std::vector<uint32_t> counts;
   bool current = false;  // runs alternate, starting with background
   uint32_t run = 0;
-  for (int x = 0; x < mask.width; ++x) {
+  // Only the columns of the mask's box are walked pixel by pixel (column-major, a stride of a
+  // row per pixel); the columns on either side add whole columns to the background runs.
+  int box[4] = {0, 0, 0, 0};
+  int64_t area = 0;
+  const bool any = mask_bbox(mask, box, &area);
+  const int x0 = any ? box[0] : mask.width, x1 = any ? box[0] + box[2] : mask.width;
+  run += static_cast<uint32_t>(x0) * static_cast<uint32_t>(mask.height);
+  for (int x = x0; x < x1; ++x) {
     for (int y = 0; y < mask.height; ++y) {
       const bool on = mask.at(x, y, 0) != 0;
       if (on != current) {
@@ -359,6 +373,13 @@ std::vector<uint32_t> mask_to_rle_counts(const Image8& mask) {
       }
       ++run;
     }
+  }
+  if (x1 < mask.width) {
+    if (current) {  // the box's last column ends on the object: a background run follows
+      counts.push_back(run);
+      run = 0;
+    }
+    run += static_cast<uint32_t>(mask.width - x1) * static_cast<uint32_t>(mask.height);
   }
   counts.push_back(run);
   return counts;

@@ -111,5 +111,46 @@ TEST(DatasetLabels, StemsAndContractColumns) {
   }
 }
 
+// The runs straight from their definition: every pixel in column-major order.
+std::vector<uint32_t> runs_by_definition(const Image8& m) {
+  std::vector<uint32_t> counts = {0};
+  bool current = false;
+  for (int x = 0; x < m.width; ++x) {
+    for (int y = 0; y < m.height; ++y) {
+      const bool on = m.at(x, y) != 0;
+      if (on != current) {
+        counts.push_back(0);
+        current = on;
+      }
+      ++counts.back();
+    }
+  }
+  return counts;
+}
+
+// mask_to_rle_counts walks only the columns of the mask's box: the same runs for rectangles and
+// scattered pixels anywhere, touching the first or the last column or both, and ending on the
+// object in the last column.
+TEST(DatasetRle, TheBoxedWalkGivesTheRunsOfTheDefinition) {
+  uint32_t state = 12345;
+  auto next = [&state] { return state = state * 1664525u + 1013904223u; };
+  for (int trial = 0; trial < 300; ++trial) {
+    const int w = 1 + static_cast<int>(next() % 13), h = 1 + static_cast<int>(next() % 9);
+    Image8 m(w, h);
+    const int x0 = static_cast<int>(next() % w), x1 = x0 + static_cast<int>(next() % (w - x0));
+    const int y0 = static_cast<int>(next() % h), y1 = y0 + static_cast<int>(next() % (h - y0));
+    const int kind = trial % 3;  // a filled box, scattered pixels inside it, or nothing
+    for (int y = y0; y <= y1; ++y) {
+      for (int x = x0; x <= x1; ++x) {
+        if (kind == 0 || (kind == 1 && next() % 3 == 0)) m.at(x, y) = 255;
+      }
+    }
+    EXPECT_EQ(mask_to_rle_counts(m), runs_by_definition(m)) << "trial " << trial;
+  }
+  Image8 last(4, 3);
+  last.at(3, 2) = 255;  // the image's last pixel
+  EXPECT_EQ(mask_to_rle_counts(last), (std::vector<uint32_t>{11, 1}));
+}
+
 }  // namespace
 }  // namespace graspcue::app
