@@ -59,7 +59,7 @@ void put_chunk(std::string* out, const char type[4], const std::string& data) {
 
 // A single-channel 8-bit image (the masks) as a greyscale PNG whose rows are not filtered: a mask
 // is runs of two values, which zlib's run-length strategy codes as well without libpng's per-row
-// filter search, at a tenth of the time (docs/performance.md, "Several objects per scene").
+// filter search, in about a seventh of the time (docs/performance.md, "Several objects per scene").
 std::string encode_grey_png(const Image8& img) {
   std::string raw;
   raw.reserve(static_cast<size_t>(img.height) * (img.width + 1));

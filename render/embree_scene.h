@@ -1,5 +1,6 @@
 #pragma once
 // Private to render/: the one wrapper around Embree 3 (device, scene, BVH). No Embree types here.
+#include <algorithm>
 #include <array>
 #include <memory>
 
@@ -22,6 +23,24 @@ struct RayHit {
 struct FootprintPlanes {
   int count = 0;
   std::array<float, 8> nx{}, ny{}, c{};
+
+  // Clips the ray o + t d, t in [*t0, *t1] (object frame), to the planes; false when nothing is
+  // left.
+  bool clip(const float* o, const float* d, float* t0, float* t1) const {
+    for (int k = 0; k < count; ++k) {
+      const float a = c[k] - (nx[k] * o[0] + ny[k] * o[1]);  // o + t d inside: t b <= a
+      const float b = nx[k] * d[0] + ny[k] * d[1];
+      if (b > 0.0f) {
+        *t1 = std::min(*t1, a / b);
+      } else if (b < 0.0f) {
+        *t0 = std::max(*t0, a / b);
+      } else if (a < 0.0f) {
+        return false;
+      }
+      if (*t0 > *t1) return false;
+    }
+    return true;
+  }
 };
 inline constexpr double kFootprintMarginM = 2e-6;
 FootprintPlanes footprint_planes(const TriangleMesh& mesh);

@@ -242,20 +242,7 @@ struct Body {
       t1 = std::min(t1, b);
       if (t0 > t1) return false;
     }
-    const detail::FootprintPlanes& fp = *footprint;
-    for (int k = 0; k < fp.count; ++k) {
-      const float a = fp.c[k] - (fp.nx[k] * o[0] + fp.ny[k] * o[1]);  // o + t d inside: t b <= a
-      const float b = fp.nx[k] * d[0] + fp.ny[k] * d[1];
-      if (b > 0.0f) {
-        t1 = std::min(t1, a / b);
-      } else if (b < 0.0f) {
-        t0 = std::max(t0, a / b);
-      } else if (a < 0.0f) {
-        return false;
-      }
-      if (t0 > t1) return false;
-    }
-    return true;
+    return footprint->clip(o, d, &t0, &t1);
   }
 
   bool far_given(const Span& span) const;  // the far test below, for this object alone
