@@ -40,9 +40,7 @@ std::string encode(const cv::Mat& m) {
   }
   return std::string(buf.begin(), buf.end());
 }
-}  // namespace
 
-namespace {
 void put_u32(std::string* out, uint32_t v) {
   for (int shift = 24; shift >= 0; shift -= 8)
     out->push_back(static_cast<char>((v >> shift) & 0xFF));
@@ -84,8 +82,8 @@ std::string encode_grey_png(const Image8& img) {
   std::string ihdr;
   put_u32(&ihdr, static_cast<uint32_t>(img.width));
   put_u32(&ihdr, static_cast<uint32_t>(img.height));
-  ihdr += std::string("\x08\x00\x00\x00\x00",
-                      5);  // 8 bits, greyscale, deflate, no filter method, no interlace
+  // 8 bits, greyscale, deflate, filter method 0, no interlace.
+  ihdr += std::string("\x08\x00\x00\x00\x00", 5);
   put_chunk(&png, "IHDR", ihdr);
   put_chunk(&png, "IDAT", idat);
   put_chunk(&png, "IEND", "");

@@ -16,6 +16,49 @@ namespace graspcue::app {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+namespace {
+// A mask's bounding box (x, y, width, height) and pixel count; `any` false for an empty mask.
+struct MaskBox {
+  bool any = false;
+  int bbox[4] = {0, 0, 0, 0};
+  int64_t area = 0;
+  MaskBox() = default;
+  explicit MaskBox(const Image8& mask) { any = mask_bbox(mask, bbox, &area); }
+};
+
+// The COCO runs of `mask` (mask_to_rle_counts) given its box: only the box's columns are walked
+// pixel by pixel (column-major, a stride of a row per pixel); the columns on either side add whole
+// columns to the background runs.
+std::vector<uint32_t> rle_counts(const Image8& mask, const MaskBox& box) {
+  std::vector<uint32_t> counts;
+  bool current = false;  // runs alternate, starting with background
+  uint32_t run = 0;
+  const int x0 = box.any ? box.bbox[0] : mask.width;
+  const int x1 = box.any ? box.bbox[0] + box.bbox[2] : mask.width;
+  run += static_cast<uint32_t>(x0) * static_cast<uint32_t>(mask.height);
+  for (int x = x0; x < x1; ++x) {
+    for (int y = 0; y < mask.height; ++y) {
+      const bool on = mask.at(x, y, 0) != 0;
+      if (on != current) {
+        counts.push_back(run);
+        run = 0;
+        current = on;
+      }
+      ++run;
+    }
+  }
+  if (x1 < mask.width) {
+    if (current) {  // the box's last column ends on the object: a background run follows
+      counts.push_back(run);
+      run = 0;
+    }
+    run += static_cast<uint32_t>(mask.width - x1) * static_cast<uint32_t>(mask.height);
+  }
+  counts.push_back(run);
+  return counts;
+}
+}  // namespace
+
 namespace dataset_parts {
 
 std::string join_row(const std::vector<std::string>& fields) {
@@ -76,14 +119,6 @@ size_t best_of(const std::vector<Done>& grasps) {
   return best;
 }
 
-// A mask's bounding box (x, y, width, height) and pixel count; `any` false for an empty mask.
-struct MaskBox {
-  bool any = false;
-  int bbox[4] = {0, 0, 0, 0};
-  int64_t area = 0;
-  explicit MaskBox(const Image8& mask = Image8()) { any = mask_bbox(mask, bbox, &area); }
-};
-
 // One object instance of an image (docs/datasets.md, "Instances"): the scene's object, and with
 // scene.objects_per_scene > 1 the further objects placed beside it (scene_placement.h).
 struct Instance {
@@ -119,7 +154,7 @@ json coco_annotation(const Scene& scene, const Instance& in, const int bbox[4], 
   a["area"] = area;
   a["iscrowd"] = 0;
   a["segmentation"] = {{"size", {in.visib.height, in.visib.width}},
-                       {"counts", mask_to_rle_counts(in.visib)}};
+                       {"counts", rle_counts(in.visib, in.visib_box)}};
   a["instance"] = in.index;
   return a;
 }
@@ -353,36 +388,7 @@ ImageRecord make_image(const Context& ctx, const Scene& scene) {
 // ---- Public pieces -----------------------------------------------------------------------------
 
 std::vector<uint32_t> mask_to_rle_counts(const Image8& mask) {
-  std::vector<uint32_t> counts;
-  bool current = false;  // runs alternate, starting with background
-  uint32_t run = 0;
-  // Only the columns of the mask's box are walked pixel by pixel (column-major, a stride of a
-  // row per pixel); the columns on either side add whole columns to the background runs.
-  int box[4] = {0, 0, 0, 0};
-  int64_t area = 0;
-  const bool any = mask_bbox(mask, box, &area);
-  const int x0 = any ? box[0] : mask.width, x1 = any ? box[0] + box[2] : mask.width;
-  run += static_cast<uint32_t>(x0) * static_cast<uint32_t>(mask.height);
-  for (int x = x0; x < x1; ++x) {
-    for (int y = 0; y < mask.height; ++y) {
-      const bool on = mask.at(x, y, 0) != 0;
-      if (on != current) {
-        counts.push_back(run);
-        run = 0;
-        current = on;
-      }
-      ++run;
-    }
-  }
-  if (x1 < mask.width) {
-    if (current) {  // the box's last column ends on the object: a background run follows
-      counts.push_back(run);
-      run = 0;
-    }
-    run += static_cast<uint32_t>(mask.width - x1) * static_cast<uint32_t>(mask.height);
-  }
-  counts.push_back(run);
-  return counts;
+  return rle_counts(mask, MaskBox(mask));
 }
 
 bool mask_bbox(const Image8& mask, int bbox[4], int64_t* area) {
